@@ -74,7 +74,7 @@ void AlignmentSupervisor::collect_samples(bool into_fit) {
     const int32_t q1 = lagged_angle(hal::Axis::q1);
     const int32_t q2 = lagged_angle(hal::Axis::q2);
     if (mode_ == AlignMode::peak || mode_ == AlignMode::acquire) note_best(reading.cdbm, q1, q2);
-    if (into_fit) fit_.add(lagged_angle(axis_) - origin_mdeg_, reading.cdbm);
+    if (into_fit) add_to_fit(lagged_angle(axis_) - origin_mdeg_, reading.cdbm);
     const bool near_rejected = has_rejected_ && abs32(q1 - rejected_q_mdeg_[0]) < config_.beamwidth_mdeg &&
                                abs32(q2 - rejected_q_mdeg_[1]) < config_.beamwidth_mdeg;
     if (mode_ == AlignMode::acquire && stage_ == 3 && !detected_ && !near_rejected &&
@@ -84,6 +84,24 @@ void AlignmentSupervisor::collect_samples(bool into_fit) {
       detect_q_mdeg_[1] = q2;
     }
   }
+}
+
+void AlignmentSupervisor::add_to_fit(int32_t x_mdeg, int32_t cdbm) {
+  // The parabola holds in the main beam only: readings far below the best of
+  // the sweep (towards a null, on a sidelobe) would bend the fit, so they are
+  // left out, and a fit that began down there starts again.
+  if (cdbm > sweep_best_cdbm_) {
+    sweep_best_cdbm_ = cdbm;
+    sweep_best_x_mdeg_ = x_mdeg;
+  }
+  const int32_t floor_cdbm = sweep_best_cdbm_ - kFitDepthCdb;
+  if (cdbm < floor_cdbm) return;
+  if (fit_lowest_cdbm_ < floor_cdbm) {
+    fit_.reset(curvature_cdb_per_deg2());
+    fit_lowest_cdbm_ = cdbm;
+  }
+  fit_lowest_cdbm_ = std::min(fit_lowest_cdbm_, cdbm);
+  fit_.add(x_mdeg, cdbm);
 }
 
 bool AlignmentSupervisor::probe_step(int32_t& average_cdbm) {
@@ -300,6 +318,7 @@ void AlignmentSupervisor::begin_peak() {
   enter(AlignMode::peak, "peaking");
   peak_round_ = 0;
   second_axis_ = false;
+  axis_sweeps_ = 0;
   peak_beyond_[0] = peak_beyond_[1] = false;
   axis_ = motion_.connected_axis();
   round_start_cdbm_ = rsl_.filtered_cdbm();
@@ -311,45 +330,97 @@ void AlignmentSupervisor::begin_sweep(hal::Axis axis, int32_t from_mdeg, int32_t
   axis_ = axis;
   origin_mdeg_ = from_mdeg;
   fit_.reset(curvature_cdb_per_deg2());
+  fit_lowest_cdbm_ = sweep_best_cdbm_ = -20000;
+  sweep_best_x_mdeg_ = 0;
   if (axis == hal::Axis::q1) go(to_mdeg, motion_.angle_mdeg(hal::Axis::q2));
   else go(motion_.angle_mdeg(hal::Axis::q1), to_mdeg);
 }
 
+int32_t AlignmentSupervisor::offset_for_drop_mdeg(int32_t drop_cdb) const {
+  // Near the beam drop = k theta^2: theta = 1000 sqrt(drop / k) mdeg.
+  if (drop_cdb <= 0) return 0;
+  const uint64_t theta2_mdeg2 = static_cast<uint64_t>(drop_cdb) * 1000000u / static_cast<uint64_t>(curvature_cdb_per_deg2());
+  return static_cast<int32_t>(isqrt(theta2_mdeg2));
+}
+
+AlignmentSupervisor::SweepTrend AlignmentSupervisor::sweep_trend() {
+  const int32_t level = rsl_.filtered_cdbm();
+  // The filtered level trails the beam by the sensor lag and the filter:
+  // until then it still tells how the last move ended, not this sweep.
+  // (The supervisor runs once per reading, so the window is that many ticks.)
+  if (++sweep_ticks_ <= ms_to_ticks(config_.rsl_lag_ms) + rsl_.config().window_samples) {
+    sweep_start_cdbm_ = sweep_max_cdbm_ = level;
+    return SweepTrend::undecided;
+  }
+  sweep_max_cdbm_ = std::max(sweep_max_cdbm_, level);
+  const bool rose = sweep_max_cdbm_ >= sweep_start_cdbm_ + kRiseCdb;
+  if (level >= (rose ? sweep_max_cdbm_ : sweep_start_cdbm_) - kFallCdb) return SweepTrend::undecided;
+  return rose ? SweepTrend::past_peak : SweepTrend::downhill;
+}
+
 void AlignmentSupervisor::update_peak() {
-  // Later rounds refine with a quarter of the sweep, so they never take a
-  // nearly aligned beam far off again.
-  const int32_t width = peak_round_ == 0 ? config_.peak_sweep_mdeg : config_.peak_sweep_mdeg / 4;
+  const int32_t width = sweep_width_mdeg_;
   const auto go_axis = [&](int32_t q_mdeg) {
     if (axis_ == hal::Axis::q1) go(q_mdeg, motion_.angle_mdeg(hal::Axis::q2));
     else go(motion_.angle_mdeg(hal::Axis::q1), q_mdeg);
   };
   int32_t average = 0;
   switch (stage_) {
-    case 0:  // to the near end of a sweep centred where the axis is
+    case 0: {  // to the near end of a sweep centred where the axis is
       collect_samples(false);
       sweep_center_mdeg_ = motion_.angle_mdeg(axis_);
       if (peak_round_ == 0 || peak_beyond_[idx(axis_)]) {
         // First round, or the peak lay beyond the last sweep's reach: sweep on
-        // from where the axis is, at once; the known curvature places the peak
-        // even behind the start. Otherwise a sweep centred on it refines.
-        sweep_center_mdeg_ += sweep_direction_[idx(axis_)] * width / 2;
+        // from where the axis is, at once, no further than the drop allows the
+        // peak to be; the known curvature places it even behind the start.
+        const int32_t drop = rsl_.config().expected_rsl_cdbm - rsl_.filtered_cdbm();
+        if (peak_round_ == 0 && !peak_beyond_[idx(axis_)] && drop < kNothingToGainCdb) {
+          stage_ = 3;  // this axis is on the beam already: a sweep would only take it off
+          return;
+        }
+        sweep_width_mdeg_ = std::clamp(offset_for_drop_mdeg(drop) + kSweepMarginMdeg, kMinSweepMdeg, config_.peak_sweep_mdeg);
+        sweep_center_mdeg_ += sweep_direction_[idx(axis_)] * sweep_width_mdeg_ / 2;
         stage_ = 1;
         return;
       }
-      go_axis(sweep_center_mdeg_ - sweep_direction_[idx(axis_)] * width / 2);
+      // Later rounds refine with a quarter of the sweep, centred, so they
+      // never take a nearly aligned beam far off again.
+      sweep_width_mdeg_ = config_.peak_sweep_mdeg / 4;
+      go_axis(sweep_center_mdeg_ - sweep_direction_[idx(axis_)] * sweep_width_mdeg_ / 2);
       stage_ = 1;
       break;
+    }
     case 1:  // there: sweep through, sampling
       collect_samples(false);
-      if (motion_.moving()) return;
+      if (motion_.moving() && !motion_.settling()) return;
       begin_sweep(axis_, motion_.angle_mdeg(axis_), sweep_center_mdeg_ + sweep_direction_[idx(axis_)] * width / 2);
+      // A first sweep heads where the last one went: a sudden drop tells no direction.
+      may_reverse_ = peak_round_ == 0 && axis_sweeps_ == 0;
+      sweep_ticks_ = 0;
+      ++axis_sweeps_;
       stage_ = 2;
       break;
     case 2: {  // fit; go to the peak, but no further than half a sweep beyond it
       collect_samples(true);
-      if (motion_.moving()) return;
+      if (motion_.moving() && !motion_.settling()) {
+        const SweepTrend trend = sweep_trend();
+        if (trend == SweepTrend::downhill && may_reverse_) {
+          // Falling from the start without ever rising: the peak is behind.
+          // The sweep turns and covers the other side from the start.
+          motion_.stop_motion();
+          may_reverse_ = false;
+          sweep_direction_[idx(axis_)] = -sweep_direction_[idx(axis_)];
+          sweep_center_mdeg_ = origin_mdeg_ + sweep_direction_[idx(axis_)] * width / 2;
+          stage_ = 1;
+        } else if (trend != SweepTrend::undecided) {
+          motion_.stop_motion();  // past the peak: the rest of the sweep would only go downhill
+        }
+        return;
+      }
       const PeakEstimate e = fit_.estimate(width / 3);
-      int32_t target = origin_mdeg_;  // without a fit, back to where the sweep began
+      // Without a fit, to the best reading; on, if that was where the sweep ended.
+      int32_t target = origin_mdeg_ + sweep_best_x_mdeg_;
+      peak_beyond_[idx(axis_)] = abs32(target - motion_.angle_mdeg(axis_)) < width / 8;
       if (e.valid) {
         const int32_t reach = width;  // from the centre: the sweep's half width plus as much again
         const int32_t fitted = origin_mdeg_ + e.peak_mdeg;
@@ -363,9 +434,16 @@ void AlignmentSupervisor::update_peak() {
       stage_ = 3;
       break;
     }
-    case 3:  // at this axis's peak: the other axis, or judge the round
+    case 3:  // at this axis's peak: on along this axis, the other axis, or judge the round
       collect_samples(false);
       if (motion_.moving()) return;
+      if (peak_beyond_[idx(axis_)] && axis_sweeps_ < kMaxAxisSweeps) {
+        // The peak lies beyond this sweep's reach: on along this axis
+        // before the relay switches; the other axis cannot help it.
+        stage_ = 0;
+        return;
+      }
+      axis_sweeps_ = 0;
       if (!second_axis_) {
         second_axis_ = true;
         axis_ = other(axis_);

@@ -156,6 +156,11 @@ bool Firmware::move_to(const int32_t (&target_mdeg)[2]) {
 }
 
 
+bool Firmware::settling() const {
+  return motion_ == Motion::moving && leg_index_ + 1 == leg_count_ &&
+         servos_[hal::index(legs_[leg_index_].axis)].state() == ServoState::settling;
+}
+
 int32_t Firmware::angle_mdeg(hal::Axis axis) const { return to_milli(servos_[hal::index(axis)].angle_deg()); }
 
 void Firmware::align_task() {

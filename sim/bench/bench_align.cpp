@@ -244,6 +244,7 @@ int run_align_bench(const AlignBenchOptions& o) {
   std::vector<Stats> table;
   nlohmann::ordered_json runs_json = nlohmann::json::array();
   for (const SlipClass& c : classes) {
+    if (o.only_class && *o.only_class != c.name) continue;
     std::vector<RunResult> ours;
     std::vector<double> oracle;
     for (int seed = 1; seed <= o.seeds; ++seed) {

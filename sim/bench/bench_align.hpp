@@ -10,6 +10,7 @@ struct AlignBenchOptions {
   double noise_db_rms = 0.3;
   double resolution_db = 0.1;
   std::optional<std::string> json_path;
+  std::optional<std::string> only_class;  // in_lobe, near or gross; all when empty
 };
 
 // Random slips in three classes (in-lobe, near, gross), realigned by the

@@ -1,7 +1,7 @@
 // aa-bench: benchmarks that print figures (never pass/fail on time).
-//   aa-bench sim [--seconds S] [--repeats N] [--json FILE]
-//   aa-bench servo [--json FILE] [--cap S]
-//   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE]
+//   aa-bench sim [--seconds S] [--repeats N] [--json FILE] [--class NAME]
+//   aa-bench servo [--json FILE] [--class NAME] [--cap S]
+//   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME]
 #include <CLI/CLI.hpp>
 
 #include "bench_align.hpp"
@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   align->add_option("--noise", align_options.noise_db_rms, "RSL noise, dB rms")->check(CLI::Range(0.0, 10.0));
   align->add_option("--resolution", align_options.resolution_db, "RSL resolution, dB")->check(CLI::Range(0.001, 5.0));
   align->add_option("--json", align_options.json_path, "also write the results as JSON");
+  align->add_option("--class", align_options.only_class, "run one slip class only")
+      ->check(CLI::IsMember({"in_lobe", "near", "gross"}));
   CLI11_PARSE(app, argc, argv);
   if (align->parsed()) return aa::bench::run_align_bench(align_options);
   if (sim->parsed()) return aa::bench::run_sim_bench(sim_options);

@@ -27,6 +27,7 @@ class FakeMotion final : public MotionPort {
     target[0] = static_cast<int32_t>(std::lround(q[0]));
     target[1] = static_cast<int32_t>(std::lround(q[1]));
   }
+  bool settling() const override { return false; }
   bool moving() const override { return std::abs(q[0] - target[0]) > 0.5 || std::abs(q[1] - target[1]) > 0.5; }
   int32_t angle_mdeg(hal::Axis axis) const override { return static_cast<int32_t>(std::lround(q[hal::index(axis)])); }
   hal::Axis connected_axis() const override { return connected; }
@@ -141,6 +142,47 @@ TEST(Alignment, ASlipIsPeakedWithoutASearch) {
   EXPECT_NEAR(rig.motion.q[0], 700, 300);
   EXPECT_NEAR(rig.motion.q[1], -500, 300);
   EXPECT_EQ(rig.supervisor.mode(), AlignMode::monitor);
+}
+
+// Runs the rig for seconds, returning the furthest each joint went in either direction.
+struct Reach {
+  double max_mdeg[2] = {0.0, 0.0};
+  double min_mdeg[2] = {0.0, 0.0};
+};
+Reach run_tracking_reach(Rig& rig, double seconds) {
+  Reach r;
+  for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
+    rig.run_s(0.01);
+    for (int a = 0; a < 2; ++a) {
+      r.max_mdeg[a] = std::max(r.max_mdeg[a], rig.motion.q[a]);
+      r.min_mdeg[a] = std::min(r.min_mdeg[a], rig.motion.q[a]);
+    }
+  }
+  return r;
+}
+
+TEST(Alignment, AFirstSweepThatHeadsDownhillTurnsBack) {
+  Rig rig;
+  rig.run_s(15);
+  rig.peak_mdeg[0] = -1200;  // behind the first sweep, which heads to +q1
+  const Reach reach = run_tracking_reach(rig, 30);
+  EXPECT_EQ(rig.events.back(), "peak>monitor");
+  EXPECT_GT(rig.rsl_dbm(), kExpectedDbm - 0.3);
+  // The full first sweep would have gone 1100 mdeg the wrong way.
+  EXPECT_LT(reach.max_mdeg[0], 800);
+  EXPECT_GT(reach.max_mdeg[0], 100);  // it did head that way first
+}
+
+TEST(Alignment, AnAxisAlreadyOnTheBeamIsNotSwept) {
+  Rig rig;
+  rig.run_s(15);
+  rig.peak_mdeg[0] = 1000;  // a slip in the horizontal only
+  const Reach reach = run_tracking_reach(rig, 30);
+  EXPECT_EQ(rig.events.back(), "peak>monitor");
+  EXPECT_GT(rig.rsl_dbm(), kExpectedDbm - 0.3);
+  // No first-round sweep of the vertical (at least 450 mdeg); refinement sweeps
+  // are a quarter of 1100 mdeg, centred.
+  EXPECT_LT(reach.max_mdeg[1] - reach.min_mdeg[1], 300);
 }
 
 TEST(Alignment, ALostBeamIsFoundBySearching) {

@@ -46,6 +46,10 @@ class MotionPort {
   virtual bool move_to(const int32_t (&target_mdeg)[2]) = 0;
   virtual void stop_motion() = 0;
   virtual bool moving() const = 0;
+  // On the last leg, with the reference at the target: the axis is settling
+  // into its in-position window. A new target on the same axis may follow at
+  // once; the relay still waits until the axis is in position.
+  virtual bool settling() const = 0;
   virtual int32_t angle_mdeg(hal::Axis axis) const = 0;
   virtual hal::Axis connected_axis() const = 0;
   virtual bool fault() const = 0;
@@ -150,6 +154,20 @@ class AlignmentSupervisor {
   void begin_peak();
   void begin_acquire(bool resume = false);
   void begin_sweep(hal::Axis axis, int32_t from_mdeg, int32_t to_mdeg);
+  // How the filtered RSL went since the sweep began: still undecided, fallen
+  // from the start without rising (the peak is behind), or risen and fallen
+  // again (past the peak).
+  enum class SweepTrend : uint8_t { undecided, downhill, past_peak };
+  SweepTrend sweep_trend();
+  void add_to_fit(int32_t x_mdeg, int32_t cdbm);
+  static constexpr int32_t kFitDepthCdb = 1000;      // the known-curvature parabola holds this far below the peak
+  int32_t offset_for_drop_mdeg(int32_t drop_cdb) const;
+  static constexpr int32_t kNothingToGainCdb = 50;   // a drop this small: the axis is within 0.4 beamwidth... of the peak
+  static constexpr int32_t kSweepMarginMdeg = 300;   // a first sweep reaches this far past the offset the drop implies
+  static constexpr int32_t kMinSweepMdeg = 450;      // enough span for the fit (a third of it) above the noise
+  static constexpr uint32_t kMaxAxisSweeps = 3;      // per axis and round, while the peak lies beyond reach
+  static constexpr int32_t kRiseCdb = 30;            // a sweep that rose this much found the uphill side
+  static constexpr int32_t kFallCdb = 150;           // filtered fall (5 x its noise) that ends or turns a sweep
   bool go(int32_t q1_mdeg, int32_t q2_mdeg);
   void record_angles();
   int32_t lagged_angle(hal::Axis axis) const;
@@ -199,10 +217,19 @@ class AlignmentSupervisor {
   int32_t probe_plus_cdbm_ = 0;
   int32_t probe_minus_cdbm_ = 0;
   int32_t sweep_center_mdeg_ = 0;
+  int32_t sweep_width_mdeg_ = 0;
   int32_t slope_cdb_per_deg_[2] = {0, 0};  // verify's probe slopes
   int32_t sweep_direction_[2] = {1, 1};    // where the next peak sweep of each axis heads
   bool second_axis_ = false;               // this peak round has done its first axis
   bool peak_beyond_[2] = {false, false};   // the last fit of the axis lay beyond the sweep's reach
+  uint32_t axis_sweeps_ = 0;               // sweeps of axis_ since the round turned to it
+  bool may_reverse_ = false;               // this sweep may still turn if it heads downhill
+  uint32_t sweep_ticks_ = 0;               // since the sweep began
+  int32_t sweep_start_cdbm_ = 0;           // filtered RSL when the sweep began (once the filter caught up)
+  int32_t sweep_max_cdbm_ = 0;             // highest filtered RSL since
+  int32_t sweep_best_cdbm_ = 0;            // best reading of the sweep
+  int32_t sweep_best_x_mdeg_ = 0;          // where it was, from the origin
+  int32_t fit_lowest_cdbm_ = 0;            // lowest reading in the fit
   hal::Axis axis_ = hal::Axis::q1;
   int32_t origin_mdeg_ = 0;
   PeakFit fit_;

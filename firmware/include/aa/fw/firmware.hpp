@@ -57,6 +57,7 @@ class Firmware final : public MotionPort {
   bool move_to(const int32_t (&target_mdeg)[2]) override;
   void stop_motion() override;
   bool moving() const override { return motion_ != Motion::idle; }
+  bool settling() const override;
   int32_t angle_mdeg(hal::Axis axis) const override;
   hal::Axis connected_axis() const override { return relay_.target(); }
   bool fault() const override { return relay_.state() == RelaySwitch::State::fault; }
