@@ -115,10 +115,11 @@ RunResult run_firmware(const Slip& slip, int seed, const AlignBenchOptions& o, d
   return r;
 }
 
-// The paper's approach: a comparator watches the RSL against the desired
-// level; below it, the controller steps one axis (each step a setpoint
-// change its PID carries out) until the RSL crosses the level, reversing
-// when it gets worse, then the other axis.
+// The paper's approach: a comparator watches the RSL (the ODU's AGC voltage,
+// RC-filtered with 0.5 s as a comparator input would be, so noise alone does
+// not flip it) against the desired level; below it, the controller steps one
+// axis (each step a setpoint change its PID carries out) until the RSL
+// crosses the level, reversing when it gets worse, then the other axis.
 RunResult run_paper(const Slip& slip, int seed, const AlignBenchOptions& o, double budget_s,
                     const std::function<std::unique_ptr<Baseline>(int axis)>& make) {
   const auto config = align_scenario(slip, seed, o, budget_s);
@@ -127,30 +128,36 @@ RunResult run_paper(const Slip& slip, int seed, const AlignBenchOptions& o, doub
   const double desired_dbm = world.link().nominal_rsl_dbm() - 3.0;
   constexpr double kStepDeg = 0.5;   // a quarter of the beamwidth
   constexpr double kWaitS = 20.0;    // the longest a step is given to settle
-  while (world.time_s() < kSlipAtS + 0.5) rig.drive(Q16_16{});
+  constexpr double kComparatorTauS = 0.5;
+  double comparator_dbm = world.truth().rsl_meas_dbm;
+  const auto step = [&](Q16_16 volts) {
+    rig.drive(volts);
+    comparator_dbm += (world.truth().rsl_meas_dbm - comparator_dbm) * config.sim.step_s / kComparatorTauS;
+  };
+  while (world.time_s() < kSlipAtS + 0.5) step(Q16_16{});
   double trigger_s = -1.0;
   while (world.time_s() < config.sim.duration_s && trigger_s < 0) {
-    rig.drive(Q16_16{});
-    if (world.truth().rsl_meas_dbm < desired_dbm) trigger_s = world.time_s();
+    step(Q16_16{});
+    if (comparator_dbm < desired_dbm) trigger_s = world.time_s();
   }
-  const auto restored = [&] { return world.truth().rsl_meas_dbm >= desired_dbm; };
+  const auto restored = [&] { return comparator_dbm >= desired_dbm; };
   for (int axis = 0; axis < 2 && !restored() && world.time_s() < config.sim.duration_s; ++axis) {
     rig.select(axis);
     auto controller = make(axis);
     Q16_16 setpoint = rig.angle_deg();
     controller->start(setpoint);
     double direction = 1.0;
-    double previous_dbm = world.truth().rsl_meas_dbm;
+    double previous_dbm = comparator_dbm;
     int reversals = 0;
     while (!restored() && reversals < 2 && world.time_s() < config.sim.duration_s) {
       const double next = std::clamp(setpoint.raw() / 65536.0 + direction * kStepDeg, -44.0, 44.0);
       setpoint = Q16_16::from_raw(static_cast<int32_t>(std::lround(next * 65536.0)));
       const double step_end = world.time_s() + kWaitS;
       while (world.time_s() < step_end && !restored()) {
-        rig.drive(controller->step(setpoint, rig.angle_deg()));
+        step(controller->step(setpoint, rig.angle_deg()));
         if (std::abs((setpoint - rig.angle_deg()).raw() / 65536.0) < 0.05 && std::abs(world.truth().rate_dps[axis]) < 0.05) break;
       }
-      const double now_dbm = world.truth().rsl_meas_dbm;
+      const double now_dbm = comparator_dbm;
       if (now_dbm < previous_dbm - 0.5) {
         direction = -direction;
         ++reversals;
@@ -159,7 +166,8 @@ RunResult run_paper(const Slip& slip, int seed, const AlignBenchOptions& o, doub
     }
   }
   RunResult r;
-  r.success = restored() && trigger_s >= 0;
+  r.untriggered = trigger_s < 0;  // the comparator never saw the RSL below its level: nothing to do, by its rule
+  r.success = restored();
   r.realign_s = r.success ? world.time_s() - trigger_s : NAN;
   r.final_loss_db = world.antenna().peak_gain_dbi() - world.truth().rx_gain_dbi;
   r.sidelobe = r.success && world.truth().pointing_error_deg > world.antenna().first_null_deg();
@@ -279,8 +287,8 @@ int run_align_bench(const AlignBenchOptions& o) {
 
   std::printf("aa-bench align: random slips, RSL noise %.2f dB rms, resolution %.2f dB; realign = trigger until the "
               "pointing loss is within 1 dB and stays\n", o.noise_db_rms, o.resolution_db);
-  std::printf("(untrig: runs whose slip never took the link more than 1 dB off, so nothing was to be done;\n"
-              " they count as successes and are left out of the times)\n");
+  std::printf("(untrig: runs with nothing to do: the slip never took the link more than 1 dB off, or, for the paper's\n"
+              " comparator, never below its level; they count as successes and are left out of the times)\n");
   std::printf("%-8s %-24s %5s %8s %7s %9s %9s %9s %8s %4s %5s %5s %8s\n", "class", "controller", "runs", "success",
               "untrig", "median_s", "p95_s", "loss_dB", "switches", "hot", "side", "stops", "x_oracle");
   for (const Stats& s : table) {
