@@ -37,3 +37,8 @@ add_test(NAME firmware.cmsis_pid_crosscheck
 aa_pytest(goto_combined test_goto_combined.py)
 add_subdirectory(cortex_m4)
 aa_pytest(alignment_scenarios test_alignment_scenarios.py)
+
+# A short soak: slips, rain, wind and power losses for an hour; aa-bench soak
+# exits 1 when a check fails (memory growth, an alignment without an outcome,
+# relay or G.826 counters that disagree, a hot switch, a hard-stop contact).
+add_test(NAME sim.soak_one_hour COMMAND aa-bench soak --hours 1 --seed 3)

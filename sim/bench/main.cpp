@@ -1,12 +1,14 @@
 // aa-bench: benchmarks that print figures (never pass/fail on time).
-//   aa-bench sim [--seconds S] [--repeats N] [--json FILE] [--class NAME]
-//   aa-bench servo [--json FILE] [--class NAME] [--cap S]
+//   aa-bench sim [--seconds S] [--repeats N] [--json FILE]
+//   aa-bench servo [--json FILE] [--cap S]
+//   aa-bench soak [--hours H] [--seed N] [--json FILE]
 //   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME]
 #include <CLI/CLI.hpp>
 
 #include "bench_align.hpp"
 #include "bench_servo.hpp"
 #include "bench_sim.hpp"
+#include "bench_soak.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"aa-bench: figures for the README (speed of the simulator, later servo and alignment)"};
@@ -31,7 +33,13 @@ int main(int argc, char** argv) {
   align->add_option("--json", align_options.json_path, "also write the results as JSON");
   align->add_option("--class", align_options.only_class, "run one slip class only")
       ->check(CLI::IsMember({"in_lobe", "near", "gross"}));
+  aa::bench::SoakBenchOptions soak_options;
+  auto* soak = app.add_subcommand("soak", "hours of slips, rain, wind and power losses in one run: memory, outcomes, counters");
+  soak->add_option("--hours", soak_options.hours, "simulated hours")->check(CLI::Range(0.1, 1000.0));
+  soak->add_option("--seed", soak_options.seed, "seed of the disturbances and the world");
+  soak->add_option("--json", soak_options.json_path, "also write every alignment and memory sample as JSON");
   CLI11_PARSE(app, argc, argv);
+  if (soak->parsed()) return aa::bench::run_soak_bench(soak_options);
   if (align->parsed()) return aa::bench::run_align_bench(align_options);
   if (sim->parsed()) return aa::bench::run_sim_bench(sim_options);
   if (servo->parsed()) return aa::bench::run_servo_bench(servo_options);

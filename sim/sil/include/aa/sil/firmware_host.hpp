@@ -37,6 +37,8 @@ class FirmwareHost {
   // due, carries out its power losses, and ticks the firmware at its 1 kHz rate.
   void before_step();
   bool powered() const { return firmware_.has_value(); }
+  // During a scenario's power loss (the processor is stopped).
+  bool power_off() const { return power_back_s_ >= 0; }
 
   // Queues a command for the firmware's command port (bytes as on the wire).
   void send(const aamsg::command_t& command);

@@ -1,0 +1,309 @@
+#include "bench_soak.hpp"
+
+#include <malloc.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aa/plant/link_quality.hpp"
+#include "aa/sil/firmware_host.hpp"
+
+namespace aa::bench {
+namespace {
+
+constexpr const char* kKindNames[] = {"slip", "drift", "wind", "rain", "power_loss"};  // by sim::EventKind
+constexpr double kFirstEventS = 600.0;  // the commissioned position is stored by then
+constexpr double kBaseBoundDeg = 20.0;  // the base's total offset stays within this, inside the soft limits
+
+// The disturbances of a stormy day and more, drawn with their own generator.
+std::vector<sim::Event> draw_events(double duration_s, uint64_t seed, double hpbw_deg) {
+  std::mt19937_64 rng(seed * 104729u + 7u);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  const auto exponential = [&](double mean_s) { return -mean_s * std::log(1.0 - unit(rng)); };
+  std::vector<sim::Event> events;
+  // Events of one kind at random times: gaps of min_gap_s plus an exponential of mean_gap_s.
+  const auto schedule = [&](sim::EventKind kind, double min_gap_s, double mean_gap_s, const auto& fill) {
+    for (double t = kFirstEventS + exponential(mean_gap_s); t < duration_s; t += min_gap_s + exponential(mean_gap_s)) {
+      sim::Event e;
+      e.kind = kind;
+      e.t_s = t;
+      fill(e);
+      events.push_back(e);
+    }
+  };
+  double base_az = 0.0;
+  double base_el = 0.0;
+  schedule(sim::EventKind::slip, 300.0, 2400.0, [&](sim::Event& e) {
+    const double klass = unit(rng);
+    const double magnitude = klass < 0.6 ? uniform(0.0, hpbw_deg) : klass < 0.9 ? uniform(1.0, 5.0) : uniform(5.0, 20.0);
+    const double phi = uniform(0.0, 2.0 * std::numbers::pi);
+    e.az_deg = magnitude * std::cos(phi);
+    e.el_deg = magnitude * std::sin(phi);
+    // Towards the middle when a slip would take the base past the bound.
+    if (std::abs(base_az + e.az_deg) > kBaseBoundDeg) e.az_deg = -e.az_deg;
+    if (std::abs(base_el + e.el_deg) > kBaseBoundDeg) e.el_deg = -e.el_deg;
+    base_az += e.az_deg;
+    base_el += e.el_deg;
+  });
+  schedule(sim::EventKind::rain, 3600.0, 3 * 3600.0, [&](sim::Event& e) {
+    e.rate_mm_h = uniform(5.0, 80.0);
+    e.duration_s = uniform(600.0, 3600.0);
+    e.ramp_s = 300.0;
+  });
+  schedule(sim::EventKind::wind, 3600.0, 3 * 3600.0, [&](sim::Event& e) {
+    e.amplitude_deg = uniform(0.05, hpbw_deg / 4);
+    e.frequency_hz = uniform(0.5, 1.5);
+    e.direction_deg = uniform(0.0, 90.0);
+    e.gust_amplitude_deg = uniform(0.05, 0.3);
+    e.gust_rate_per_min = 2.0;
+    e.duration_s = uniform(1800.0, 5400.0);
+  });
+  schedule(sim::EventKind::power_loss, 600.0, 6 * 3600.0, [&](sim::Event& e) { e.duration_s = uniform(0.5, 60.0); });
+  std::sort(events.begin(), events.end(), [](const sim::Event& a, const sim::Event& b) { return a.t_s < b.t_s; });
+  return events;
+}
+
+const char* mode_name(fw::AlignMode m) {
+  static const char* const names[] = {"monitor", "verify", "peak", "acquire", "hold", "manual", "fault", "parked"};
+  return names[static_cast<int>(m)];
+}
+
+// One excursion of the supervisor out of monitor, until it is back or settled elsewhere.
+// (Fixed size: the bench's own records must not grow the heap it measures.)
+struct Episode {
+  double start_s = 0.0;
+  double end_s = -1.0;       // < 0: still open
+  uint32_t modes_seen = 0;   // bit per AlignMode it went through
+  int transitions = 0;
+  const char* outcome = "";  // a static string
+};
+
+struct MemorySample {
+  double hour = 0.0;
+  std::size_t heap_in_use_bytes = 0;
+  std::size_t rss_bytes = 0;
+};
+
+MemorySample sample_memory(double hour) {
+  MemorySample m;
+  m.hour = hour;
+  m.heap_in_use_bytes = mallinfo2().uordblks;
+  long pages = 0;
+  long resident = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  m.rss_bytes = static_cast<std::size_t>(resident) * 4096u;
+  return m;
+}
+
+bool saw(const Episode& e, fw::AlignMode m) { return (e.modes_seen >> static_cast<int>(m) & 1u) != 0; }
+
+const char* outcome_of(const Episode& e, fw::AlignMode ended_in, bool power_lost) {
+  if (power_lost) return "power_loss";
+  if (ended_in == fw::AlignMode::parked) return "parked";
+  if (ended_in == fw::AlignMode::fault) return "fault";
+  if (ended_in != fw::AlignMode::monitor) return mode_name(ended_in);
+  if (saw(e, fw::AlignMode::peak)) return "aligned";
+  return "fade";  // verify found both sides alike, or the level moved
+}
+
+std::string modes_of(const Episode& e) {
+  std::string out;
+  for (int m = 0; m < 8; ++m) {
+    if (saw(e, static_cast<fw::AlignMode>(m))) out += (out.empty() ? "" : ",") + std::string(mode_name(static_cast<fw::AlignMode>(m)));
+  }
+  return out;
+}
+
+}  // namespace
+
+int run_soak_bench(const SoakBenchOptions& o) {
+  auto config = sim::parse_scenario("", "aa-bench soak");
+  config.sim.seed = o.seed;
+  config.sim.duration_s = o.hours * 3600.0;
+  sim::World probe(config);
+  config.events = draw_events(config.sim.duration_s, o.seed, probe.antenna().hpbw_deg());
+  std::map<std::string, int> drawn;
+  for (const sim::Event& e : config.events) ++drawn[kKindNames[static_cast<int>(e.kind)]];
+
+  sim::World world(config);
+  sil::FirmwareHost host(world, sil::firmware_config_for(config));
+  plant::LinkQualityParams quality_params;
+  quality_params.rx_threshold_dbm = config.link.rx_threshold_dbm;
+  plant::LinkQualityMonitor quality(quality_params, config.sim.seed + 17);
+
+  std::vector<Episode> episodes;
+  std::vector<MemorySample> memory;
+  episodes.reserve(static_cast<std::size_t>(o.hours * 200) + 16);  // no run comes near 200 an hour
+  memory.reserve(static_cast<std::size_t>(std::max(24.0, o.hours)) + 2);
+  fw::AlignMode previous = fw::AlignMode::monitor;
+  bool was_off = false;
+  uint64_t firmware_switches = 0;   // the relay transfers the firmware made, summed over its lives
+  uint64_t coil_drops = 0;          // power losses with the coil energized: the relay falls back on its own
+  uint64_t alignments_counted = 0;  // the supervisor's own count, summed over its lives
+  uint32_t max_tick_work_us = 0;
+  const double sample_every_s = std::min(3600.0, config.sim.duration_s / 24.0);  // at least 24 memory samples
+  double next_sample_s = sample_every_s;
+  const auto end_life = [&](const fw::Firmware& f) {
+    firmware_switches += f.relay().switches();
+    alignments_counted += f.alignment().status().alignments;
+    max_tick_work_us = std::max(max_tick_work_us, f.scheduler().max_tick_us());
+  };
+  const auto close_episode = [&](fw::AlignMode ended_in, bool power_lost) {
+    Episode& e = episodes.back();
+    e.end_s = world.time_s();
+    e.outcome = outcome_of(e, ended_in, power_lost);
+  };
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  memory.push_back(sample_memory(0.0));
+  while (world.time_s() < config.sim.duration_s) {
+    const hal::RelayContact contact_before = world.truth().relay_contact;
+    host.before_step();
+    world.step();
+    host.telemetry().clear();
+    (void)quality.step(world.step_s(), world.truth().rsl_true_dbm);
+    const bool off = host.power_off();
+    if (off && !was_off) {
+      if (contact_before == hal::RelayContact::vertical) ++coil_drops;
+      if (previous != fw::AlignMode::monitor && episodes.size() > 0 && episodes.back().end_s < 0) {
+        close_episode(previous, true);
+      }
+      end_life(host.firmware());
+      previous = fw::AlignMode::monitor;  // a cold start begins in monitor
+    }
+    was_off = off;
+    if (!off) {
+      const fw::AlignMode mode = host.firmware().alignment().mode();
+      if (mode != previous) {
+        const bool open = !episodes.empty() && episodes.back().end_s < 0;
+        const bool aligning = mode == fw::AlignMode::verify || mode == fw::AlignMode::peak || mode == fw::AlignMode::acquire;
+        if (!open && aligning) episodes.push_back({world.time_s(), -1.0, 0u, 0, ""});
+        if (!episodes.empty() && episodes.back().end_s < 0) {
+          Episode& e = episodes.back();
+          e.modes_seen |= 1u << static_cast<int>(mode);
+          ++e.transitions;
+          if (mode == fw::AlignMode::monitor || mode == fw::AlignMode::parked || mode == fw::AlignMode::fault) {
+            close_episode(mode, false);
+          }
+        }
+        previous = mode;
+      }
+    }
+    if (world.time_s() >= next_sample_s) {
+      memory.push_back(sample_memory(next_sample_s / 3600.0));
+      next_sample_s += sample_every_s;
+    }
+  }
+  end_life(host.firmware());
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const plant::G826Counts g826 = quality.flush();
+  const int64_t seconds_fed = quality.counters().seconds();
+
+  // Outcomes and durations.
+  std::map<std::string, std::size_t> outcomes;
+  double longest_s = 0.0;
+  int open_at_end = 0;
+  for (const Episode& e : episodes) {
+    if (e.end_s < 0) {
+      ++open_at_end;
+      continue;
+    }
+    ++outcomes[e.outcome];
+    longest_s = std::max(longest_s, e.end_s - e.start_s);
+  }
+  // An episode may be open at the end only if it began within one search budget of it.
+  const double budget_s = sil::firmware_config_for(config).align.search_budget_s + 60.0;
+  const bool open_ok = open_at_end == 0 || (open_at_end == 1 && config.sim.duration_s - episodes.back().start_s < budget_s);
+
+  // Cross-checks.
+  const sim::PlantTruth& truth = world.truth();
+  struct Check {
+    std::string what;
+    bool ok;
+  };
+  // A leak grows with time; one-off allocations (first use of a path) settle
+  // early. So: growth over the second half of the run.
+  const MemorySample& half = memory[memory.size() / 2];
+  const long heap_growth = static_cast<long>(memory.back().heap_in_use_bytes) - static_cast<long>(half.heap_in_use_bytes);
+  const long rss_growth = static_cast<long>(memory.back().rss_bytes) - static_cast<long>(half.rss_bytes);
+  const std::vector<Check> checks = {
+      {"no heap growth over the second half of the run", heap_growth <= 0},
+      {"every alignment ended in a defined outcome (none open but one begun within a search budget of the end)", open_ok},
+      {"no episode longer than the search budget", longest_s <= budget_s},
+      {"plant relay transfers = firmware switches + coil drops at power loss",
+       static_cast<uint64_t>(truth.relay_transfers) == firmware_switches + coil_drops},
+      {"the supervisor's alignment count = alignments observed", alignments_counted == episodes.size()},
+      {"zero hot switches", truth.hot_switches == 0},
+      {"zero hard-stop contacts", truth.hard_stop_contacts == 0},
+      {"G.826: available + unavailable seconds = seconds counted", g826.available_s + g826.uas == seconds_fed},
+      {"G.826: SES <= ES", g826.ses <= g826.es},
+  };
+
+  std::printf("aa-bench soak: %.1f simulated hours, seed %llu, %.0f s wall (%.0fx real time)\n", o.hours,
+              static_cast<unsigned long long>(o.seed), wall_s, config.sim.duration_s / wall_s);
+  std::printf("disturbances:");
+  for (const auto& [kind, n] : drawn) std::printf(" %s %d", kind.c_str(), n);
+  std::printf("\nalignments: %zu episodes;", episodes.size());
+  for (const auto& [outcome, n] : outcomes) std::printf(" %s %zu", outcome.c_str(), n);
+  std::printf("; open at end %d; longest %.1f s\n", open_at_end, longest_s);
+  std::printf("relay: %d plant transfers, %llu by the firmware, %llu coil drops at power loss; hot switches %d; "
+              "hard-stop contacts %d\n",
+              truth.relay_transfers, static_cast<unsigned long long>(firmware_switches),
+              static_cast<unsigned long long>(coil_drops), truth.hot_switches, truth.hard_stop_contacts);
+  std::printf("G.826: ES %lld  SES %lld  BBE %lld  UAS %lld  available %lld of %lld s\n", static_cast<long long>(g826.es),
+              static_cast<long long>(g826.ses), static_cast<long long>(g826.bbe), static_cast<long long>(g826.uas),
+              static_cast<long long>(g826.available_s), static_cast<long long>(seconds_fed));
+  std::printf("firmware worst tick work %u us (on this host, OS preemption included)\n", max_tick_work_us);
+  std::printf("memory (hour: heap in use, RSS):");
+  const std::size_t every = std::max<std::size_t>(1, memory.size() / 6);
+  for (std::size_t i = 0; i < memory.size(); ++i) {
+    if (i % every != 0 && i + 1 != memory.size()) continue;
+    std::printf("  %.1f h: %zu B, %zu kB", memory[i].hour, memory[i].heap_in_use_bytes, memory[i].rss_bytes / 1024);
+  }
+  std::printf("\n");
+  std::printf("growth from hour %.1f to the end: heap %ld B, RSS %ld kB\n", half.hour, heap_growth, rss_growth / 1024);
+  std::printf("at the end: pointing error %.3f deg, RSL %.1f dBm (plan %.1f dBm), supervisor in %s\n",
+              truth.pointing_error_deg, truth.rsl_true_dbm, world.link().nominal_rsl_dbm(),
+              mode_name(host.firmware().alignment().mode()));
+  bool all_ok = true;
+  for (const Check& c : checks) {
+    std::printf("  [%s] %s\n", c.ok ? "ok" : "FAIL", c.what.c_str());
+    all_ok = all_ok && c.ok;
+  }
+  if (o.json_path) {
+    nlohmann::ordered_json runs = nlohmann::json::array();
+    for (const Episode& e : episodes) {
+      runs.push_back({{"start_s", e.start_s}, {"end_s", e.end_s}, {"modes", modes_of(e)}, {"transitions", e.transitions},
+                      {"outcome", e.outcome}});
+    }
+    nlohmann::ordered_json events = nlohmann::json::array();
+    for (const sim::Event& e : config.events) {
+      events.push_back({{"kind", kKindNames[static_cast<int>(e.kind)]}, {"t_s", e.t_s}, {"duration_s", e.duration_s},
+                        {"az_deg", e.az_deg}, {"el_deg", e.el_deg}, {"rate_mm_h", e.rate_mm_h}, {"amplitude_deg", e.amplitude_deg}});
+    }
+    nlohmann::ordered_json mem = nlohmann::json::array();
+    for (const MemorySample& m : memory) mem.push_back({{"hour", m.hour}, {"heap_in_use_bytes", m.heap_in_use_bytes}, {"rss_bytes", m.rss_bytes}});
+    nlohmann::ordered_json checks_json = nlohmann::json::array();
+    for (const Check& c : checks) checks_json.push_back({{"check", c.what}, {"ok", c.ok}});
+    std::ofstream out(*o.json_path);
+    out << nlohmann::ordered_json{{"hours", o.hours}, {"seed", o.seed}, {"events", events}, {"episodes", runs}, {"memory", mem},
+                                  {"checks", checks_json}}.dump(2) << '\n';
+  }
+  return all_ok ? 0 : 1;
+}
+
+}  // namespace aa::bench
