@@ -37,3 +37,4 @@ add_test(NAME firmware.cmsis_pid_crosscheck
 aa_pytest(goto_combined test_goto_combined.py)
 add_subdirectory(cortex_m4)
 aa_pytest(alignment_scenarios test_alignment_scenarios.py)
+aa_pytest(fault_scenarios test_fault_scenarios.py)

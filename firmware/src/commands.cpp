@@ -29,7 +29,7 @@ DecodedCommand decode_command(const uint8_t* frame, std::size_t len, const Comma
   decoded.kind = message.kind;
   Command& c = decoded.command;
   c.seq = message.seq;
-  if (!within(message.kind, 0, 8)) return reject(decoded, "unknown command kind");
+  if (!within(message.kind, 0, 9)) return reject(decoded, "unknown command kind");
   c.kind = static_cast<CommandKind>(message.kind);
   const bool needs_axis = c.kind == CommandKind::jog || c.kind == CommandKind::set_gains;
   if (needs_axis && !within(message.axis, 0, 1)) return reject(decoded, "axis must be 0 (q1) or 1 (q2)");
@@ -73,6 +73,7 @@ DecodedCommand decode_command(const uint8_t* frame, std::size_t len, const Comma
     case CommandKind::start_align:
     case CommandKind::abort:
     case CommandKind::hold:
+    case CommandKind::clear_fault:
       break;
   }
   decoded.accepted = true;

@@ -7,6 +7,8 @@
 #include "aamsg_align_event_t.h"
 #include "aamsg_align_status_t.h"
 #include "aamsg_command_ack_t.h"
+#include "aamsg_fault_event_t.h"
+#include "aamsg_fault_status_t.h"
 #include "aamsg_servo_status_t.h"
 
 namespace aa::fw {
@@ -45,6 +47,7 @@ Firmware::Firmware(hal::Board& board)
 
 hal::Status Firmware::init(const FirmwareConfig& config) {
   board_.motor.set_output(hal::DriveMode::coast, 0);
+  board_.brake.set_released(false);
   if (configured_ || config.supply_v <= Q16_16{}) return hal::Status::out_of_range;
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
     if (servos_[i].configure(config.servo[i]) != hal::Status::ok) return hal::Status::out_of_range;
@@ -53,6 +56,11 @@ hal::Status Firmware::init(const FirmwareConfig& config) {
   if (rsl_.configure(config.rsl) != hal::Status::ok) return hal::Status::out_of_range;
   nv_position_.set_offset(config.nv_position_offset);
   if (align_.configure(config.align) != hal::Status::ok) return hal::Status::out_of_range;
+  const FaultMonitor::AxisLimits limits[hal::kAxisCount] = {
+      fault_limits_for(config.servo[0], config.supply_v, config.faults.tick_hz),
+      fault_limits_for(config.servo[1], config.supply_v, config.faults.tick_hz)};
+  if (faults_.configure(config.faults, limits) != hal::Status::ok) return hal::Status::out_of_range;
+  faults_.boot(board_.watchdog.reset_cause(), board_.clock.ticks());
   config_ = config;
   configured_ = true;
   return hal::Status::ok;
@@ -63,22 +71,65 @@ void Firmware::tick() {
 }
 
 void Firmware::servo_task() {
-  for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
-    int32_t counts = 0;
-    if (board_.encoders.read_counts(static_cast<hal::Axis>(i), counts) == hal::Status::ok) servos_[i].sense(counts);
-  }
+  watch_faults();
   run_sequencer();
   // Only the servo of the axis the relay has verified may drive; the other
   // one's motor is disconnected.
   const hal::Axis connected = relay_.selected();
   AxisServo& driven = servos_[hal::index(connected)];
   AxisServo& disconnected = servos_[hal::index(other(connected))];
-  const Q16_16 volts = driven.update(relay_.ready());
+  Q16_16 volts = driven.update(relay_.ready());
   disconnected.update(false);
+  const int sign = volts > Q16_16{} ? 1 : volts < Q16_16{} ? -1 : 0;
+  if (sign != 0 && !faults_.allows_drive(connected, sign)) {
+    halt();
+    volts = Q16_16{};  // drive_for(0): the bridge brakes
+  }
   drive_ = relay_.update(drive_for(volts));
   board_.motor.set_output(drive_.mode, drive_.duty_q15);
   driven.applied(volts_of(drive_));
   disconnected.applied(Q16_16{});
+  board_.brake.set_released(brake_released());
+  board_.watchdog.kick();
+}
+
+// Sensors into the servos and the fault monitor; a new motion fault halts at once.
+void Firmware::watch_faults() {
+  MotionSense sense;
+  for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
+    AxisSense& a = sense.axis[i];
+    a.counts_ok = board_.encoders.read_counts(static_cast<hal::Axis>(i), a.counts) == hal::Status::ok;
+    if (a.counts_ok) servos_[i].sense(a.counts);
+    a.angle_mdeg = to_milli(servos_[i].encoder_angle_deg());
+  }
+  sense.driven_axis = relay_.selected();
+  sense.drive_mv = to_milli(volts_of(drive_));
+  sense.limits_pressed = board_.limits.read_pressed();
+  sense.relay_fault = relay_.fault();
+  sense.last_tick_us = scheduler_.last_tick_us();
+  const uint32_t before = faults_.active();
+  faults_.update(sense, board_.clock.ticks());
+  const uint32_t stopping = kMotionFaults | fault_bit(FaultKind::limit);
+  if ((faults_.active() & ~before & stopping) != 0) halt();
+  FaultMonitor::Event event{};
+  while (faults_.pop_event(event)) send_fault_event(event);
+}
+
+// Safe state: every servo idle, the legs dropped, a switch not yet begun
+// cancelled (the relay stays put); the bridge brakes from this tick on.
+void Firmware::halt() {
+  for (AxisServo& servo : servos_) servo.halt();
+  motion_ = Motion::idle;
+  leg_count_ = 0;
+  leg_index_ = 0;
+  relay_.request(relay_.selected());
+}
+
+// Released to move; engaged in a motion fault, and at a limit unless a move
+// away from it was accepted.
+bool Firmware::brake_released() const {
+  if (faults_.blocks_motion()) return false;
+  return !faults_.is_active(FaultKind::limit) || motion_ != Motion::idle;
 }
 
 Q16_16 Firmware::volts_of(DriveCommand drive) const {
@@ -162,6 +213,7 @@ void Firmware::align_task() {
   hal::RslSample sample{};
   const hal::Status status = board_.rsl.read(sample);
   rsl_.update(sample, status);
+  faults_.update_rsl(sample, status, rsl_.status(), board_.clock.ticks());
   AlignmentSupervisor::Event event{};
   if (align_.update(event)) send_event(event);
 }
@@ -199,9 +251,12 @@ void Firmware::handle(const DecodedCommand& decoded) {
   const Command& c = decoded.command;
   const char* reason = decoded.reason;
   bool accepted = decoded.accepted;
-  if (accepted && c.kind != CommandKind::stop && relay_.state() == RelaySwitch::State::fault) {
-    accepted = false;
-    reason = "relay fault: clear it first";
+  if (accepted) {
+    const char* refusal = fault_refusal(c);
+    if (refusal != nullptr) {
+      accepted = false;
+      reason = refusal;
+    }
   }
   if (accepted && c.kind == CommandKind::jog) {
     const AxisServo& servo = servos_[hal::index(c.axis)];
@@ -219,6 +274,10 @@ void Firmware::handle(const DecodedCommand& decoded) {
         break;
       }
       case CommandKind::start_align: align_.start_align(); break;
+      case CommandKind::clear_fault:
+        clear_fault(reason);
+        accepted = reason == nullptr;
+        break;
       case CommandKind::abort: align_.abort(); break;
       case CommandKind::hold: align_.hold(); break;
       case CommandKind::set_expected_rsl:
@@ -243,6 +302,62 @@ void Firmware::handle(const DecodedCommand& decoded) {
   }
   if (!accepted) ++commands_rejected_;
   send_ack(decoded.seq, decoded.kind, accepted, accepted ? "" : reason);
+}
+
+// Why a command may not run with the faults now active (nullptr: it may).
+const char* Firmware::fault_refusal(const Command& c) const {
+  const bool moves = c.kind == CommandKind::go_to || c.kind == CommandKind::jog;
+  if (c.kind == CommandKind::start_align && faults_.active() != 0) return "fault active: no alignment until it clears";
+  if (!moves) return nullptr;
+  if (faults_.blocks_motion()) return "motion fault active: CLEAR_FAULT (latched) or wait (transient)";
+  for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
+    const auto axis = static_cast<hal::Axis>(i);
+    const int side = faults_.limit_side(axis);
+    if (side == 0 || (c.kind == CommandKind::jog && c.axis != axis)) continue;
+    const Q16_16 from = servos_[i].angle_deg();
+    const Q16_16 to = c.kind == CommandKind::jog ? servos_[i].target_deg() + c.delta_deg : c.target_deg[i];
+    const int direction = to > from ? 1 : to < from ? -1 : 0;
+    if (direction == side) return "limit fault: only motion away from the limit";
+  }
+  return nullptr;
+}
+
+void Firmware::clear_fault(const char*& reason) {
+  const bool relay_was = faults_.is_active(FaultKind::relay);
+  reason = faults_.clear(board_.relay_contact.read_contact(), board_.clock.ticks());
+  if (reason == nullptr && relay_was) relay_.clear_fault();
+  FaultMonitor::Event event{};
+  while (faults_.pop_event(event)) send_fault_event(event);
+}
+
+void Firmware::send_fault_event(const FaultMonitor::Event& event) {
+  char reason_text[64] = {};
+  std::strncpy(reason_text, fault_name(event.kind), sizeof reason_text - 1);
+  aamsg_fault_event_t e{};
+  e.utime = int64_t{event.tick} * 1000;
+  e.kind = static_cast<int8_t>(event.kind);
+  e.raised = event.raised ? 1 : 0;
+  e.axis = event.axis;
+  e.detail = static_cast<int8_t>(event.detail);
+  e.active_mask = static_cast<int32_t>(event.active_mask);
+  e.reason = reason_text;
+  send_record(board_.telemetry, hal::Channel::fault_event, e, aamsg_fault_event_t_encode);
+}
+
+void Firmware::send_fault_status() {
+  aamsg_fault_status_t f{};
+  f.utime = int64_t{board_.clock.ticks()} * 1000;
+  f.active_mask = static_cast<int32_t>(faults_.active());
+  f.latched_mask = static_cast<int32_t>(faults_.active() & kLatchedFaults);
+  f.brake_released = brake_released() ? 1 : 0;
+  for (std::size_t k = 0; k < kFaultKinds; ++k) {
+    const FaultMonitor::Record& r = faults_.record(static_cast<FaultKind>(k));
+    f.raised[k] = static_cast<int32_t>(std::min<uint32_t>(r.raised, 0x7FFFFFFF));
+    f.last_raised_ms[k] = r.raised == 0 ? -1 : static_cast<int32_t>(r.last_tick & 0x7FFFFFFF);
+    f.axis[k] = r.axis;
+    f.detail[k] = static_cast<int8_t>(r.detail);
+  }
+  send_record(board_.telemetry, hal::Channel::fault_status, f, aamsg_fault_status_t_encode);
 }
 
 void Firmware::send_ack(int32_t seq, int8_t kind, bool accepted, const char* reason) {
@@ -300,6 +415,7 @@ void Firmware::telemetry_task() {
   m.alignments = static_cast<int32_t>(a.alignments);
   m.search_legs = static_cast<int32_t>(a.search_legs);
   send_record(board_.telemetry, hal::Channel::align_status, m, aamsg_align_status_t_encode);
+  send_fault_status();
 }
 
 }  // namespace aa::fw

@@ -6,6 +6,7 @@
 
 #include "aa/hal/channels.hpp"
 #include "aamsg/command_ack_t.hpp"
+#include "aamsg/fault_event_t.hpp"
 #include "aamsg/servo_status_t.hpp"
 
 namespace aa::sim {
@@ -25,6 +26,11 @@ void RunSummary::observe_frame(const hal_sim::Frame& frame) {
     aamsg::command_ack_t ack;
     if (ack.decode(frame.bytes.data(), 0, len) < 0) return;
     (ack.result == aamsg::command_ack_t::RESULT_ACCEPTED ? commands_accepted_ : commands_rejected_)++;
+  } else if (frame.channel == static_cast<uint8_t>(hal::Channel::fault_event)) {
+    aamsg::fault_event_t e;
+    if (e.decode(frame.bytes.data(), 0, len) < 0) return;
+    faults_.push_back({{"t_s", static_cast<double>(e.utime) / 1e6}, {"kind", e.reason}, {"raised", e.raised != 0},
+                       {"axis", e.axis}, {"detail", e.detail}});
   } else if (frame.channel == static_cast<uint8_t>(hal::Channel::servo_status)) {
     aamsg::servo_status_t status;
     if (status.decode(frame.bytes.data(), 0, len) >= 0) firmware_tick_work_max_us_ = status.tick_work_max_us;
@@ -71,6 +77,9 @@ void RunSummary::finish(const World& world, double wall_s) {
       {"relay_switches", t.relay_transfers},
       {"hot_switches", t.hot_switches},
       {"hard_stop_contacts", t.hard_stop_contacts},
+      {"past_soft_limit_s", t.past_soft_limit_s},
+      {"peak_motor_current_a", t.peak_motor_current_a},
+      {"faults", faults_},
       {"outage_s", outage_s_},
       {"commands_accepted", commands_accepted_},
       {"commands_rejected", commands_rejected_},

@@ -33,6 +33,7 @@ class RunSummary {
   int commands_accepted_ = 0;
   int commands_rejected_ = 0;
   int firmware_tick_work_max_us_ = -1;  // -1: no firmware ran
+  nlohmann::ordered_json faults_ = nlohmann::json::array();  // fault events, as the firmware sent them
   nlohmann::ordered_json json_;
 };
 

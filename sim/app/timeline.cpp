@@ -5,6 +5,7 @@
 #include "aa/hal/channels.hpp"
 #include "aamsg/align_event_t.hpp"
 #include "aamsg/command_ack_t.hpp"
+#include "aamsg/fault_event_t.hpp"
 #include "aamsg/servo_status_t.hpp"
 
 namespace aa::sim {
@@ -36,6 +37,14 @@ void Timeline::observe(const PlantTruth& t) {
       case EventKind::power_loss:
         std::fprintf(out_, "power loss for %.1f s", e.duration_s);
         break;
+      case EventKind::fault:
+        std::fprintf(out_, "inject fault %s%s%s%s for %.3f s", fault_type_name(e.fault), e.mode == FaultMode::none ? "" : " ",
+                     e.mode == FaultMode::none ? "" : fault_mode_name(e.mode),
+                     e.fault == FaultType::stall || e.fault == FaultType::encoder || e.fault == FaultType::limit_switch
+                         ? (e.axis == 0 ? " on q1" : " on q2")
+                         : "",
+                     e.duration_s);
+        break;
     }
     std::fprintf(out_, "   [RSL %.1f dBm, pointing error %.2f deg]\n", t.rsl_true_dbm, t.pointing_error_deg);
     pending_.pop_back();
@@ -66,6 +75,12 @@ const char* kind_name(int8_t kind) {
     case 1: return "goto";
     case 2: return "jog";
     case 3: return "set_gains";
+    case 4: return "start_align";
+    case 5: return "abort";
+    case 6: return "hold";
+    case 7: return "set_expected_rsl";
+    case 8: return "set_thresholds";
+    case 9: return "clear_fault";
     default: return "?";
   }
 }
@@ -87,6 +102,11 @@ void Timeline::observe_frame(double t_s, const hal_sim::Frame& frame) {
     if (e.decode(frame.bytes.data(), 0, len) < 0) return;
     std::fprintf(out_, "%9.3f s  align: %s -> %s: %s   [RSL %.1f dBm, q %.3f %.3f deg]\n", t_s, mode_name(e.from_mode),
                  mode_name(e.to_mode), e.reason.c_str(), e.rsl_cdbm / 100.0, e.q_mdeg[0] / 1000.0, e.q_mdeg[1] / 1000.0);
+  } else if (frame.channel == static_cast<uint8_t>(hal::Channel::fault_event)) {
+    aamsg::fault_event_t e;
+    if (e.decode(frame.bytes.data(), 0, len) < 0) return;
+    std::fprintf(out_, "%9.3f s  FAULT %s %s%s (detail %d, active 0x%02x)\n", e.utime / 1e6, e.reason.c_str(),
+                 e.raised ? "raised" : "cleared", e.axis == 0 ? " on q1" : e.axis == 1 ? " on q2" : "", e.detail, e.active_mask);
   } else if (frame.channel == static_cast<uint8_t>(hal::Channel::servo_status)) {
     aamsg::servo_status_t status;
     if (status.decode(frame.bytes.data(), 0, len) < 0) return;

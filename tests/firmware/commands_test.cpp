@@ -161,7 +161,7 @@ TEST(Commands, SeqIsEchoedWhateverItsValue) {
 // ---- Rejections with their reasons -------------------------------------------
 
 TEST(Commands, UnknownKindIsRejectedAndEchoed) {
-  for (int kind : {9, 10, 127, -1, -128}) {
+  for (int kind : {10, 11, 127, -1, -128}) {
     aamsg_command_t m = message(static_cast<int8_t>(kind));
     m.seq = 7;
     expect_rejected(decode(m), "unknown command kind", 7, static_cast<int8_t>(kind));
@@ -313,6 +313,7 @@ bool in_range(const DecodedCommand& d) {
     case CommandKind::start_align:
     case CommandKind::abort:
     case CommandKind::hold:
+    case CommandKind::clear_fault:
       return true;
     case CommandKind::set_expected_rsl:
       return c.expected_rsl_cdbm >= -9000 && c.expected_rsl_cdbm <= -1100;

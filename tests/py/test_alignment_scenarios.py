@@ -103,9 +103,17 @@ def test_power_loss_during_search_resumes_from_nv_and_realigns(aa_sim, tmp_path)
     assert "power loss for 3.0 s" in stdout
     # Before the power loss: the slip (8, -3) deg loses the beam and the firmware searches.
     assert events and events[0][1:3] == ("monitor", "acquire") and 20.0 < events[0][0] < 25.0, why
-    # After the restart at 33 s it comes up watching, sees the link still down and searches again
+    # After the restart at 33 s it reports the brownout and holds the brake for 0.5 s (a fault
+    # that clears itself), then comes up watching, sees the link still down and searches again
     # around the position kept in NV storage, then peaks and settles.
     after = [e for e in events if e[0] > 33.0]
+    assert [e[1:3] for e in after[:2]] == [("monitor", "fault"), ("fault", "monitor")], why
+    assert after[1][0] - after[0][0] == pytest.approx(0.5, abs=0.02), why
+    assert s["faults"][:2] == [
+        {"t_s": 33.0, "kind": "brownout", "raised": True, "axis": -1, "detail": 0},
+        {"t_s": 33.499, "kind": "brownout", "raised": False, "axis": -1, "detail": 0},
+    ], why
+    after = after[2:]
     assert after and after[0][1:3] == ("monitor", "acquire") and after[0][0] < 40.0, why
     assert after[-1][2] == "monitor" and after[-1][3] == "aligned on the main beam", why
     assert s["outcome"] == "realigned", why
@@ -115,8 +123,9 @@ def test_power_loss_during_search_resumes_from_nv_and_realigns(aa_sim, tmp_path)
     assert s["hot_switches"] == 0
     assert s["searches"] == 2, why  # one before the power loss, one after
     assert s["realign_time_s"] < 150.0, why  # measured 106.9 s (seed 13): near-field pass, then the whole radius
-    # hard_stop_contacts is not asserted: the supply dropping out at search speed (about
-    # 22 deg/s) lets the horizontal joint coast into its stop (a physical limitation).
+    # The supply dropping out at search speed (about 22 deg/s) used to let the horizontal
+    # joint coast into its stop; the power-off holding brake stops it (docs/plant.md).
+    assert s["hard_stop_contacts"] == 0, why
 
 
 # --- 4. slips: in the main lobe, into the first sidelobe, gross ------------------------------

@@ -181,5 +181,61 @@ TEST(FirmwareSil, WorksAcrossTheTickCounterWrap) {
   EXPECT_EQ(rig.world().truth().hot_switches, 0);
 }
 
+// Start-up, moves of every size on both axes (the servo bench's), combined
+// moves with relay transfers, jogs and a stop: no fault rule may fire.
+TEST(FirmwareSil, NormalOperationRaisesNoFault) {
+  Rig rig;
+  rig.run_s(0.3);
+  const double targets[][2] = {{0.1, 0.0}, {1.0, 0.0}, {10.0, 0.0}, {40.0, 0.0}, {40.0, 0.5},
+                               {-20.0, -10.0}, {0.0, 30.0}, {0.0, -0.05}, {0.0, 0.0}};
+  for (const auto& t : targets) {
+    rig.send(sim::CommandKind::go_to, t[0], t[1]);
+    rig.run_until_idle(rig.world().time_s() + 30.0);
+    EXPECT_NEAR(rig.world().truth().q_deg[0], t[0], 0.02);
+    EXPECT_NEAR(rig.world().truth().q_deg[1], t[1], 0.02);
+  }
+  rig.send(sim::CommandKind::jog, 0.01, 0.0, 1);
+  rig.run_until_idle(rig.world().time_s() + 10.0);
+  rig.send(sim::CommandKind::go_to, -30.0, 5.0);
+  rig.run_s(1.0);
+  rig.send(sim::CommandKind::stop);
+  rig.run_until_idle(rig.world().time_s() + 10.0);
+  const fw::FaultMonitor& faults = rig.host().firmware().faults();
+  for (std::size_t k = 0; k < fw::kFaultKinds; ++k) {
+    EXPECT_EQ(faults.record(static_cast<fw::FaultKind>(k)).raised, 0u) << fw::fault_name(static_cast<fw::FaultKind>(k));
+  }
+  EXPECT_GE(rig.world().truth().relay_transfers, 3);
+  for (const Ack& ack : rig.acks()) EXPECT_TRUE(ack.accepted) << ack.reason;
+}
+
+TEST(FirmwareSil, AJamIsLatchedBrakedAndClearedOnlyByClearFault) {
+  Rig rig(0, "[[event]]\nt_s = 0.8\nkind = \"fault\"\nfault = \"stall\"\naxis = \"az\"\nduration_s = 3.0\n");
+  rig.run_s(0.3);
+  rig.send(sim::CommandKind::go_to, 10.0, 0.0);
+  rig.run_s(0.5 + 0.4);  // the jam at 0.8 s, then the bound (two 200 ms windows)
+  const fw::Firmware& fw = rig.host().firmware();
+  ASSERT_TRUE(fw.faults().is_active(fw::FaultKind::stall));
+  EXPECT_EQ(fw.faults().record(fw::FaultKind::stall).axis, 0);
+  rig.run_s(0.01);
+  EXPECT_EQ(fw.drive().mode, hal::DriveMode::brake);
+  EXPECT_TRUE(rig.world().truth().brake_engaged);
+  EXPECT_EQ(fw.alignment().mode(), fw::AlignMode::fault);
+  rig.send(sim::CommandKind::go_to, 0.0, 0.0);
+  rig.run_s(3.0);  // latched: still there after the jam is gone at 3.8 s
+  EXPECT_TRUE(fw.faults().is_active(fw::FaultKind::stall));
+  rig.send(sim::CommandKind::clear_fault);
+  rig.send(sim::CommandKind::go_to, 0.0, 0.0);
+  rig.run_until_idle(rig.world().time_s() + 20.0);
+  ASSERT_EQ(rig.acks().size(), 4u);
+  EXPECT_TRUE(rig.acks()[0].accepted);
+  EXPECT_FALSE(rig.acks()[1].accepted);
+  EXPECT_EQ(rig.acks()[1].reason, "motion fault active: CLEAR_FAULT (latched) or wait (transient)");
+  EXPECT_TRUE(rig.acks()[2].accepted) << rig.acks()[2].reason;
+  EXPECT_TRUE(rig.acks()[3].accepted) << rig.acks()[3].reason;
+  EXPECT_EQ(fw.faults().active(), 0u);
+  EXPECT_NEAR(rig.world().truth().q_deg[0], 0.0, 0.02);
+  EXPECT_EQ(rig.world().truth().hard_stop_contacts, 0);
+}
+
 }  // namespace
 }  // namespace aa::sil

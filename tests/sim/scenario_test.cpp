@@ -87,7 +87,7 @@ TEST(Scenario, EventErrors) {
   EXPECT_EQ(error_of("[sim]\nduration_s = 10\n[[event]]\nt_s = 20\nkind = \"slip\"\naz_deg = 1\n"),
             "bad.toml:3: event.t_s: 20 s is after the end of the run (sim.duration_s = 10 s)");
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"quake\"\n"),
-            "bad.toml:3: event.kind: 'quake' is not one of slip | drift | wind | rain | power_loss");
+            "bad.toml:3: event.kind: 'quake' is not one of slip | drift | wind | rain | power_loss | fault");
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"slip\"\nrate_mm_h = 3\n"),
             "bad.toml:4: event.slip.rate_mm_h: unknown key");
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"rain\"\nrate_mm_h = 3\n"),
@@ -95,6 +95,28 @@ TEST(Scenario, EventErrors) {
   EXPECT_EQ(error_of("[[event]]\nkind = \"slip\"\n"), "bad.toml:1: event.t_s: missing (required)");
   EXPECT_EQ(error_of("[[drive]]\nt_s = 0\naxis = \"el\"\nvolts = 9\n"),
             "bad.toml:1: drive.volts: 9 V exceeds the supply motors.supply_v = 7.2 V");
+}
+
+TEST(Scenario, FaultEventsAreParsedAndBadOnesNameTheLine) {
+  const auto config = aa::sim::parse_scenario(
+      "[[event]]\nt_s = 1\nkind = \"fault\"\nfault = \"encoder\"\naxis = \"el\"\nmode = \"reversed\"\nduration_s = 2\n", "ok.toml");
+  ASSERT_EQ(config.events.size(), 1u);
+  EXPECT_EQ(config.events[0].kind, aa::sim::EventKind::fault);
+  EXPECT_EQ(config.events[0].fault, aa::sim::FaultType::encoder);
+  EXPECT_EQ(config.events[0].mode, aa::sim::FaultMode::reversed);
+  EXPECT_EQ(config.events[0].axis, 1);
+  EXPECT_DOUBLE_EQ(config.events[0].duration_s, 2.0);
+  const std::string head = "[[event]]\nt_s = 1\nkind = \"fault\"\nduration_s = 1\n";
+  EXPECT_EQ(error_of(head + "fault = \"fire\"\n"),
+            "bad.toml:5: event.fault.fault: 'fire' is not one of stall | encoder | limit_switch | relay | rsl_sensor | brownout | overrun");
+  EXPECT_EQ(error_of(head + "fault = \"encoder\"\n"),
+            "bad.toml:1: event.fault.mode: missing (required for 'encoder': frozen | jump | reversed)");
+  EXPECT_EQ(error_of(head + "fault = \"relay\"\nmode = \"melted\"\n"),
+            "bad.toml:6: event.fault.mode: 'melted' is not one of welded | open (fault 'relay')");
+  EXPECT_EQ(error_of(head + "fault = \"stall\"\nmode = \"stuck\"\n"), "bad.toml:6: event.fault.mode: fault 'stall' takes no mode");
+  EXPECT_EQ(error_of(head + "fault = \"brownout\"\naxis = \"el\"\n"), "bad.toml:6: event.fault.axis: fault 'brownout' takes no axis");
+  EXPECT_EQ(error_of(head + "fault = \"stall\"\naxis = \"x\"\n"), "bad.toml:6: event.fault.axis: 'x' is not one of az | el | q1 | q2");
+  EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"fault\"\nfault = \"stall\"\n"), "bad.toml:1: event.fault.duration_s: missing (required)");
 }
 
 TEST(Scenario, SyntaxErrorNamesTheLine) {

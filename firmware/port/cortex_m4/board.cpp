@@ -155,10 +155,22 @@ hal::Status SerialLink::receive(uint8_t* buf, std::size_t cap, std::size_t& len)
   return hal::Status::ok;
 }
 
+// ---- Watchdog and brake ----------------------------------------------------------------
+void IndependentWatchdog::kick() { g_io.watchdog_kicks = g_io.watchdog_kicks + 1u; }  // IWDG->KR = 0xAAAA
+
+hal::ResetCause IndependentWatchdog::reset_cause() const {
+  const uint32_t cause = g_io.reset_cause;
+  return cause <= static_cast<uint32_t>(hal::ResetCause::software) ? static_cast<hal::ResetCause>(cause)
+                                                                    : hal::ResetCause::power_on;
+}
+
+void GpioBrake::set_released(bool released) { g_io.brake_release = released ? 1u : 0u; }
+
 // ---- The board ----------------------------------------------------------------------
 void CortexM4Board::start() {
   bridge_.set_output(hal::DriveMode::coast, 0);
   relay_.set_energized(false);
+  brake_.set_released(false);
   cycles_.start();
   clock_.start();
 }

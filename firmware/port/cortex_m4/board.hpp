@@ -41,6 +41,10 @@ struct BoardIo {
   volatile uint32_t bridge_mode;  // hal::DriveMode on the bridge's enable/direction pins
   volatile uint32_t bridge_duty;  // TIM1->CCR1, ARR = hal::kDutyFullQ15
   volatile uint32_t relay_coil;   // GPIO ODR: 1 = coil energised (vertical motor selected)
+  volatile uint32_t brake_release;  // GPIO ODR: 1 = holding-brake coil powered (released); floats to 0 in reset
+  // Watchdog (IWDG->KR writes) and the reset flags (RCC->CSR), as hal::ResetCause.
+  volatile uint32_t watchdog_kicks;
+  volatile uint32_t reset_cause;
   // Serial link (USART1 with DMA in a real port; one frame deep here).
   volatile uint32_t command_len;  // != 0: a command frame of that many bytes is waiting in command_frame
   volatile uint8_t command_frame[hal::kMaxFrameBytes];
@@ -104,6 +108,17 @@ class GpioLimitSwitches final : public hal::LimitSwitches, StaticOnly {
   uint8_t read_pressed() override;
 };
 
+class IndependentWatchdog final : public hal::Watchdog, StaticOnly {
+ public:
+  void kick() override;
+  hal::ResetCause reset_cause() const override;
+};
+
+class GpioBrake final : public hal::HoldingBrake, StaticOnly {
+ public:
+  void set_released(bool released) override;
+};
+
 class EmulatedEeprom final : public hal::NvStorage, StaticOnly {
  public:
   std::size_t size_bytes() const override { return kNvBytes; }
@@ -127,7 +142,7 @@ class CortexM4Board {
   CortexM4Board(const CortexM4Board&) = delete;
   CortexM4Board& operator=(const CortexM4Board&) = delete;
 
-  // Outputs to their safe state (bridge coast, coil off), then the cycle
+  // Outputs to their safe state (bridge coast, coil off, brake engaged), then the cycle
   // counter and the SysTick interrupt.
   void start();
   hal::Board& hal() { return board_; }
@@ -143,7 +158,9 @@ class CortexM4Board {
   GpioLimitSwitches limits_;
   EmulatedEeprom nv_;
   SerialLink link_;
-  hal::Board board_{clock_, cycles_, encoders_, bridge_, relay_, relay_, rsl_, limits_, nv_, link_, link_};
+  IndependentWatchdog watchdog_;
+  GpioBrake brake_;
+  hal::Board board_{clock_, cycles_, encoders_, bridge_, relay_, relay_, rsl_, limits_, nv_, link_, link_, watchdog_, brake_};
 };
 
 }  // namespace aa::port::cm4

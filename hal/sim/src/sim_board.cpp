@@ -16,7 +16,9 @@ uint32_t SimClock::ticks() const {
 
 uint32_t SimCycleCounter::cycles() const {
   const auto ns = std::chrono::steady_clock::now().time_since_epoch();
-  return static_cast<uint32_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(ns).count());
+  offset_ns_ += extra_ns_;
+  return static_cast<uint32_t>(static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(ns).count()) +
+                               offset_ns_);
 }
 
 hal::Status SimEncoders::read_counts(hal::Axis axis, int32_t& counts) {
@@ -82,10 +84,12 @@ SimBoard::SimBoard(sim::World& world, uint32_t start_ticks)
       motor_(world),
       relay_(world),
       rsl_(world),
-      limits_(world) {}
+      limits_(world),
+      watchdog_(clock_),
+      brake_(world) {}
 
 hal::Board SimBoard::board() {
-  return {clock_, cycles_, encoders_, motor_, relay_, relay_, rsl_, limits_, nv_, telemetry_, commands_};
+  return {clock_, cycles_, encoders_, motor_, relay_, relay_, rsl_, limits_, nv_, telemetry_, commands_, watchdog_, brake_};
 }
 
 }  // namespace aa::hal_sim

@@ -84,6 +84,7 @@ MotorConstants motor_constants(const MotorParams& p) {
   require(p.kt_over_ra_nm_per_v > 0.0, "MotorParams: kt_over_ra_nm_per_v must be > 0");
   require(p.kb_vs_per_rad > 0.0, "MotorParams: kb_vs_per_rad must be > 0");
   require(p.motors_in_parallel >= 1, "MotorParams: motors_in_parallel must be >= 1");
+  require(p.brake_torque_nm >= 0.0 && p.brake_engage_s >= 0.0, "MotorParams: brake torque and engage time must be >= 0");
 
   MotorConstants c{};
   c.gear_ratio = static_cast<double>(p.gear_motor_teeth) / p.gear_load_teeth;
@@ -127,7 +128,19 @@ void GearedMotorAxis::step(double dt_s, Terminal terminal, double volts) {
   require(dt_s > 0.0, "GearedMotorAxis::step: dt_s must be > 0");
   const double v = terminal == Terminal::driven ? std::clamp(volts, -supply_v_, supply_v_) : 0.0;
   const Discretization& d = discretization(dt_s, terminal);
+  const Eigen::Vector2d before = x_;
   x_ = d.phi * x_ + d.gamma * v;
+  if (brake_engaged_) brake_engaged_for_s_ += dt_s;
+  if (jammed_) {
+    x_ << before(0), 0.0;
+  } else if (brake_acting()) {
+    // Coulomb friction: slows the shaft by at most T/Jm dt and holds it at
+    // rest; the angle follows the mean rate over the step.
+    const double dw = params_.brake_torque_nm / constants_.jm_kgm2 * dt_s;
+    const double w = x_(1);
+    x_(1) = std::abs(w) <= dw ? 0.0 : w - std::copysign(dw, w);
+    x_(0) = before(0) + 0.5 * (before(1) + x_(1)) * dt_s;
+  }
   last_terminal_ = terminal;
   last_volts_ = v;
   apply_hard_stops();
@@ -146,6 +159,11 @@ void GearedMotorAxis::apply_hard_stops() {
   }
   if (now != Stop::none && now != stop_) ++hard_stop_contacts_;
   stop_ = now;
+}
+
+void GearedMotorAxis::set_brake(bool engaged) {
+  if (engaged && !brake_engaged_) brake_engaged_for_s_ = 0.0;
+  brake_engaged_ = engaged;
 }
 
 void GearedMotorAxis::set_load_angle_rad(double q_rad) {

@@ -25,7 +25,7 @@ bool RelayModel::contact_closed() const {
 }
 
 hal::RelayContact RelayModel::contact() const {
-  if (!contact_closed()) return hal::RelayContact::open;
+  if (!contact_closed() || fault_ == ContactFault::open) return hal::RelayContact::open;
   return armature_ == 0.0 ? hal::RelayContact::horizontal : hal::RelayContact::vertical;
 }
 
@@ -35,7 +35,8 @@ void RelayModel::step(double dt_s, double common_current_a, bool driver_active) 
   const double stroke_s = coil_ ? params_.operate_s : params_.release_s;
   int breaks_and_makes = 0;
 
-  if (!in_transit_ && armature_ != target) {
+  const bool welded = fault_ == ContactFault::welded && !in_transit_;
+  if (!in_transit_ && armature_ != target && !welded) {
     // Leaving a contact starts a transfer; it breaks now unless in a bounce gap.
     if (contact_closed()) ++breaks_and_makes;
     in_transit_ = true;

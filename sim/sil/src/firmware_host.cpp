@@ -52,6 +52,10 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.relay.operate_ms = ms_ceil(scenario.relay.operate_s);
   config.relay.release_ms = ms_ceil(scenario.relay.release_s);
   config.relay.bounce_ms = ms_ceil(scenario.relay.bounce_s);
+  const int32_t soft_limit_mdeg = milli(scenario.mount.soft_limit_deg);
+  for (fw::ServoConfig& servo : config.servo) servo.soft_limit_deg = fw::Q16_16::from_ratio(soft_limit_mdeg, 1000);
+  config.commands.soft_limit_mdeg = soft_limit_mdeg;
+  config.align.soft_limit_mdeg = soft_limit_mdeg;
   return config;
 }
 
@@ -62,6 +66,7 @@ aamsg::command_t to_command(const sim::CommandEntry& entry, int32_t seq) {
   c.axis = static_cast<int8_t>(entry.axis);
   switch (entry.kind) {
     case sim::CommandKind::stop: c.kind = aamsg::command_t::KIND_STOP; break;
+    case sim::CommandKind::clear_fault: c.kind = aamsg::command_t::KIND_CLEAR_FAULT; break;
     case sim::CommandKind::go_to:
       c.kind = aamsg::command_t::KIND_GOTO;
       c.q_mdeg[0] = milli(entry.q1_deg);
@@ -93,10 +98,39 @@ FirmwareHost::FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, 
   std::stable_sort(scheduled_.begin(), scheduled_.end(),
                    [](const sim::CommandEntry& a, const sim::CommandEntry& b) { return a.t_s < b.t_s; });
   for (const auto& e : world.config().events) {
-    if (e.kind == sim::EventKind::power_loss) power_losses_.push_back(e);
+    // A brownout is a short supply loss: the brown-out detector holds the processor in reset.
+    const bool fault = e.kind == sim::EventKind::fault;
+    if (e.kind == sim::EventKind::power_loss || (fault && e.fault == sim::FaultType::brownout)) power_losses_.push_back(e);
+    if (fault && e.fault == sim::FaultType::overrun) overruns_.push_back(e);
   }
-  std::stable_sort(power_losses_.begin(), power_losses_.end(),
-                   [](const sim::Event& a, const sim::Event& b) { return a.t_s < b.t_s; });
+  const auto by_time = [](const sim::Event& a, const sim::Event& b) { return a.t_s < b.t_s; };
+  std::stable_sort(power_losses_.begin(), power_losses_.end(), by_time);
+  std::stable_sort(overruns_.begin(), overruns_.end(), by_time);
+}
+
+// A cold start: everything but NV storage (and the board's reset flags) is new.
+void FirmwareHost::restart(hal::ResetCause cause) {
+  board_.watchdog().reset(cause);
+  firmware_.reset();
+  firmware_.emplace(hal_board_);
+  init_status_ = firmware_->init(config_);
+  ++restarts_;
+}
+
+void FirmwareHost::run_overruns(double now_s, double half_step_s) {
+  if (next_overrun_ < overruns_.size() && overruns_[next_overrun_].t_s <= now_s + half_step_s) {
+    const sim::Event& e = overruns_[next_overrun_++];
+    if (e.mode == sim::FaultMode::hang) {
+      hung_ = true;  // lasts until the watchdog resets the processor
+    } else {
+      board_.cycles().set_extra_us_per_read(static_cast<uint32_t>(e.work_us));
+      overrun_end_s_ = now_s + e.duration_s;
+    }
+  }
+  if (overrun_end_s_ >= 0 && now_s + half_step_s >= overrun_end_s_) {
+    board_.cycles().set_extra_us_per_read(0);
+    overrun_end_s_ = -1.0;
+  }
 }
 
 void FirmwareHost::send(const aamsg::command_t& command) {
@@ -120,15 +154,27 @@ void FirmwareHost::before_step() {
     power_back_s_ = now_s + power_losses_[next_power_loss_++].duration_s;
     world_.set_driver(hal::DriveMode::coast, 0);
     world_.set_relay_coil(false);
+    world_.set_supply(false);  // the holding brake engages
   }
   if (power_back_s_ >= 0) {
     if (now_s + half_step_s < power_back_s_) return;
     power_back_s_ = -1.0;
-    firmware_.reset();
-    firmware_.emplace(hal_board_);  // a cold start: everything but NV storage is new
-    init_status_ = firmware_->init(config_);
+    hung_ = false;
+    world_.set_supply(true);
+    restart(hal::ResetCause::brownout);
   }
-  if (world_.steps() % steps_per_tick_ == 0) firmware_->tick();
+  run_overruns(now_s, half_step_s);
+  if (world_.steps() % steps_per_tick_ != 0) return;
+  if (board_.watchdog().expired()) {
+    // The reset floats every output: bridge off, coil off, brake engaged.
+    world_.set_driver(hal::DriveMode::coast, 0);
+    world_.set_relay_coil(false);
+    world_.set_brake_released(false);
+    hung_ = false;
+    ++watchdog_resets_;
+    restart(hal::ResetCause::watchdog);
+  }
+  if (!hung_) firmware_->tick();
 }
 
 }  // namespace aa::sil

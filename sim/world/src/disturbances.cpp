@@ -57,6 +57,7 @@ BaseRotation Disturbances::base_rotation_at(double t_s) const {
       }
       case EventKind::rain:
       case EventKind::power_loss:
+      case EventKind::fault:
         break;
     }
   }

@@ -1,5 +1,6 @@
 #include "aa/sim/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -117,6 +118,8 @@ void add_motor_keys(std::vector<KeyBinding>& keys, const std::string& p, plant::
   keys.push_back(number(p + ".kt_over_ra", m.kt_over_ra_nm_per_v, 1e-5, 10, "N m/V", "torque constant over armature resistance"));
   keys.push_back(number(p + ".kb_vs", m.kb_vs_per_rad, 1e-4, 10, "V s/rad", "back-emf constant (= Kt in SI)"));
   keys.push_back(number(p + ".motors", m.motors_in_parallel, 1, 4, "count", "motors in parallel on this axis"));
+  keys.push_back(number(p + ".brake_torque_nm", m.brake_torque_nm, 0, 100, "N m", "power-off holding brake torque per motor shaft (0: none)"));
+  keys.push_back(number(p + ".brake_engage_s", m.brake_engage_s, 0, 1, "s", "brake engages this long after its coil loses power"));
 }
 
 std::vector<KeyBinding> bindings(ScenarioConfig& c) {
@@ -171,6 +174,7 @@ std::vector<KeyBinding> bindings(ScenarioConfig& c) {
   k.push_back(number("mount.q2_init_deg", c.mount.q2_init_deg, -45, 45, "deg", "vertical joint angle at start"));
   k.push_back(number("mount.limit_switch_deg", c.mount.travel.limit_switch_deg, 1, 90, "deg", "limit switches at +/- this angle"));
   k.push_back(number("mount.hard_stop_deg", c.mount.travel.hard_stop_deg, 1, 95, "deg", "mechanical stops at +/- this angle"));
+  k.push_back(number("mount.soft_limit_deg", c.mount.soft_limit_deg, 1, 90, "deg", "firmware soft limits at +/- this angle (inside the limit switches)"));
   return k;
 }
 
@@ -215,8 +219,49 @@ const std::map<std::string, std::pair<EventKind, std::vector<EventField>>>& even
       {"power_loss",
        {EventKind::power_loss,
         {{"duration_s", &Event::duration_s, 0.001, 86400, true, "s", "supply off: firmware, bridge and relay coil dead"}}}},
+      {"fault",
+       {EventKind::fault,
+        {{"duration_s", &Event::duration_s, 0.001, 86400, true, "s", "how long the fault lasts (hang: until the watchdog resets)"},
+         {"work_us", &Event::work_us, 1, 1e6, false, "us", "overrun slow: extra work per cycle-counter read"}}}},
   };
   return schema;
+}
+
+struct FaultSpec {
+  FaultType type;
+  bool has_axis;
+  std::vector<FaultMode> modes;  // empty: takes no mode
+};
+
+const std::vector<std::pair<std::string, FaultSpec>>& fault_schema() {
+  static const std::vector<std::pair<std::string, FaultSpec>> schema = {
+      {"stall", {FaultType::stall, true, {}}},
+      {"encoder", {FaultType::encoder, true, {FaultMode::frozen, FaultMode::jump, FaultMode::reversed}}},
+      {"limit_switch", {FaultType::limit_switch, true, {}}},
+      {"relay", {FaultType::relay, false, {FaultMode::welded, FaultMode::open}}},
+      {"rsl_sensor", {FaultType::rsl_sensor, false, {FaultMode::stuck, FaultMode::rail, FaultMode::silent}}},
+      {"brownout", {FaultType::brownout, false, {}}},
+      {"overrun", {FaultType::overrun, false, {FaultMode::slow, FaultMode::hang}}},
+  };
+  return schema;
+}
+
+std::string joined(const std::vector<std::string>& words) {
+  std::string out;
+  for (const auto& w : words) out += (out.empty() ? "" : " | ") + w;
+  return out;
+}
+
+std::string fault_names() {
+  std::vector<std::string> names;
+  for (const auto& [name, spec] : fault_schema()) names.push_back(name);
+  return joined(names);
+}
+
+std::string mode_names(const FaultSpec& spec) {
+  std::vector<std::string> names;
+  for (const FaultMode m : spec.modes) names.emplace_back(fault_mode_name(m));
+  return joined(names);
 }
 
 using CommandField = FieldSpec<CommandEntry>;
@@ -229,6 +274,7 @@ const std::map<std::string, std::pair<CommandKind, std::vector<CommandField>>>& 
          {"q2_deg", &CommandEntry::q2_deg, -kAny, kAny, true, "deg", "vertical target (the firmware checks its range)"}}}},
       {"jog", {CommandKind::jog, {{"delta_deg", &CommandEntry::delta_deg, -kAny, kAny, true, "deg", "relative move of the axis"}}}},
       {"stop", {CommandKind::stop, {}}},
+      {"clear_fault", {CommandKind::clear_fault, {}}},
       {"set_gains",
        {CommandKind::set_gains,
         {{"kp_v_per_deg", &CommandEntry::kp_v_per_deg, -kAny, kAny, true, "V/deg", "servo proportional gain"},
@@ -291,6 +337,41 @@ std::string read_word(const toml::table& entry, const std::string& source, const
   return s->get();
 }
 
+// The words of a fault event: fault, axis, mode; numbers go through the schema.
+void read_fault_words(const toml::table& entry, const std::string& source, Event& event) {
+  const std::string name = read_word(entry, source, "event.fault", "fault");
+  const auto found = std::find_if(fault_schema().begin(), fault_schema().end(), [&](const auto& f) { return f.first == name; });
+  if (found == fault_schema().end()) {
+    fail(where_of(source, *entry.get("fault")), "event.fault.fault", "'" + name + "' is not one of " + fault_names());
+  }
+  const FaultSpec& spec = found->second;
+  event.fault = spec.type;
+  if (const auto* axis = entry.get("axis")) {
+    const std::string key = "event.fault.axis";
+    if (!spec.has_axis) fail(where_of(source, *axis), key, "fault '" + name + "' takes no axis");
+    const std::string word = read_word(entry, source, "event.fault", "axis");
+    if (word != "az" && word != "el" && word != "q1" && word != "q2") {
+      fail(where_of(source, *axis), key, "'" + word + "' is not one of az | el | q1 | q2");
+    }
+    event.axis = word == "el" || word == "q2" ? 1 : 0;
+  }
+  const auto* mode = entry.get("mode");
+  if (spec.modes.empty()) {
+    if (mode != nullptr) fail(where_of(source, *mode), "event.fault.mode", "fault '" + name + "' takes no mode");
+    return;
+  }
+  if (mode == nullptr) fail(where_of(source, entry), "event.fault.mode", "missing (required for '" + name + "': " + mode_names(spec) + ")");
+  const std::string word = read_word(entry, source, "event.fault", "mode");
+  for (const FaultMode m : spec.modes) {
+    if (word == fault_mode_name(m)) {
+      event.mode = m;
+      return;
+    }
+  }
+  fail(where_of(source, *mode), "event.fault.mode", "'" + word + "' is not one of " + mode_names(spec) + " (fault '" + name + "')");
+}
+
+
 void read_events(const toml::array& array, const std::string& source, ScenarioConfig& config) {
   for (const auto& node : array) {
     const auto& entry = as_entry_table(node, source, "event");
@@ -298,13 +379,18 @@ void read_events(const toml::array& array, const std::string& source, ScenarioCo
     const auto found = event_schema().find(kind);
     if (found == event_schema().end()) {
       fail(where_of(source, *entry.get("kind")), "event.kind",
-           "'" + kind + "' is not one of slip | drift | wind | rain | power_loss");
+           "'" + kind + "' is not one of slip | drift | wind | rain | power_loss | fault");
     }
     Event event;
     event.kind = found->second.first;
     event.t_s = read_time(entry, source, "event");
     event.line = static_cast<int>(entry.source().begin.line);
-    read_fields(entry, source, "event." + kind, found->second.second, {"kind", "t_s"}, event);
+    std::vector<std::string> handled = {"kind", "t_s"};
+    if (event.kind == EventKind::fault) {
+      read_fault_words(entry, source, event);
+      handled.insert(handled.end(), {"fault", "axis", "mode"});
+    }
+    read_fields(entry, source, "event." + kind, found->second.second, handled, event);
     config.events.push_back(event);
   }
 }
@@ -331,7 +417,7 @@ void read_commands(const toml::array& array, const std::string& source, Scenario
     const std::string kind = read_word(entry, source, "command", "kind");
     const auto found = command_schema().find(kind);
     if (found == command_schema().end()) {
-      fail(where_of(source, *entry.get("kind")), "command.kind", "'" + kind + "' is not one of goto | jog | stop | set_gains");
+      fail(where_of(source, *entry.get("kind")), "command.kind", "'" + kind + "' is not one of goto | jog | stop | set_gains | clear_fault");
     }
     CommandEntry command;
     command.kind = found->second.first;
@@ -453,6 +539,33 @@ void validate(const ScenarioConfig& config) {
     fail({config.source}, "mount.hard_stop_deg", "must be beyond mount.limit_switch_deg");
   }
   if (config.rsl.min_dbm >= config.rsl.max_dbm) fail({config.source}, "rsl.min_dbm", "must be below rsl.max_dbm");
+  if (config.mount.soft_limit_deg >= config.mount.travel.limit_switch_deg) {
+    fail({config.source}, "mount.soft_limit_deg", "must be inside mount.limit_switch_deg");
+  }
+}
+
+const char* fault_type_name(FaultType type) {
+  for (const auto& [name, spec] : fault_schema()) {
+    if (spec.type == type) return name.c_str();
+  }
+  return "?";
+}
+
+const char* fault_mode_name(FaultMode mode) {
+  switch (mode) {
+    case FaultMode::none: return "none";
+    case FaultMode::frozen: return "frozen";
+    case FaultMode::jump: return "jump";
+    case FaultMode::reversed: return "reversed";
+    case FaultMode::welded: return "welded";
+    case FaultMode::open: return "open";
+    case FaultMode::stuck: return "stuck";
+    case FaultMode::rail: return "rail";
+    case FaultMode::silent: return "silent";
+    case FaultMode::slow: return "slow";
+    case FaultMode::hang: return "hang";
+  }
+  return "?";
 }
 
 std::vector<KeyDoc> list_keys() {
@@ -466,6 +579,13 @@ std::vector<KeyDoc> list_keys() {
                       std::string(f.meaning) + " (" + format_number(f.lo) + " .. " + format_number(f.hi) + ")"});
     }
   }
+  docs.push_back({"event.fault.fault", "required", "-", fault_names()});
+  docs.push_back({"event.fault.axis", "az", "-", "stall, encoder, limit_switch: az | el (or q1 | q2)"});
+  std::string modes;
+  for (const auto& [name, spec] : fault_schema()) {
+    if (!spec.modes.empty()) modes += (modes.empty() ? "" : "; ") + name + ": " + mode_names(spec);
+  }
+  docs.push_back({"event.fault.mode", "-", "-", "required for " + modes});
   for (const auto& [kind, entry] : command_schema()) {
     docs.push_back({"command." + kind + ".t_s", "-", "s", "when the operator sends it (required)"});
     if (entry.first == CommandKind::jog || entry.first == CommandKind::set_gains) {

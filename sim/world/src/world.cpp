@@ -1,5 +1,6 @@
 #include "aa/sim/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -29,6 +30,11 @@ World::World(const ScenarioConfig& config)
       link_(config.link),
       rsl_sensor_(config.rsl, config.sim.seed),
       disturbances_(config.events, config.sim.seed) {
+  for (const Event& e : config.events) {
+    const bool board_fault = e.fault == FaultType::brownout || e.fault == FaultType::overrun;
+    if (e.kind == EventKind::fault && !board_fault) faults_pending_.push_back(e);
+  }
+  std::stable_sort(faults_pending_.begin(), faults_pending_.end(), [](const Event& a, const Event& b) { return a.t_s > b.t_s; });
   axis_h_.set_load_angle_rad(config.mount.q1_init_deg * kDegToRad);
   axis_v_.set_load_angle_rad(config.mount.q2_init_deg * kDegToRad);
   update_truth();
@@ -43,6 +49,95 @@ void World::set_driver(hal::DriveMode mode, uint16_t duty_q15) {
 
 void World::set_relay_coil(bool energized) { relay_.set_coil(energized); }
 
+void World::set_brake_released(bool released) {
+  brake_released_ = released;
+  apply_brake();
+}
+
+void World::set_supply(bool powered) {
+  powered_ = powered;
+  apply_brake();
+}
+
+void World::apply_brake() {
+  const bool engaged = !(powered_ && brake_released_);
+  axis_h_.set_brake(engaged);
+  axis_v_.set_brake(engaged);
+}
+
+void World::start_fault(const Event& e) {
+  const std::size_t axis = static_cast<std::size_t>(e.axis);
+  const auto hal_axis = static_cast<hal::Axis>(e.axis);
+  plant::GearedMotorAxis& motor = axis == 0 ? axis_h_ : axis_v_;
+  switch (e.fault) {
+    case FaultType::stall: motor.set_jammed(true); break;
+    case FaultType::encoder:
+      encoder_base_[axis] = true_encoder_counts(hal_axis);
+      encoder_fault_[axis] = e.mode == FaultMode::frozen ? EncoderFault::frozen
+                             : e.mode == FaultMode::reversed ? EncoderFault::reversed
+                                                             : EncoderFault::offset;
+      // A jump: the counter loses a motor turn's worth of counts at once.
+      if (e.mode == FaultMode::jump) encoder_base_[axis] = (axis == 0 ? config_.encoder_h : config_.encoder_v).counts_per_rev;
+      break;
+    case FaultType::limit_switch: {
+      // The switch at the end the joint is nearer to (high at q = 0).
+      const bool high = (axis == 0 ? axis_h_ : axis_v_).load_angle_rad() >= 0.0;
+      forced_limits_ |= axis == 0 ? (high ? hal::kLimitQ1High : hal::kLimitQ1Low) : (high ? hal::kLimitQ2High : hal::kLimitQ2Low);
+      break;
+    }
+    case FaultType::relay:
+      relay_.set_fault(e.mode == FaultMode::welded ? plant::RelayModel::ContactFault::welded : plant::RelayModel::ContactFault::open);
+      break;
+    case FaultType::rsl_sensor:
+      rsl_fault_ = e.mode;
+      rsl_frozen_ = rsl_sensor_.sample();
+      break;
+    case FaultType::brownout:
+    case FaultType::overrun: break;
+  }
+}
+
+void World::end_fault(const Event& e) {
+  const std::size_t axis = static_cast<std::size_t>(e.axis);
+  switch (e.fault) {
+    case FaultType::stall: (axis == 0 ? axis_h_ : axis_v_).set_jammed(false); break;
+    case FaultType::encoder: encoder_fault_[axis] = EncoderFault::none; break;
+    case FaultType::limit_switch: forced_limits_ = 0; break;
+    case FaultType::relay: relay_.set_fault(plant::RelayModel::ContactFault::none); break;
+    case FaultType::rsl_sensor: rsl_fault_ = FaultMode::none; break;
+    case FaultType::brownout:
+    case FaultType::overrun: break;
+  }
+}
+
+void World::inject_faults() {
+  const double now_s = time_s();
+  while (!faults_pending_.empty() && faults_pending_.back().t_s <= now_s + 0.5 * step_s_) {
+    start_fault(faults_pending_.back());
+    faults_active_.push_back({faults_pending_.back(), faults_pending_.back().t_s + faults_pending_.back().duration_s});
+    faults_pending_.pop_back();
+  }
+  for (auto it = faults_active_.begin(); it != faults_active_.end();) {
+    if (it->end_s <= now_s + 0.5 * step_s_) {
+      end_fault(it->event);
+      it = faults_active_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+hal::RslSample World::rsl_sample() const {
+  hal::RslSample sample = rsl_sensor_.sample();
+  switch (rsl_fault_) {
+    case FaultMode::stuck: sample.code = rsl_frozen_.code; break;    // conversions go on, the level does not
+    case FaultMode::rail: sample.code = 0; break;                    // an open input reads the bottom rail
+    case FaultMode::silent: sample = rsl_frozen_; break;             // no new conversions
+    default: break;
+  }
+  return sample;
+}
+
 double World::bridge_volts() const {
   const double fraction = static_cast<double>(duty_q15_) / hal::kDutyFullQ15;
   switch (drive_mode_) {
@@ -55,6 +150,7 @@ double World::bridge_volts() const {
 }
 
 void World::step() {
+  inject_faults();
   // The bridge output reaches the axis whose contact is closed; the other
   // axis (and both while the contacts are in transit) is open-circuited.
   const bool driving = drive_mode_ != hal::DriveMode::coast;
@@ -96,6 +192,14 @@ void World::update_truth() {
   t.hot_switches = relay_.hot_switches();
   t.hard_stop_contacts = axis_h_.hard_stop_contacts() + axis_v_.hard_stop_contacts();
   t.limit_switches = limit_switches();
+  t.brake_engaged = axis_h_.brake_acting();
+  for (const double q : t.q_deg) {
+    if (steps_ > 0 && std::abs(q) > config_.mount.soft_limit_deg) {
+      t.past_soft_limit_s += step_s_;
+      break;
+    }
+  }
+  for (const double i : t.motor_current_a) t.peak_motor_current_a = std::max(t.peak_motor_current_a, std::abs(i));
 
   t.base = disturbances_.base_rotation_at(t.t_s);
   const Eigen::Vector3d boresight = plant::base_rotation(t.base.az_deg * kDegToRad, t.base.el_deg * kDegToRad) *
@@ -108,9 +212,23 @@ void World::update_truth() {
   t.rsl_true_dbm = link_.rsl_dbm(t.rx_gain_dbi, t.rain_rate_mm_h);
 }
 
-int32_t World::encoder_counts(hal::Axis axis) const {
+int32_t World::true_encoder_counts(hal::Axis axis) const {
   return axis == hal::Axis::q1 ? encoder_h_.counts(axis_h_.motor_angle_rad())
                                : encoder_v_.counts(axis_v_.motor_angle_rad());
+}
+
+int32_t World::encoder_counts(hal::Axis axis) const {
+  const std::size_t i = hal::index(axis);
+  const int32_t counts = true_encoder_counts(axis);
+  // In uint32: the counter wraps like the hardware one.
+  const auto u = [](int32_t x) { return static_cast<uint32_t>(x); };
+  switch (encoder_fault_[i]) {
+    case EncoderFault::frozen: return encoder_base_[i];
+    case EncoderFault::offset: return static_cast<int32_t>(u(counts) + u(encoder_base_[i]));
+    case EncoderFault::reversed: return static_cast<int32_t>(2u * u(encoder_base_[i]) - u(counts));
+    case EncoderFault::none: break;
+  }
+  return counts;
 }
 
 uint8_t World::limit_switches() const {
@@ -119,7 +237,7 @@ uint8_t World::limit_switches() const {
   if (axis_h_.limit_high_pressed()) bits |= hal::kLimitQ1High;
   if (axis_v_.limit_low_pressed()) bits |= hal::kLimitQ2Low;
   if (axis_v_.limit_high_pressed()) bits |= hal::kLimitQ2High;
-  return bits;
+  return static_cast<uint8_t>(bits | forced_limits_);
 }
 
 }  // namespace aa::sim

@@ -93,6 +93,8 @@ class AxisServo {
   hal::Status move_to(Q16_16 target_deg);
   // Brakes along the reference to the nearest stopping point, then holds there.
   void stop();
+  // Drive off now (a fault): idle, the caller brakes the bridge.
+  void halt() { state_ = ServoState::idle; }
   // New gains; bumpless (the PID keeps its state).
   hal::Status set_pid(const PidConfig& pid);
 

@@ -13,7 +13,7 @@ namespace aa::fw {
 
 enum class CommandKind : int8_t {
   stop = 0, go_to = 1, jog = 2, set_gains = 3,
-  start_align = 4, abort = 5, hold = 6, set_expected_rsl = 7, set_thresholds = 8,
+  start_align = 4, abort = 5, hold = 6, set_expected_rsl = 7, set_thresholds = 8, clear_fault = 9,
 };
 
 struct GainsCommand {

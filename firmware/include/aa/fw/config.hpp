@@ -5,6 +5,7 @@
 #include "aa/fw/alignment.hpp"
 #include "aa/fw/axis_servo.hpp"
 #include "aa/fw/commands.hpp"
+#include "aa/fw/fault_monitor.hpp"
 #include "aa/fw/fixed_point.hpp"
 #include "aa/fw/relay_switch.hpp"
 #include "aa/fw/rsl_monitor.hpp"
@@ -20,6 +21,7 @@ struct FirmwareConfig {
   CommandLimits commands{};
   RslMonitor::Config rsl{};
   AlignmentSupervisor::Config align{};
+  FaultMonitor::Config faults{};
   std::size_t nv_position_offset = 0;  // where the last good position lives in NV storage
 };
 

@@ -13,6 +13,7 @@
 #include "aa/fw/axis_servo.hpp"
 #include "aa/fw/commands.hpp"
 #include "aa/fw/config.hpp"
+#include "aa/fw/fault_monitor.hpp"
 #include "aa/fw/nv_position.hpp"
 #include "aa/fw/relay_switch.hpp"
 #include "aa/fw/rsl_monitor.hpp"
@@ -46,6 +47,7 @@ class Firmware final : public MotionPort {
   uint32_t commands_rejected() const { return commands_rejected_; }
   const AlignmentSupervisor& alignment() const { return align_; }
   const RslMonitor& rsl() const { return rsl_; }
+  const FaultMonitor& faults() const { return faults_; }
 
   // The tasks (public for the task table; a board calls only tick()).
   void servo_task();
@@ -59,7 +61,8 @@ class Firmware final : public MotionPort {
   bool moving() const override { return motion_ != Motion::idle; }
   int32_t angle_mdeg(hal::Axis axis) const override;
   hal::Axis connected_axis() const override { return relay_.target(); }
-  bool fault() const override { return relay_.state() == RelaySwitch::State::fault; }
+  // Any active fault stops the automatic alignment (docs/faults.md).
+  bool fault() const override { return faults_.active() != 0; }
 
  private:
   struct Leg {
@@ -75,6 +78,13 @@ class Firmware final : public MotionPort {
   Q16_16 volts_of(DriveCommand drive) const;
   void send_ack(int32_t seq, int8_t kind, bool accepted, const char* reason);
   void send_event(const AlignmentSupervisor::Event& event);
+  void watch_faults();
+  void halt();
+  bool brake_released() const;
+  const char* fault_refusal(const Command& command) const;
+  void clear_fault(const char*& reason);
+  void send_fault_event(const FaultMonitor::Event& event);
+  void send_fault_status();
 
   hal::Board& board_;
   FirmwareConfig config_{};
@@ -84,6 +94,7 @@ class Firmware final : public MotionPort {
   RslMonitor rsl_;
   NvPosition nv_position_;
   AlignmentSupervisor align_;
+  FaultMonitor faults_;
   Scheduler<Firmware, kTaskCount> scheduler_;
   Motion motion_ = Motion::idle;
   std::array<Leg, hal::kAxisCount> legs_{};

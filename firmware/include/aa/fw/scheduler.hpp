@@ -50,11 +50,14 @@ class Scheduler {
     }
     const uint32_t tick_us = (cycles_.cycles() - tick_start) / cycles_.cycles_per_us();
     if (tick_us > max_tick_us_) max_tick_us_ = tick_us;
+    last_tick_us_ = tick_us;
     ++tick_;
   }
 
   uint32_t tick() const { return tick_; }
   uint32_t max_tick_us() const { return max_tick_us_; }
+  // Work of the latest whole tick (its task runs and the measuring), us.
+  uint32_t last_tick_us() const { return last_tick_us_; }
   const std::array<TaskStats, N>& stats() const { return stats_; }
   const std::array<Task<Owner>, N>& tasks() const { return tasks_; }
 
@@ -65,6 +68,7 @@ class Scheduler {
   std::array<TaskStats, N> stats_{};
   uint32_t tick_ = 0;
   uint32_t max_tick_us_ = 0;
+  uint32_t last_tick_us_ = 0;
 };
 
 }  // namespace aa::fw

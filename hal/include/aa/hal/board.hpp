@@ -5,11 +5,13 @@
 #include "aa/hal/clock.hpp"
 #include "aa/hal/cycle_counter.hpp"
 #include "aa/hal/encoder.hpp"
+#include "aa/hal/holding_brake.hpp"
 #include "aa/hal/limit_switches.hpp"
 #include "aa/hal/motor_driver.hpp"
 #include "aa/hal/nv_storage.hpp"
 #include "aa/hal/relay.hpp"
 #include "aa/hal/rsl_adc.hpp"
+#include "aa/hal/watchdog.hpp"
 
 namespace aa::hal {
 
@@ -25,6 +27,8 @@ struct Board {
   NvStorage& nv;
   TelemetryPort& telemetry;
   CommandPort& commands;
+  Watchdog& watchdog;
+  HoldingBrake& brake;
 };
 
 }  // namespace aa::hal

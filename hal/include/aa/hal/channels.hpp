@@ -11,8 +11,10 @@ enum class Channel : uint8_t {
   servo_status = 2, // aamsg.servo_status_t, firmware -> host
   align_status = 3, // aamsg.align_status_t, firmware -> host
   align_event = 4,  // aamsg.align_event_t, firmware -> host
+  fault_status = 5, // aamsg.fault_status_t, firmware -> host
+  fault_event = 6,  // aamsg.fault_event_t, firmware -> host
 };
-inline constexpr uint8_t kChannelCount = 5;
+inline constexpr uint8_t kChannelCount = 7;
 
 constexpr const char* lcm_channel_name(Channel channel) {
   switch (channel) {
@@ -21,6 +23,8 @@ constexpr const char* lcm_channel_name(Channel channel) {
     case Channel::servo_status: return "AA_SERVO";
     case Channel::align_status: return "AA_ALIGN";
     case Channel::align_event: return "AA_ALIGN_EVENT";
+    case Channel::fault_status: return "AA_FAULT";
+    case Channel::fault_event: return "AA_FAULT_EVENT";
   }
   return nullptr;
 }

@@ -31,10 +31,47 @@ class SimClock final : public hal::TickClock {
 };
 
 // The host's monotonic clock in nanoseconds: tick work measured in real time.
+// Fault injection (overrun): every read adds extra_us, as if the work between
+// two reads had taken that much longer.
 class SimCycleCounter final : public hal::CycleCounter {
  public:
   uint32_t cycles() const override;
   uint32_t cycles_per_us() const override { return 1000; }
+  void set_extra_us_per_read(uint32_t extra_us) { extra_ns_ = uint64_t{extra_us} * 1000u; }
+
+ private:
+  uint64_t extra_ns_ = 0;
+  mutable uint64_t offset_ns_ = 0;
+};
+
+// The watchdog's counter lives on the board: the host checks expired() every
+// tick and resets the firmware; the reset cause survives the reset.
+class SimWatchdog final : public hal::Watchdog {
+ public:
+  static constexpr uint32_t kTimeoutTicks = 20;  // IWDG reload: 20 ms
+  explicit SimWatchdog(const hal::TickClock& clock) : clock_(clock), last_kick_(clock.ticks()) {}
+  void kick() override { last_kick_ = clock_.ticks(); }
+  hal::ResetCause reset_cause() const override { return cause_; }
+  // A reset: the counter restarts and the firmware will read cause.
+  void reset(hal::ResetCause cause) {
+    cause_ = cause;
+    last_kick_ = clock_.ticks();
+  }
+  bool expired() const { return clock_.ticks() - last_kick_ > kTimeoutTicks; }
+
+ private:
+  const hal::TickClock& clock_;
+  hal::ResetCause cause_ = hal::ResetCause::power_on;
+  uint32_t last_kick_;
+};
+
+class SimBrake final : public hal::HoldingBrake {
+ public:
+  explicit SimBrake(sim::World& world) : world_(world) {}
+  void set_released(bool released) override { world_.set_brake_released(released); }
+
+ private:
+  sim::World& world_;
 };
 
 class SimEncoders final : public hal::QuadratureEncoders {
@@ -130,6 +167,8 @@ class SimBoard {
   SimNvStorage& nv() { return nv_; }
   SimTelemetryPort& telemetry() { return telemetry_; }
   SimCommandPort& commands() { return commands_; }
+  SimCycleCounter& cycles() { return cycles_; }
+  SimWatchdog& watchdog() { return watchdog_; }
 
  private:
   SimClock clock_;
@@ -142,6 +181,8 @@ class SimBoard {
   SimNvStorage nv_;
   SimTelemetryPort telemetry_;
   SimCommandPort commands_;
+  SimWatchdog watchdog_;
+  SimBrake brake_;
 };
 
 }  // namespace aa::hal_sim

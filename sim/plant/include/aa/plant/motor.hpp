@@ -36,6 +36,11 @@ struct MotorParams {
   double kb_vs_per_rad = 0.0;
   /** Identical motors electrically in parallel on the driver output, count. */
   int motors_in_parallel = 1;
+  /** Spring-applied (power-off) holding brake on each motor shaft: Coulomb
+      torque while engaged, N m at the motor shaft (0: no brake). */
+  double brake_torque_nm = 3.0;
+  /** Engaging takes this long after the brake coil loses power, s. */
+  double brake_engage_s = 0.010;
 };
 
 // Horizontal axis: M1 and M2 in parallel on the conveyor, gear 50:200.
@@ -103,6 +108,13 @@ class GearedMotorAxis {
   // clamped to +/- supply and held over the step.
   void step(double dt_s, Terminal terminal, double volts);
 
+  // Holding brake (MotorParams::brake_*): engaged acts brake_engage_s later
+  // and then stops the shaft (and holds it against the motor); released acts at once.
+  void set_brake(bool engaged);
+  bool brake_acting() const { return brake_engaged_ && brake_engaged_for_s_ >= params_.brake_engage_s; }
+  // Fault injection: a jammed gear holds the load where it is (the motor stalls).
+  void set_jammed(bool jammed) { jammed_ = jammed; }
+
   // Places the axis at rest at load angle q (clamped to the hard stops; resting
   // on a stop is not counted as a contact).
   void set_load_angle_rad(double q_rad);
@@ -153,6 +165,9 @@ class GearedMotorAxis {
   double last_volts_ = 0.0;
   Stop stop_ = Stop::none;
   int hard_stop_contacts_ = 0;
+  bool brake_engaged_ = false;
+  double brake_engaged_for_s_ = 0.0;
+  bool jammed_ = false;
   // One cache entry per terminal mode; the step size rarely changes.
   std::array<Discretization, 2> cache_;
 };

@@ -1,6 +1,8 @@
 #pragma once
 // The SPDT relay that routes the one motor driver: coil off, common on NC
 // (horizontal pair); coil on, common on NO (vertical motor).
+#include <cstdint>
+
 #include "aa/hal/relay.hpp"
 
 namespace aa::plant {
@@ -35,6 +37,12 @@ class RelayModel {
   // Takes effect in the next step().
   void set_coil(bool energized) { coil_ = energized; }
 
+  // Fault injection: welded (the armature stays on the contact it rests on,
+  // whatever the coil does) or open (the common never makes: reads and
+  // conducts as open).
+  enum class ContactFault : uint8_t { none, welded, open };
+  void set_fault(ContactFault fault) { fault_ = fault; }
+
   // Advances by dt_s (> 0). common_current_a: current through the common
   // contact during the step; driver_active: the bridge drives its output
   // (forward, reverse or brake), as opposed to coasting.
@@ -53,6 +61,7 @@ class RelayModel {
 
   RelayParams params_;
   bool coil_ = false;
+  ContactFault fault_ = ContactFault::none;
   bool in_transit_ = false;  // armature off both contacts
   double armature_ = 0.0;    // position: 0 on NC, 1 on NO
   bool bouncing_ = false;

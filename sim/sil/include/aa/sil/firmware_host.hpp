@@ -34,9 +34,13 @@ class FirmwareHost {
   bool ok() const { return init_status_ == hal::Status::ok; }
 
   // Call before every world step: delivers the scenario's commands that are
-  // due, carries out its power losses, and ticks the firmware at its 1 kHz rate.
+  // due, carries out its power losses (and brownout faults), its overrun
+  // faults and the watchdog, and ticks the firmware at its 1 kHz rate.
   void before_step();
-  bool powered() const { return firmware_.has_value(); }
+  bool powered() const { return power_back_s_ < 0; }
+  // Firmware restarts so far: after power losses, and by the watchdog.
+  int restarts() const { return restarts_; }
+  int watchdog_resets() const { return watchdog_resets_; }
 
   // Queues a command for the firmware's command port (bytes as on the wire).
   void send(const aamsg::command_t& command);
@@ -59,11 +63,20 @@ class FirmwareHost {
   std::vector<sim::Event> power_losses_;  // sorted by time
   std::size_t next_power_loss_ = 0;
   double power_back_s_ = -1.0;            // >= 0 while the power is off
+  std::vector<sim::Event> overruns_;      // overrun faults, sorted by time
+  std::size_t next_overrun_ = 0;
+  double overrun_end_s_ = -1.0;           // >= 0 while a slow overrun lasts
+  bool hung_ = false;                     // the firmware stopped running ticks (until the watchdog)
+  int restarts_ = 0;
+  int watchdog_resets_ = 0;
   uint64_t steps_per_tick_;
   std::vector<sim::CommandEntry> scheduled_;  // sorted by time
   std::size_t next_command_ = 0;
   int32_t next_seq_ = 1;
   std::vector<uint8_t> buffer_;
+
+  void restart(hal::ResetCause cause);
+  void run_overruns(double now_s, double half_step_s);
 };
 
 }  // namespace aa::sil

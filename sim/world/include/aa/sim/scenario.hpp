@@ -33,10 +33,19 @@ struct SimParams {
 struct MountParams {
   double q1_init_deg = 0.0;     // joint angles at start (the link was aligned at q = 0)
   double q2_init_deg = 0.0;
+  double soft_limit_deg = 44.0; // the firmware's soft limits (installer setting); the truth times excursions past them
   plant::TravelLimits travel;   // limit switches and hard stops, both axes
 };
 
-enum class EventKind { slip, drift, wind, rain, power_loss };
+enum class EventKind { slip, drift, wind, rain, power_loss, fault };
+
+// [[event]] kind = "fault": what fails (docs/faults.md), and how.
+enum class FaultType { stall, encoder, limit_switch, relay, rsl_sensor, brownout, overrun };
+enum class FaultMode { none, frozen, jump, reversed, welded, open, stuck, rail, silent, slow, hang };
+
+// The names scenario files use.
+const char* fault_type_name(FaultType type);
+const char* fault_mode_name(FaultMode mode);
 
 // One [[event]]. Only the fields of its kind are meaningful.
 struct Event {
@@ -55,6 +64,10 @@ struct Event {
   double gust_duration_s = 4.0;     // wind: length of one gust (raised cosine)
   double rate_mm_h = 0.0;           // rain: rain rate at the plateau
   double ramp_s = 0.0;              // rain: rise and fall time of the rate
+  FaultType fault = FaultType::stall;  // fault: what fails (for duration_s)
+  FaultMode mode = FaultMode::none;    // fault: how (encoder, relay, rsl_sensor, overrun)
+  int axis = 0;                     // fault: 0 q1 (az), 1 q2 (el) for stall, encoder, limit_switch
+  double work_us = 1500.0;          // fault overrun, slow: extra work per cycle-counter read
   int line = 0;                     // source line, for error messages
 };
 
@@ -69,7 +82,7 @@ struct DriveEntry {
   int line = 0;
 };
 
-enum class CommandKind { go_to, jog, stop, set_gains };
+enum class CommandKind { go_to, jog, stop, set_gains, clear_fault };
 
 // One [[command]] entry: an operator command sent to the firmware at t_s, as
 // it would arrive over LCM. Values are not range-checked here: judging them

@@ -4,6 +4,7 @@
 // with their end stops and encoders, the mount kinematics under the base
 // rotation of the disturbances, and the link and RSL sensor. It owns time.
 #include <cstdint>
+#include <vector>
 
 #include "aa/hal/limit_switches.hpp"
 #include "aa/hal/motor_driver.hpp"
@@ -35,6 +36,9 @@ struct PlantTruth {
   int hot_switches = 0;
   int hard_stop_contacts = 0;
   uint8_t limit_switches = 0;
+  bool brake_engaged = false;        // the holding brake acts (both axes share its supply)
+  double past_soft_limit_s = 0.0;    // time either joint spent beyond mount.soft_limit_deg
+  double peak_motor_current_a = 0.0; // largest |current| of any motor so far
   BaseRotation base;
   double pointing_error_deg = 0.0;
   double rx_gain_dbi = 0.0;
@@ -51,6 +55,9 @@ class World {
   // Inputs (from the board's HAL implementation or the open-loop drive).
   void set_driver(hal::DriveMode mode, uint16_t duty_q15);
   void set_relay_coil(bool energized);
+  // The holding brake engages unless the board is powered and releases it.
+  void set_brake_released(bool released);
+  void set_supply(bool powered);
 
   // Advances the world by one step of sim.step_s.
   void step();
@@ -61,8 +68,9 @@ class World {
 
   // Sensor outputs as the board's pins and peripherals see them.
   int32_t encoder_counts(hal::Axis axis) const;
+  int32_t true_encoder_counts(hal::Axis axis) const;
   hal::RelayContact relay_contact() const { return relay_.contact(); }
-  hal::RslSample rsl_sample() const { return rsl_sensor_.sample(); }
+  hal::RslSample rsl_sample() const;
   uint8_t limit_switches() const;
 
   const PlantTruth& truth() const { return truth_; }
@@ -73,6 +81,27 @@ class World {
  private:
   double bridge_volts() const;
   void update_truth();
+  void apply_brake();
+  void inject_faults();
+  void start_fault(const Event& e);
+  void end_fault(const Event& e);
+
+  // Plant faults of the scenario (kind = "fault"), sorted by start; the
+  // board-level ones (brownout, overrun) are the firmware host's.
+  struct ActiveFault {
+    Event event;
+    double end_s;
+  };
+  std::vector<Event> faults_pending_;
+  std::vector<ActiveFault> faults_active_;
+  enum class EncoderFault : uint8_t { none, frozen, offset, reversed };
+  EncoderFault encoder_fault_[2] = {EncoderFault::none, EncoderFault::none};
+  int32_t encoder_base_[2] = {0, 0};   // frozen / mirrored around / offset by
+  uint8_t forced_limits_ = 0;
+  FaultMode rsl_fault_ = FaultMode::none;
+  hal::RslSample rsl_frozen_{};
+  bool powered_ = true;
+  bool brake_released_ = true;  // open-loop runs have no firmware to release it
 
   ScenarioConfig config_;
   double step_s_;
