@@ -38,3 +38,7 @@ aa_pytest(goto_combined test_goto_combined.py)
 add_subdirectory(cortex_m4)
 aa_pytest(alignment_scenarios test_alignment_scenarios.py)
 aa_pytest(fault_scenarios test_fault_scenarios.py)
+# The fault campaign, small: exits 1 unless every seen fault is detected within
+# its bound with the safe state reached, no hard stop, no hot switch, no crash or hang.
+add_test(NAME bench.faults_campaign COMMAND $<TARGET_FILE:aa-bench> faults --runs 12 --seed 7)
+set_tests_properties(bench.faults_campaign PROPERTIES TIMEOUT 300)

@@ -9,14 +9,6 @@ namespace {
 
 constexpr uint32_t kMaxMs = 600'000;
 
-constexpr uint32_t sat_inc(uint32_t value) {
-  return value == std::numeric_limits<uint32_t>::max() ? value : value + 1u;
-}
-
-constexpr uint32_t sat_add_u(uint32_t a, uint32_t b) {
-  return a > std::numeric_limits<uint32_t>::max() - b ? std::numeric_limits<uint32_t>::max() : a + b;
-}
-
 // Wrap-safe difference of two free-running counter readings.
 constexpr int32_t count_step(int32_t now, int32_t before) {
   return static_cast<int32_t>(static_cast<uint32_t>(now) - static_cast<uint32_t>(before));
@@ -163,7 +155,7 @@ void FaultMonitor::check_drive(std::size_t i, const AxisSense& a, int32_t drive_
     return;
   }
   // Stall: too little travel under drive, in either direction.
-  s.stall_path_counts = sat_add_u(s.stall_path_counts, magnitude(count_step(a.counts, s.last_counts)));
+  s.stall_path_counts = sat_add_u32(s.stall_path_counts, magnitude(count_step(a.counts, s.last_counts)));
   if (++s.stall_ticks >= ms_to_ticks(config_.stall_window_ms)) {
     if (s.stall_path_counts < config_.stall_min_counts[i]) raise(FaultKind::stall, axis_code(i), FaultDetail::none, now_ticks);
     s.stall_ticks = 0;

@@ -115,14 +115,16 @@ void Firmware::watch_faults() {
   while (faults_.pop_event(event)) send_fault_event(event);
 }
 
-// Safe state: every servo idle, the legs dropped, a switch not yet begun
-// cancelled (the relay stays put); the bridge brakes from this tick on.
+// Safe state: every servo idle, the legs dropped, a switch whose coil has not
+// changed yet cancelled (the relay stays put; one in transfer finishes, with
+// the bridge coasting, rather than switching back); the bridge brakes from
+// this tick on.
 void Firmware::halt() {
   for (AxisServo& servo : servos_) servo.halt();
   motion_ = Motion::idle;
   leg_count_ = 0;
   leg_index_ = 0;
-  relay_.request(relay_.selected());
+  if (relay_.state() != RelaySwitch::State::transferring) relay_.request(relay_.selected());
 }
 
 // Released to move; engaged in a motion fault, and at a limit unless a move

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "aa/fw/fixed_point.hpp"
+
 namespace aa::fw {
 namespace {
 
@@ -20,10 +22,6 @@ constexpr DriveCommand kBrake{hal::DriveMode::brake, 0};
 // Rounded up: every configured time is a minimum.
 constexpr uint32_t ms_to_ticks(uint32_t ms, uint32_t tick_hz) {
   return static_cast<uint32_t>((uint64_t{ms} * tick_hz + 999u) / 1000u);
-}
-
-constexpr uint32_t sat_inc(uint32_t value) {
-  return value == std::numeric_limits<uint32_t>::max() ? value : value + 1u;
 }
 
 constexpr hal::RelayContact contact_of(hal::Axis axis) {

@@ -15,14 +15,6 @@ constexpr int32_t kMaxMarginCdb = 10'000;
 constexpr uint32_t kMaxHoldMs = 600'000;
 constexpr uint32_t kMaxStaleMs = 60'000;
 
-constexpr uint32_t sat_inc(uint32_t value) {
-  return value == std::numeric_limits<uint32_t>::max() ? value : value + 1u;
-}
-
-constexpr uint32_t sat_add_u32(uint32_t a, uint32_t b) {
-  return b > std::numeric_limits<uint32_t>::max() - a ? std::numeric_limits<uint32_t>::max() : a + b;
-}
-
 // round(num / den) for den > 0, ties away from zero (as sat_div_shifted);
 // |num| + den / 2 must fit in int32.
 constexpr int32_t div_round(int32_t num, int32_t den) {

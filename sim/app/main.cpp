@@ -1,7 +1,7 @@
 // aa-sim: runs a scenario on the simulated mount and link.
 //   aa-sim [SCENARIO.toml] [--set key=value]... [--seed N] [--duration S]
 //          [--realtime] [--lcm-url URL] [--log FILE] [--csv FILE] [--csv-hz N]
-//          [--summary-json FILE] [--list-keys]
+//          [--summary-json FILE] [--random-faults N] [--list-keys]
 // Exit codes: 0 ran, 2 bad scenario or arguments, 1 other failure.
 #include <chrono>
 #include <cstdio>
@@ -17,6 +17,7 @@
 #include "aa/plant/link_quality.hpp"
 #include "aa/sil/alignment_metrics.hpp"
 #include "aa/sil/firmware_host.hpp"
+#include "aa/sim/fault_schedule.hpp"
 #include "aa/sim/keys.hpp"
 #include "aa/sim/open_loop_drive.hpp"
 #include "aa/sim/scenario.hpp"
@@ -38,6 +39,7 @@ struct Options {
   std::optional<std::string> csv_path;
   double csv_hz = 100.0;
   std::optional<std::string> summary_path;
+  int random_faults = 0;
   bool list_keys = false;
   bool quiet = false;
 };
@@ -54,6 +56,12 @@ aa::sim::ScenarioConfig build_config(const Options& o) {
   for (const auto& assignment : o.overrides) aa::sim::apply_override(config, assignment);
   if (o.seed) config.sim.seed = *o.seed;
   if (o.duration_s) config.sim.duration_s = *o.duration_s;
+  // After the commissioning (the firmware stores its position 10 s at plan) until the end.
+  constexpr double kFaultsFromS = 12.0;
+  if (o.random_faults > 0 && config.sim.duration_s > kFaultsFromS) {
+    const auto faults = aa::sim::random_fault_schedule(config.sim.seed, o.random_faults, kFaultsFromS, config.sim.duration_s);
+    config.events.insert(config.events.end(), faults.begin(), faults.end());
+  }
   aa::sim::validate(config);
   return config;
 }
@@ -154,6 +162,8 @@ int main(int argc, char** argv) {
   app.add_option("--csv", o.csv_path, "write a CSV file");
   app.add_option("--csv-hz", o.csv_hz, "CSV sample rate [Hz]")->check(CLI::Range(0.01, 100000.0));
   app.add_option("--summary-json", o.summary_path, "write the run summary as JSON");
+  app.add_option("--random-faults", o.random_faults, "inject N faults of random kinds at random times after 12 s (seeded)")
+      ->check(CLI::Range(0, 10000));
   app.add_flag("--list-keys", o.list_keys, "list every scenario key: key, default, unit, meaning");
   app.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
   try {

@@ -2,9 +2,11 @@
 //   aa-bench sim [--seconds S] [--repeats N] [--json FILE]
 //   aa-bench servo [--json FILE] [--cap S]
 //   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE]
+//   aa-bench faults [--runs N] [--seed N] [--timeout S] [--json FILE]
 #include <CLI/CLI.hpp>
 
 #include "bench_align.hpp"
+#include "bench_faults.hpp"
 #include "bench_servo.hpp"
 #include "bench_sim.hpp"
 
@@ -29,7 +31,15 @@ int main(int argc, char** argv) {
   align->add_option("--noise", align_options.noise_db_rms, "RSL noise, dB rms")->check(CLI::Range(0.0, 10.0));
   align->add_option("--resolution", align_options.resolution_db, "RSL resolution, dB")->check(CLI::Range(0.001, 5.0));
   align->add_option("--json", align_options.json_path, "also write the results as JSON");
+  aa::bench::FaultBenchOptions fault_options;
+  auto* faults = app.add_subcommand("faults", "fault injection campaign: detection, latency, safe state, crashes and hangs");
+  faults->add_option("--runs", fault_options.runs, "runs per fault kind (a quarter per phase)")->check(CLI::Range(1, 100000));
+  faults->add_option("--seed", fault_options.seed, "seed of the draws");
+  faults->add_option("--timeout", fault_options.run_timeout_s, "wall seconds before a run counts as hung")
+      ->check(CLI::PositiveNumber);
+  faults->add_option("--json", fault_options.json_path, "also write every run as JSON");
   CLI11_PARSE(app, argc, argv);
+  if (faults->parsed()) return aa::bench::run_fault_bench(fault_options);
   if (align->parsed()) return aa::bench::run_align_bench(align_options);
   if (sim->parsed()) return aa::bench::run_sim_bench(sim_options);
   if (servo->parsed()) return aa::bench::run_servo_bench(servo_options);

@@ -142,3 +142,18 @@ def test_fault_event_errors_name_file_and_line(aa_sim, tmp_path):
     assert result.returncode == 2
     assert result.stderr.strip() == (f"aa-sim: {bad}:5: event.fault.mode: 'melted' is not one of "
                                      "frozen | jump | reversed (fault 'encoder')")
+
+
+def test_random_fault_schedule_is_seeded_and_leaves_the_mount_safe(aa_sim, tmp_path):
+    inject = re.compile(r"^\s*([0-9.]+) s\s+inject fault (.*?)   \[", re.MULTILINE)
+    runs = []
+    for _ in range(2):
+        path = tmp_path / "random.json"
+        result = run_sim(aa_sim, "--random-faults", "6", "--seed", "5", "--duration", "120", "--summary-json", str(path))
+        assert result.returncode == 0, result.stderr
+        runs.append((inject.findall(result.stdout), json.loads(path.read_text())))
+    (faults, s), (again, _) = runs
+    assert len(faults) == 6 and faults == again  # the seed decides the schedule
+    assert all(12.0 <= float(t) <= 120.0 for t, _ in faults)
+    assert s["faults"], "the firmware saw none of six faults"
+    safe(s)

@@ -194,6 +194,15 @@ TEST(FirmwareSil, NormalOperationRaisesNoFault) {
     EXPECT_NEAR(rig.world().truth().q_deg[0], t[0], 0.02);
     EXPECT_NEAR(rig.world().truth().q_deg[1], t[1], 0.02);
   }
+  for (const int axis : {0, 1}) {
+    for (const double move : {0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 45.0}) {  // aa-bench servo's moves, -m/2 to +m/2
+      for (const double q : {-move / 2, move / 2}) {
+        rig.send(sim::CommandKind::go_to, axis == 0 ? q : 0.0, axis == 1 ? q : 0.0);
+        rig.run_until_idle(rig.world().time_s() + 30.0);
+        EXPECT_NEAR(rig.world().truth().q_deg[axis], q, 0.02);
+      }
+    }
+  }
   rig.send(sim::CommandKind::jog, 0.01, 0.0, 1);
   rig.run_until_idle(rig.world().time_s() + 10.0);
   rig.send(sim::CommandKind::go_to, -30.0, 5.0);

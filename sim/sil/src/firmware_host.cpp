@@ -133,6 +133,16 @@ void FirmwareHost::run_overruns(double now_s, double half_step_s) {
   }
 }
 
+void FirmwareHost::inject(const sim::Event& fault) {
+  const auto by_time = [](const sim::Event& a, const sim::Event& b) { return a.t_s < b.t_s; };
+  const auto insert = [&](std::vector<sim::Event>& events, std::size_t next) {
+    events.insert(std::upper_bound(events.begin() + static_cast<std::ptrdiff_t>(next), events.end(), fault, by_time), fault);
+  };
+  if (fault.fault == sim::FaultType::brownout) insert(power_losses_, next_power_loss_);
+  else if (fault.fault == sim::FaultType::overrun) insert(overruns_, next_overrun_);
+  else world_.schedule_fault(fault);
+}
+
 void FirmwareHost::send(const aamsg::command_t& command) {
   buffer_.resize(static_cast<std::size_t>(command.getEncodedSize()));
   command.encode(buffer_.data(), 0, static_cast<int>(buffer_.size()));

@@ -42,6 +42,12 @@ World::World(const ScenarioConfig& config)
   truth_.rsl_meas_dbm = rsl_sensor_.measured_dbm();
 }
 
+void World::schedule_fault(const Event& fault) {
+  // Latest first, as the constructor sorts them.
+  const auto at = std::find_if(faults_pending_.begin(), faults_pending_.end(), [&](const Event& e) { return e.t_s <= fault.t_s; });
+  faults_pending_.insert(at, fault);
+}
+
 void World::set_driver(hal::DriveMode mode, uint16_t duty_q15) {
   drive_mode_ = mode;
   duty_q15_ = duty_q15;

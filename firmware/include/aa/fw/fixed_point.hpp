@@ -55,6 +55,14 @@ constexpr int64_t sat_sub64(int64_t a, int64_t b) {
 // in int64 and saturated to int32: exact unless saturated. sat_neg(INT32_MIN)
 // is INT32_MAX.
 constexpr int32_t sat_add(int32_t a, int32_t b) { return sat_i32(int64_t{a} + b); }
+
+// Counters and timers that stop at the top instead of wrapping.
+constexpr uint32_t sat_inc(uint32_t value) {
+  return value == std::numeric_limits<uint32_t>::max() ? value : value + 1u;
+}
+constexpr uint32_t sat_add_u32(uint32_t a, uint32_t b) {
+  return b > std::numeric_limits<uint32_t>::max() - a ? std::numeric_limits<uint32_t>::max() : a + b;
+}
 constexpr int32_t sat_sub(int32_t a, int32_t b) { return sat_i32(int64_t{a} - b); }
 constexpr int32_t sat_neg(int32_t a) { return sat_i32(-int64_t{a}); }
 

@@ -42,6 +42,10 @@ class FirmwareHost {
   int restarts() const { return restarts_; }
   int watchdog_resets() const { return watchdog_resets_; }
 
+  // A fault event decided during the run (t_s >= now): brownout and overrun
+  // here, the plant's in the world.
+  void inject(const sim::Event& fault);
+
   // Queues a command for the firmware's command port (bytes as on the wire).
   void send(const aamsg::command_t& command);
   void send_bytes(const uint8_t* data, std::size_t len);

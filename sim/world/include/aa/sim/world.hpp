@@ -59,6 +59,10 @@ class World {
   void set_brake_released(bool released);
   void set_supply(bool powered);
 
+  // A plant fault (kind = "fault", not brownout or overrun) decided during
+  // the run (campaigns inject at a phase of the firmware); t_s >= now.
+  void schedule_fault(const Event& fault);
+
   // Advances the world by one step of sim.step_s.
   void step();
 
