@@ -348,6 +348,7 @@ void Firmware::send_fault_event(const FaultMonitor::Event& event) {
 
 void Firmware::send_fault_status() {
   aamsg_fault_status_t f{};
+  static_assert(sizeof f.raised / sizeof f.raised[0] == kFaultKinds, "fault_status_t has one slot per FaultKind");
   f.utime = int64_t{board_.clock.ticks()} * 1000;
   f.active_mask = static_cast<int32_t>(faults_.active());
   f.latched_mask = static_cast<int32_t>(faults_.active() & kLatchedFaults);

@@ -290,67 +290,103 @@ const char* align_mode_name(int8_t m) {
   return m >= 0 && m < 8 ? kModes[m] : "?";
 }
 
+// The figures of a set of runs (a kind, or one mode of it).
+struct Tally {
+  std::string name;
+  int runs = 0, seen = 0, detected = 0, in_bound = 0, unsafe = 0, stops = 0, hot = 0, crashed = 0, hung = 0;
+  double bound_s = 0.0;  // the largest of the runs'
+  std::vector<double> latencies_s;
+
+  void add(Outcome outcome, const Result& r, double run_bound_s) {
+    ++runs;
+    bound_s = std::max(bound_s, run_bound_s);
+    crashed += outcome == Outcome::crashed ? 1 : 0;
+    hung += outcome == Outcome::hung ? 1 : 0;
+    if (outcome != Outcome::ran) return;
+    seen += r.exercised ? 1 : 0;
+    detected += r.exercised && r.detected ? 1 : 0;
+    in_bound += r.exercised && r.detected && r.latency_s <= run_bound_s + 1e-9 ? 1 : 0;
+    unsafe += r.detected && !r.safe ? 1 : 0;
+    stops += r.hard_stops;
+    hot += r.hot_switches;
+    if (r.exercised && r.detected) latencies_s.push_back(r.latency_s);
+  }
+  bool good() const { return in_bound == seen && unsafe == 0 && stops == 0 && hot == 0 && crashed == 0 && hung == 0; }
+  double median_ms() const { return 1000.0 * percentile(latencies_s, 0.5); }
+  double max_ms() const { return latencies_s.empty() ? NAN : 1000.0 * *std::max_element(latencies_s.begin(), latencies_s.end()); }
+
+  void print() const {
+    std::printf("%-17s %5d %5d %8.1f%% %7.1f%% %9.1f %9.1f %9.1f %6d %5d %4d %5d %4d\n", name.c_str(), runs, seen,
+                100.0 * detected / std::max(1, seen), 100.0 * in_bound / std::max(1, seen), median_ms(), max_ms(),
+                1000.0 * bound_s, unsafe, stops, hot, crashed, hung);
+  }
+  nlohmann::ordered_json json() const {
+    return {{"kind", name}, {"runs", runs}, {"exercised", seen}, {"detected", detected}, {"within_bound", in_bound},
+            {"median_latency_ms", median_ms()}, {"max_latency_ms", max_ms()}, {"bound_ms", 1000.0 * bound_s},
+            {"unsafe", unsafe}, {"hard_stop_contacts", stops}, {"hot_switches", hot}, {"crashed", crashed}, {"hung", hung}};
+  }
+};
+
+nlohmann::ordered_json run_json(const Spec& spec, Outcome outcome, const Result& r, double bound) {
+  const bool slipped = spec.phase == Phase::peak || spec.phase == Phase::acquire;
+  nlohmann::ordered_json j = {
+      {"kind", sim::fault_type_name(spec.fault.fault)}, {"mode", sim::fault_mode_name(spec.fault.mode)},
+      {"axis", spec.fault.axis}, {"phase", phase_name(spec.phase)}, {"seed", spec.seed},
+      {"slip_deg", slipped ? nlohmann::json{spec.slip_deg[0], spec.slip_deg[1]} : nlohmann::json(nullptr)},
+      {"goto_deg", spec.phase == Phase::go_to ? nlohmann::json{spec.goto_deg[0], spec.goto_deg[1]} : nlohmann::json(nullptr)},
+      {"duration_s", spec.fault.duration_s},
+      {"outcome", outcome == Outcome::ran ? "ran" : outcome == Outcome::hung ? "hung" : "crashed"}};
+  if (outcome == Outcome::ran) {
+    j.update({{"injected_s", r.inject_s}, {"mode_at_injection", align_mode_name(r.mode_at_inject)},
+              {"exercised", r.exercised}, {"detected", r.detected}, {"latency_s", r.latency_s}, {"bound_s", bound},
+              {"safe", r.safe}, {"raised_mask", r.raised_mask}, {"hard_stop_contacts", r.hard_stops},
+              {"hot_switches", r.hot_switches}, {"end_s", r.end_s}});
+  }
+  return j;
+}
+
 }  // namespace
 
 int run_fault_bench(const FaultBenchOptions& o) {
   std::printf("aa-bench faults: %d runs per fault kind (seed %llu), injected at a random time in monitor, peak, acquire and\n"
               "goto (a quarter each); latency from the moment the fault can be seen (docs/faults.md) to the firmware's event\n",
               o.runs, static_cast<unsigned long long>(o.seed));
-  std::printf("%-12s %5s %5s %9s %8s %9s %9s %9s %6s %5s %4s %5s %4s\n", "kind", "runs", "seen", "detected", "in_bound",
+  std::printf("%-17s %5s %5s %9s %8s %9s %9s %9s %6s %5s %4s %5s %4s\n", "kind", "runs", "seen", "detected", "in_bound",
               "median_ms", "max_ms", "bound_ms", "unsafe", "stops", "hot", "crash", "hung");
   nlohmann::ordered_json runs_json = nlohmann::json::array();
   nlohmann::ordered_json rows = nlohmann::json::array();
   bool all_good = true;
   for (std::size_t kind = 0; kind < kKinds.size(); ++kind) {
-    const FaultType type = kKinds[kind];
-    int seen = 0, detected = 0, in_bound = 0, unsafe = 0, stops = 0, hot = 0, crashed = 0, hung = 0;
-    double worst_bound_s = 0.0;
-    std::vector<double> latencies;
+    Tally total;
+    total.name = sim::fault_type_name(kKinds[kind]);
+    std::vector<Tally> by_mode;
     for (int run = 0; run < o.runs; ++run) {
       const Spec spec = draw(kind, run, o.seed);
       Result r;
       const Outcome outcome = run_isolated(spec, o.run_timeout_s, r);
-      const double bound = bound_s(type, spec.fault.mode);
-      worst_bound_s = std::max(worst_bound_s, bound);
-      nlohmann::ordered_json j = {{"kind", sim::fault_type_name(type)}, {"mode", sim::fault_mode_name(spec.fault.mode)},
-                                  {"axis", spec.fault.axis}, {"phase", phase_name(spec.phase)}, {"seed", spec.seed},
-                                  {"slip_deg", spec.phase == Phase::peak || spec.phase == Phase::acquire ? nlohmann::json{spec.slip_deg[0], spec.slip_deg[1]} : nlohmann::json(nullptr)},
-                                  {"goto_deg", spec.phase == Phase::go_to ? nlohmann::json{spec.goto_deg[0], spec.goto_deg[1]} : nlohmann::json(nullptr)},
-                                  {"duration_s", spec.fault.duration_s},
-                                  {"outcome", outcome == Outcome::ran ? "ran" : outcome == Outcome::hung ? "hung" : "crashed"}};
-      if (outcome == Outcome::crashed) ++crashed;
-      if (outcome == Outcome::hung) ++hung;
-      if (outcome == Outcome::ran) {
-        const bool ok = r.exercised && r.detected && r.latency_s <= bound + 1e-9;
-        seen += r.exercised ? 1 : 0;
-        detected += r.exercised && r.detected ? 1 : 0;
-        in_bound += ok ? 1 : 0;
-        unsafe += r.detected && !r.safe ? 1 : 0;
-        stops += r.hard_stops;
-        hot += r.hot_switches;
-        if (r.exercised && r.detected) latencies.push_back(r.latency_s);
-        j.update({{"injected_s", r.inject_s}, {"mode_at_injection", align_mode_name(r.mode_at_inject)},
-                  {"exercised", r.exercised}, {"detected", r.detected}, {"latency_s", r.latency_s}, {"bound_s", bound},
-                  {"safe", r.safe}, {"raised_mask", r.raised_mask}, {"hard_stop_contacts", r.hard_stops},
-                  {"hot_switches", r.hot_switches}, {"end_s", r.end_s}});
+      const double bound = bound_s(spec.fault.fault, spec.fault.mode);
+      total.add(outcome, r, bound);
+      if (spec.fault.mode != FaultMode::none) {
+        const std::string name = "  " + std::string(sim::fault_mode_name(spec.fault.mode));
+        auto it = std::find_if(by_mode.begin(), by_mode.end(), [&](const Tally& t) { return t.name == name; });
+        if (it == by_mode.end()) {
+          by_mode.emplace_back();
+          by_mode.back().name = name;
+          it = by_mode.end() - 1;
+        }
+        it->add(outcome, r, bound);
       }
-      runs_json.push_back(j);
+      runs_json.push_back(run_json(spec, outcome, r, bound));
     }
-    all_good = all_good && in_bound == seen && unsafe == 0 && stops == 0 && hot == 0 && crashed == 0 && hung == 0;
-    const double median_ms = 1000.0 * percentile(latencies, 0.5);
-    const double max_ms = latencies.empty() ? NAN : 1000.0 * *std::max_element(latencies.begin(), latencies.end());
-    std::printf("%-12s %5d %5d %8.1f%% %7.1f%% %9.1f %9.1f %9.1f %6d %5d %4d %5d %4d\n", sim::fault_type_name(type), o.runs,
-                seen, 100.0 * detected / std::max(1, seen), 100.0 * in_bound / std::max(1, seen), median_ms, max_ms,
-                1000.0 * worst_bound_s, unsafe, stops, hot, crashed, hung);
-    rows.push_back({{"kind", sim::fault_type_name(type)}, {"runs", o.runs}, {"exercised", seen}, {"detected", detected},
-                    {"within_bound", in_bound}, {"median_latency_ms", median_ms}, {"max_latency_ms", max_ms},
-                    {"bound_ms", 1000.0 * worst_bound_s}, {"unsafe", unsafe}, {"hard_stop_contacts", stops},
-                    {"hot_switches", hot}, {"crashed", crashed}, {"hung", hung}});
+    all_good = all_good && total.good();
+    total.print();
+    rows.push_back(total.json());
+    for (const Tally& t : by_mode) t.print();
   }
   std::printf("(seen: the fault could be noticed before the run ended: a whole rule window (200 ms stall, 100 ms\n"
               " direction) of drive >= 3 V on the faulted axis for stall and encoder frozen/reversed, a coil change for a\n"
-              " welded relay, the supply back for a brownout, at once otherwise;\n"
-              " detected and in_bound are shares of the seen runs; bound_ms: the largest of the kind's modes)\n");
+              " welded relay, the supply back for a brownout, at once otherwise; detected and in_bound are shares of\n"
+              " the seen runs; bound_ms: the documented bound of the mode, the largest of its modes for a kind)\n");
   if (o.json_path) {
     std::ofstream out(*o.json_path);
     out << nlohmann::ordered_json{{"summary", rows}, {"runs", runs_json}}.dump(2) << '\n';
