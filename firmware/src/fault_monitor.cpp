@@ -81,8 +81,8 @@ uint32_t FaultMonitor::ms_to_ticks(uint32_t ms) const {
 hal::Status FaultMonitor::configure(const Config& c, const AxisLimits (&axes)[hal::kAxisCount]) {
   bool ok = c.tick_hz >= 100 && c.tick_hz <= 100'000 && c.stall_drive_mv > 0 && c.stall_window_ms >= 1 &&
             c.stall_window_ms <= 60'000 && c.direction_window_ms >= 2 && c.direction_window_ms <= 60'000 &&
-            c.overtravel_mdeg >= 0 && c.rsl_invalid_ms >= 1 && c.rsl_invalid_ms <= 60'000 && c.rsl_stuck_ms >= 1 &&
-            c.rsl_stuck_ms <= kMaxMs && c.overrun_ticks >= 1 && c.clear_hold_ms <= kMaxMs && c.boot_hold_ms <= kMaxMs;
+            c.overtravel_mdeg >= 0 && c.rsl_invalid_ms >= 1 && c.rsl_invalid_ms <= 60'000 && c.rsl_stuck_ms <= kMaxMs &&
+            c.rsl_range_min_cdbm < c.rsl_range_max_cdbm && c.overrun_ticks >= 1 && c.clear_hold_ms <= kMaxMs && c.boot_hold_ms <= kMaxMs;
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
     ok = ok && c.stall_min_counts[i] >= 1 && c.direction_min_counts[i] >= 2 && axes[i].jump_counts_per_tick > 0 &&
          axes[i].soft_limit_mdeg > 0;
@@ -233,18 +233,20 @@ void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_sta
   if (invalid && now_ticks - rsl_invalid_since_ >= ms_to_ticks(config_.rsl_invalid_ms)) {
     raise(FaultKind::rsl_sensor, -1, rsl_detail(status), now_ticks);
   }
-  bool stuck = false;
   if (read_status == hal::Status::ok && (!rsl_have_code_ || sample.seq != rsl_last_seq_)) {
-    if (!rsl_have_code_ || sample.code != rsl_last_code_) rsl_code_since_ = now_ticks;
+    // A reading clipped at an end of the ODU's range holds its code legitimately.
+    constexpr int32_t kClipCdb = 5;
+    const int32_t cdbm = rsl_cdbm_from_code(sample.code);
+    const bool clipped = cdbm <= config_.rsl_range_min_cdbm + kClipCdb || cdbm >= config_.rsl_range_max_cdbm - kClipCdb;
+    if (!rsl_have_code_ || sample.code != rsl_last_code_ || clipped) rsl_code_since_ = now_ticks;
     rsl_have_code_ = true;
     rsl_last_code_ = sample.code;
     rsl_last_seq_ = sample.seq;
-    stuck = now_ticks - rsl_code_since_ >= ms_to_ticks(config_.rsl_stuck_ms);
-    if (stuck) raise(FaultKind::rsl_sensor, -1, FaultDetail::rsl_stuck, now_ticks);
-  } else {
-    // No new sample: a stuck verdict stands until a different code arrives.
-    stuck = rsl_have_code_ && now_ticks - rsl_code_since_ >= ms_to_ticks(config_.rsl_stuck_ms);
   }
+  // Without a new sample a stuck verdict stands until a different code arrives.
+  const bool stuck = config_.rsl_stuck_ms > 0 && rsl_have_code_ &&
+                     now_ticks - rsl_code_since_ >= ms_to_ticks(config_.rsl_stuck_ms);
+  if (stuck) raise(FaultKind::rsl_sensor, -1, FaultDetail::rsl_stuck, now_ticks);
   cause_[static_cast<std::size_t>(FaultKind::rsl_sensor)] = invalid || stuck;
 }
 

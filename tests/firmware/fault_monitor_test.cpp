@@ -240,6 +240,18 @@ TEST(FaultMonitor, OneCodeForTheStuckTimeIsASensorFaultAndMovingCodesAreNot) {
   EXPECT_FALSE(stuck.monitor.is_active(FaultKind::rsl_sensor));
 }
 
+TEST(FaultMonitor, AReadingClippedAtTheOdusRangeOrANoiseFreeOneIsNotStuck) {
+  Rig floor;
+  // -100.00 dBm, the ODU's lowest reading: code 410 reads -99.99 dBm.
+  for (uint32_t seq = 1; seq < 500; ++seq) floor.rsl(410, seq);
+  EXPECT_EQ(floor.monitor.active(), 0u);
+  FaultMonitor::Config off;
+  off.rsl_stuck_ms = 0;
+  Rig quiet(0, off);
+  for (uint32_t seq = 1; seq < 500; ++seq) quiet.rsl(2000, seq);
+  EXPECT_EQ(quiet.monitor.active(), 0u);
+}
+
 // ---- timing, resets ------------------------------------------------------------------
 
 TEST(FaultMonitor, OverrunNeedsConsecutiveTicksOverTheSlot) {

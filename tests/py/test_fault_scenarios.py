@@ -157,3 +157,15 @@ def test_random_fault_schedule_is_seeded_and_leaves_the_mount_safe(aa_sim, tmp_p
     assert all(12.0 <= float(t) <= 120.0 for t, _ in faults)
     assert s["faults"], "the firmware saw none of six faults"
     safe(s)
+
+
+def test_runaway_into_the_limit_switch_is_braked_short_of_the_hard_stop(aa_sim, tmp_path):
+    s, d, _ = run(aa_sim, tmp_path, "fault_limit_runaway")
+    limit = [f for f in s["faults"] if f["kind"] == "limit" and f["raised"]]
+    assert limit and limit[0]["detail"] == 4 and limit[0]["axis"] == 0, s["faults"]  # the switch, on q1
+    reached = d["t_s"][d["limit_switches"] > 0][0]  # the plant's switch closed during this step
+    assert reached - 0.001 < limit[0]["t_s"] <= reached + 0.001
+    assert np.all(d["drive_v"][d["t_s"] >= limit[0]["t_s"] + 0.001] == 0.0)
+    assert d["q1_deg"].max() < 45.5  # stopped within half a degree of the switch
+    assert s["past_soft_limit_s"] > 0.0  # the truth saw the excursion
+    assert s["hard_stop_contacts"] == 0 and s["hot_switches"] == 0

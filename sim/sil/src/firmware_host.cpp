@@ -52,6 +52,11 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.relay.operate_ms = ms_ceil(scenario.relay.operate_s);
   config.relay.release_ms = ms_ceil(scenario.relay.release_s);
   config.relay.bounce_ms = ms_ceil(scenario.relay.bounce_s);
+  // The ODU's reading from its datasheet: its range, and whether it has noise
+  // at all (without, a stuck reading cannot be told from a steady link).
+  config.faults.rsl_range_min_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.min_dbm * 100.0));
+  config.faults.rsl_range_max_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.max_dbm * 100.0));
+  if (scenario.rsl.noise_db_rms == 0.0) config.faults.rsl_stuck_ms = 0;
   const int32_t soft_limit_mdeg = milli(scenario.mount.soft_limit_deg);
   for (fw::ServoConfig& servo : config.servo) servo.soft_limit_deg = fw::Q16_16::from_ratio(soft_limit_mdeg, 1000);
   config.commands.soft_limit_mdeg = soft_limit_mdeg;

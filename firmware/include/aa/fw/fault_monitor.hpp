@@ -25,7 +25,8 @@
 //             with the coil: lost, welded, transfer failed).
 //   rsl_sensor the RSL monitor's status is not ok (stale, rail, read error)
 //             for rsl_invalid_ms, or new samples keep one identical code for
-//             rsl_stuck_ms (a live AGC reading always moves by a code or more).
+//             rsl_stuck_ms (a live AGC reading always moves by a code or more)
+//             away from the ends of the ODU's range (where it clips).
 //   overrun   overrun_ticks consecutive ticks whose measured work exceeded
 //             overrun_slot_us.
 //   brownout, watchdog: the reset cause at start-up.
@@ -104,8 +105,13 @@ class FaultMonitor {
     int32_t overtravel_mdeg = 500;
     /** RSL status not ok this long is a sensor fault, ms; 1 .. 60000. */
     uint32_t rsl_invalid_ms = 500;
-    /** One identical code this long (samples arriving) is a stuck sensor, ms; 1 .. 600000. */
+    /** One identical code this long (samples arriving) is a stuck sensor, ms;
+        0 (off: a reading without noise cannot be told from a steady link) .. 600000. */
     uint32_t rsl_stuck_ms = 1000;
+    /** The ODU's reading range (its datasheet), cdBm: a reading pinned within
+        5 cdB of either end is the level beyond it, never a stuck sensor. */
+    int32_t rsl_range_min_cdbm = -10000;
+    int32_t rsl_range_max_cdbm = -2000;
     /** A tick's work slot, us (the 1 kHz tick: 1000). */
     uint32_t overrun_slot_us = 1000;
     /** Consecutive ticks over the slot that make an overrun fault; >= 1. One
