@@ -285,9 +285,9 @@ const char* FaultMonitor::clear(hal::RelayContact contact_now, uint32_t now_tick
   return nullptr;
 }
 
-bool FaultMonitor::allows_drive(hal::Axis axis, int sign) const {
+bool FaultMonitor::allows_drive(hal::Axis axis, int heading) const {
   if (blocks_motion()) return false;
-  return !is_active(FaultKind::limit) || limit_side_[hal::index(axis)] != sign;
+  return !is_active(FaultKind::limit) || limit_side_[hal::index(axis)] != heading;
 }
 
 }  // namespace aa::fw

@@ -80,8 +80,11 @@ void Firmware::servo_task() {
   AxisServo& disconnected = servos_[hal::index(other(connected))];
   Q16_16 volts = driven.update(relay_.ready());
   disconnected.update(false);
-  const int sign = volts > Q16_16{} ? 1 : volts < Q16_16{} ? -1 : 0;
-  if (sign != 0 && !faults_.allows_drive(connected, sign)) {
+  // Judged by where the servo is heading, not by the sign of the voltage: a
+  // move away from a limit brakes towards it at its end.
+  const Q16_16 to_go = driven.target_deg() - driven.angle_deg();
+  const int heading = to_go > Q16_16{} ? 1 : to_go < Q16_16{} ? -1 : 0;
+  if (volts != Q16_16{} && !faults_.allows_drive(connected, heading)) {
     halt();
     volts = Q16_16{};  // drive_for(0): the bridge brakes
   }
@@ -217,7 +220,15 @@ void Firmware::align_task() {
   rsl_.update(sample, status);
   faults_.update_rsl(sample, status, rsl_.status(), board_.clock.ticks());
   AlignmentSupervisor::Event event{};
-  if (align_.update(event)) send_event(event);
+  if (!align_.update(event)) return;
+  send_event(event);
+  // The supervisor leaves a fault for monitor. An operator's HOLD or manual
+  // mode from before it stands: a transient fault clears by itself and must
+  // not start an alignment the operator had stopped.
+  if (event.to == AlignMode::fault && event.from != AlignMode::fault) mode_before_fault_ = event.from;
+  if (event.from != AlignMode::fault || event.to != AlignMode::monitor) return;
+  if (mode_before_fault_ == AlignMode::manual) align_.manual();
+  if (mode_before_fault_ == AlignMode::hold) align_.hold();
 }
 
 void Firmware::send_event(const AlignmentSupervisor::Event& event) {

@@ -83,7 +83,10 @@ def test_limit_switch_brakes_at_once_and_allows_only_motion_away(aa_sim, tmp_pat
     assert d["q1_deg"][d["t_s"] < 13.5].max() < q_at + 1.0  # braked: about 0.1 deg at 4 deg/s
     assert [a[3:] for a in acks] == [(True, ""), (False, "limit fault: only motion away from the limit"), (True, "")]
     assert cleared(s, "limit") == [pytest.approx(14.5 + 1.0, abs=0.002)]  # 1 s after the switch lets go
-    assert abs(d["q1_deg"][-1]) < 0.05  # the move away went home
+    # The move away went home while the fault was still active (it brakes towards the limit at
+    # its end, which must not count as motion towards it), and the mount stays in manual after.
+    assert abs(at(d, 15.0)["q1_deg"]) < 0.05
+    assert abs(d["q1_deg"][-1]) < 0.05
     safe(s)
 
 

@@ -217,6 +217,25 @@ TEST(FirmwareSil, NormalOperationRaisesNoFault) {
   for (const Ack& ack : rig.acks()) EXPECT_TRUE(ack.accepted) << ack.reason;
 }
 
+// A transient fault during an operator's GOTO: afterwards the mount stays in
+// manual where the fault stopped it (1 deg off the beam: the alarm would have
+// started a peak in monitor).
+TEST(FirmwareSil, ATransientFaultKeepsTheOperatorsManualMode) {
+  Rig rig(0, "[[event]]\nt_s = 0.8\nkind = \"fault\"\nfault = \"overrun\"\nmode = \"slow\"\nduration_s = 0.2\n");
+  rig.run_s(0.3);
+  rig.send(sim::CommandKind::go_to, 1.0, 0.0);
+  rig.run_s(0.6);
+  const fw::Firmware& fw = rig.host().firmware();
+  ASSERT_TRUE(fw.faults().is_active(fw::FaultKind::overrun));
+  EXPECT_EQ(fw.alignment().mode(), fw::AlignMode::fault);
+  rig.run_s(1.5);  // cleared 1 s after the last overrun at 1.0 s
+  EXPECT_EQ(fw.faults().active(), 0u);
+  const double stopped_deg = rig.world().truth().q_deg[0];
+  rig.run_s(6.0);
+  EXPECT_EQ(fw.alignment().mode(), fw::AlignMode::manual);
+  EXPECT_NEAR(rig.world().truth().q_deg[0], stopped_deg, 1e-6);
+}
+
 TEST(FirmwareSil, AJamIsLatchedBrakedAndClearedOnlyByClearFault) {
   Rig rig(0, "[[event]]\nt_s = 0.8\nkind = \"fault\"\nfault = \"stall\"\naxis = \"az\"\nduration_s = 3.0\n");
   rig.run_s(0.3);

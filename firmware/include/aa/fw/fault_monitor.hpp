@@ -164,8 +164,9 @@ class FaultMonitor {
   uint32_t active() const { return active_; }
   bool is_active(FaultKind kind) const { return (active_ & fault_bit(kind)) != 0; }
   bool blocks_motion() const { return (active_ & kMotionFaults) != 0; }
-  // Whether the axis may be driven in direction sign (+1 / -1) now.
-  bool allows_drive(hal::Axis axis, int sign) const;
+  // Whether the axis may be driven now, heading for +q (+1), -q (-1) or
+  // holding (0).
+  bool allows_drive(hal::Axis axis, int heading) const;
   // The limit side of an axis: +1 high, -1 low, 0 none (while the limit fault is active).
   int limit_side(hal::Axis axis) const { return limit_side_[hal::index(axis)]; }
   const Record& record(FaultKind kind) const { return records_[static_cast<std::size_t>(kind)]; }

@@ -95,6 +95,7 @@ class Firmware final : public MotionPort {
   NvPosition nv_position_;
   AlignmentSupervisor align_;
   FaultMonitor faults_;
+  AlignMode mode_before_fault_ = AlignMode::monitor;  // the supervisor's, to restore an operator's hold or manual
   Scheduler<Firmware, kTaskCount> scheduler_;
   Motion motion_ = Motion::idle;
   std::array<Leg, hal::kAxisCount> legs_{};
