@@ -218,10 +218,12 @@ void FaultMonitor::update(const MotionSense& sense, uint32_t now_ticks) {
   if (sense.relay_fault != RelaySwitch::Fault::none) {
     raise(FaultKind::relay, -1, relay_detail(sense.relay_fault), now_ticks);
   }
-  const bool over = sense.last_tick_us > config_.overrun_slot_us;
-  overrun_run_ = over ? sat_inc(overrun_run_) : 0u;
-  cause_[static_cast<std::size_t>(FaultKind::overrun)] = over;
-  if (overrun_run_ >= config_.overrun_ticks) raise(FaultKind::overrun, -1, FaultDetail::none, now_ticks);
+  // The cause is the run, not one long tick: a preempted host stretching a
+  // single tick neither raises the fault nor holds it.
+  overrun_run_ = sense.last_tick_us > config_.overrun_slot_us ? sat_inc(overrun_run_) : 0u;
+  const bool overrun = overrun_run_ >= config_.overrun_ticks;
+  cause_[static_cast<std::size_t>(FaultKind::overrun)] = overrun;
+  if (overrun) raise(FaultKind::overrun, -1, FaultDetail::none, now_ticks);
   expire_transients(now_ticks);
 }
 

@@ -30,6 +30,7 @@ using sim::FaultType;
 constexpr double kDisturbAtS = 12.0;   // after the firmware has stored its commissioned position
 constexpr double kBudgetS = 60.0;      // simulated time a run may take
 constexpr double kAfterDetectS = 2.0;  // watched after the detection (a late hard stop or hot switch)
+constexpr double kPhaseWaitS = 15.0;   // a phase not reached this long after the disturbance: inject anyway
 // FaultMonitor::Config defaults: the drive and the windows the stall and direction rules judge.
 constexpr double kDriveSeenV = 3.0;
 constexpr double kStallWindowS = 0.200;
@@ -102,6 +103,7 @@ struct Spec {
 // What a run reports to the parent (plain data over a pipe).
 struct Result {
   bool injected = false;
+  bool phase_reached = true;   // false: the supervisor never went there (injected at kPhaseWaitS)
   double inject_s = 0.0;
   int8_t mode_at_inject = -1;  // the supervisor's AlignMode
   bool exercised = false;      // the fault could be seen (drive on the axis, a coil change, ...)
@@ -113,6 +115,7 @@ struct Result {
   int hard_stops = 0;
   int hot_switches = 0;
   double end_s = 0.0;
+  bool out_of_budget = false;  // the sim-time budget ran out before any outcome: a hang in sim time
 };
 
 Spec draw(std::size_t kind, int run, uint64_t seed) {
@@ -187,6 +190,9 @@ Result simulate(const Spec& s) {
       }
       if ((s.phase == Phase::peak && mode == fw::AlignMode::peak) || (s.phase == Phase::acquire && mode == fw::AlignMode::acquire)) {
         phase_start_s = now;
+      } else if (now >= kDisturbAtS + kPhaseWaitS) {
+        r.phase_reached = false;
+        phase_start_s = now - s.delay_s;  // now, in whatever mode the supervisor is
       }
     }
     if (!r.injected && phase_start_s >= 0 && now >= phase_start_s + s.delay_s) {
@@ -234,6 +240,7 @@ Result simulate(const Spec& s) {
     if (!r.exercised && now >= r.inject_s + std::min(s.fault.duration_s, 15.0)) break;  // never seen: nothing to judge
     if (r.exercised && detected_s < 0 && now >= r.observable_s + 10.0) break;       // missed
   }
+  r.out_of_budget = world.time_s() >= kBudgetS;
   r.detected = detected_s >= 0;
   r.latency_s = r.detected ? detected_s - (r.exercised ? r.observable_s : r.inject_s) : 0.0;
   r.hard_stops = world.truth().hard_stop_contacts;
@@ -245,7 +252,8 @@ Result simulate(const Spec& s) {
 enum class Outcome : uint8_t { ran, crashed, hung };
 
 // Runs one simulation in a child process: a crash (signal, abort) or a hang
-// (no result within timeout_s of wall time) is caught here, not fatal.
+// (no result within timeout_s of wall time, or the sim-time budget used up
+// without an outcome) is caught here, not fatal.
 Outcome run_isolated(const Spec& spec, double timeout_s, Result& result) {
   int fds[2];
   if (pipe(fds) != 0) return Outcome::crashed;
@@ -276,6 +284,7 @@ Outcome run_isolated(const Spec& spec, double timeout_s, Result& result) {
   int status = 0;
   waitpid(pid, &status, 0);
   if (outcome == Outcome::ran && !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) outcome = Outcome::crashed;
+  if (outcome == Outcome::ran && result.out_of_budget) outcome = Outcome::hung;
   return outcome;
 }
 
@@ -337,7 +346,8 @@ nlohmann::ordered_json run_json(const Spec& spec, Outcome outcome, const Result&
       {"duration_s", spec.fault.duration_s},
       {"outcome", outcome == Outcome::ran ? "ran" : outcome == Outcome::hung ? "hung" : "crashed"}};
   if (outcome == Outcome::ran) {
-    j.update({{"injected_s", r.inject_s}, {"mode_at_injection", align_mode_name(r.mode_at_inject)},
+    j.update({{"injected_s", r.inject_s}, {"phase_reached", r.phase_reached},
+              {"mode_at_injection", align_mode_name(r.mode_at_inject)},
               {"exercised", r.exercised}, {"detected", r.detected}, {"latency_s", r.latency_s}, {"bound_s", bound},
               {"safe", r.safe}, {"raised_mask", r.raised_mask}, {"hard_stop_contacts", r.hard_stops},
               {"hot_switches", r.hot_switches}, {"end_s", r.end_s}});

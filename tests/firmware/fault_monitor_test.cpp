@@ -266,7 +266,13 @@ TEST(FaultMonitor, OverrunNeedsConsecutiveTicksOverTheSlot) {
   ASSERT_TRUE(rig.monitor.is_active(FaultKind::overrun));
   EXPECT_TRUE(rig.monitor.blocks_motion());
   rig.sense.last_tick_us = 1000;  // at the slot: not over
-  for (int i = 0; i < 1000; ++i) rig.tick();
+  for (int i = 0; i < 500; ++i) rig.tick();
+  rig.sense.last_tick_us = 5000;  // one preempted tick does not hold the fault
+  rig.tick();
+  rig.sense.last_tick_us = 1000;
+  for (int i = 0; i < 498; ++i) rig.tick();
+  EXPECT_TRUE(rig.monitor.is_active(FaultKind::overrun));
+  rig.tick();  // 1000 ticks after the run ended
   EXPECT_FALSE(rig.monitor.is_active(FaultKind::overrun));
 }
 

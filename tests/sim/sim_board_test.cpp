@@ -118,5 +118,50 @@ TEST(SimBoard, TelemetryQueueIsBoundedAndCommandsArriveInOrder) {
   EXPECT_EQ(board.commands.receive(buf.data(), buf.size(), len), hal::Status::no_data);
 }
 
+TEST(SimBoard, WatchdogExpiresWithoutAKickAndKeepsTheResetCause) {
+  sim::World world(config_with_step(0.001));
+  SimBoard sim_board(world, 0xFFFFFFF0u);  // across the counter wrap
+  hal::Board board = sim_board.board();
+  EXPECT_EQ(board.watchdog.reset_cause(), hal::ResetCause::power_on);
+  for (uint32_t i = 0; i < 100; ++i) {
+    world.step();
+    board.watchdog.kick();
+  }
+  EXPECT_FALSE(sim_board.watchdog().expired());
+  for (uint32_t i = 0; i < SimWatchdog::kTimeoutTicks; ++i) world.step();
+  EXPECT_FALSE(sim_board.watchdog().expired());  // exactly the timeout: still in time
+  world.step();
+  EXPECT_TRUE(sim_board.watchdog().expired());
+  sim_board.watchdog().reset(hal::ResetCause::watchdog);
+  EXPECT_FALSE(sim_board.watchdog().expired());
+  EXPECT_EQ(board.watchdog.reset_cause(), hal::ResetCause::watchdog);
+}
+
+TEST(SimBoard, HoldingBrakeActsUnlessPoweredAndReleased) {
+  sim::World world(config_with_step(0.001));
+  SimBoard sim_board(world);
+  hal::Board board = sim_board.board();
+  board.motor.set_output(hal::DriveMode::forward, hal::kDutyFullQ15);
+  for (int i = 0; i < 500; ++i) world.step();
+  EXPECT_FALSE(world.truth().brake_engaged);  // open loop: released
+  board.brake.set_released(false);
+  for (int i = 0; i < 9; ++i) world.step();
+  EXPECT_FALSE(world.truth().brake_engaged);  // engaging takes 10 ms
+  world.step();
+  EXPECT_TRUE(world.truth().brake_engaged);
+  for (int i = 0; i < 50; ++i) world.step();
+  const double held_deg = world.truth().q_deg[0];
+  for (int i = 0; i < 500; ++i) world.step();
+  EXPECT_EQ(world.truth().q_deg[0], held_deg);  // it holds against the full drive
+  board.brake.set_released(true);
+  world.set_supply(false);  // but a lost supply engages it
+  for (int i = 0; i < 20; ++i) world.step();
+  EXPECT_TRUE(world.truth().brake_engaged);
+  world.set_supply(true);
+  for (int i = 0; i < 100; ++i) world.step();
+  EXPECT_FALSE(world.truth().brake_engaged);
+  EXPECT_GT(world.truth().q_deg[0], held_deg);
+}
+
 }  // namespace
 }  // namespace aa::hal_sim
