@@ -1,7 +1,5 @@
 #include "aa/fw/fault_monitor.hpp"
 
-#include <limits>
-
 #include "aa/hal/limit_switches.hpp"
 
 namespace aa::fw {
@@ -58,6 +56,7 @@ const char* fault_name(FaultKind kind) {
 }
 
 FaultMonitor::AxisLimits fault_limits_for(const ServoConfig& servo, Q16_16 supply_v, uint32_t tick_hz) {
+  if (tick_hz == 0) return {};  // configure() refuses the zero threshold (and the rate)
   const AxisModel& m = servo.trajectory.model;
   const Q16_16 top_dps = m.gain_dps2_per_v * supply_v / m.pole_a_per_s;  // b u / a, saturating
   // counts/tick = rate * cpr * load / (360 * motor * tick_hz); rate is Q16.16 (|raw| < 2^31,

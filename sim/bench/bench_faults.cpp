@@ -31,10 +31,14 @@ constexpr double kDisturbAtS = 12.0;   // after the firmware has stored its comm
 constexpr double kBudgetS = 60.0;      // simulated time a run may take
 constexpr double kAfterDetectS = 2.0;  // watched after the detection (a late hard stop or hot switch)
 constexpr double kPhaseWaitS = 15.0;   // a phase not reached this long after the disturbance: inject anyway
-// FaultMonitor::Config defaults: the drive and the windows the stall and direction rules judge.
-constexpr double kDriveSeenV = 3.0;
-constexpr double kStallWindowS = 0.200;
-constexpr double kDirectionWindowS = 0.100;
+constexpr double kMsToS = 0.001;
+constexpr double kTickS = 0.001;
+
+// The firmware as the campaign's scenario configures it: the rules and bounds come from it.
+const fw::FirmwareConfig& firmware_config() {
+  static const fw::FirmwareConfig config = sil::firmware_config_for(sim::parse_scenario("", "aa-bench faults"));
+  return config;
+}
 
 enum class Phase : uint8_t { monitor, peak, acquire, go_to };
 constexpr std::array<Phase, 4> kPhases = {Phase::monitor, Phase::peak, Phase::acquire, Phase::go_to};
@@ -70,20 +74,29 @@ int8_t expected_kind(FaultType type, FaultMode mode) {
 }
 
 // The documented detection bound (docs/faults.md), from the moment the fault
-// can be seen, s; one extra tick for where in the tick the plant changed.
+// can be seen, s, from the firmware's configuration; one extra tick for where
+// in the tick the plant changed.
 double bound_s(FaultType type, FaultMode mode) {
-  constexpr double kTick = 0.001;
+  const fw::FaultMonitor::Config& f = firmware_config().faults;
+  const fw::RelaySwitch::Config& relay = firmware_config().relay;
   switch (type) {
-    case FaultType::stall: return 2 * kStallWindowS + kTick;
+    case FaultType::stall: return 2 * f.stall_window_ms * kMsToS + kTickS;
     case FaultType::encoder:
-      return mode == FaultMode::frozen ? 2 * kStallWindowS + kTick : mode == FaultMode::jump ? 2 * kTick : 2 * kDirectionWindowS + kTick;
-    case FaultType::limit_switch: return 2 * kTick;
-    case FaultType::relay: return 0.007 + 0.001 + 0.005 + 2 * kTick;  // operate + bounce + margin
-    case FaultType::rsl_sensor:
+      if (mode == FaultMode::jump) return 2 * kTickS;
+      return 2 * (mode == FaultMode::frozen ? f.stall_window_ms : f.direction_window_ms) * kMsToS + kTickS;
+    case FaultType::limit_switch: return 2 * kTickS;
+    case FaultType::relay:
+      return (std::max(relay.operate_ms, relay.release_ms) + relay.bounce_ms + relay.settle_margin_ms) * kMsToS + 2 * kTickS;
+    case FaultType::rsl_sensor: {
       // + one ODU sample (10 ms) and one RSL task period (10 ms)
-      return (mode == FaultMode::stuck ? 1.000 : mode == FaultMode::rail ? 0.500 : 0.100 + 0.500) + 0.020;
-    case FaultType::brownout: return 2 * kTick;
-    case FaultType::overrun: return mode == FaultMode::hang ? 0.020 + 2 * kTick : 4 * kTick;
+      const uint32_t ms = mode == FaultMode::stuck  ? f.rsl_stuck_ms
+                          : mode == FaultMode::rail ? f.rsl_invalid_ms
+                                                    : firmware_config().rsl.stale_ms + f.rsl_invalid_ms;
+      return ms * kMsToS + 0.020;
+    }
+    case FaultType::brownout: return 2 * kTickS;
+    case FaultType::overrun:
+      return mode == FaultMode::hang ? hal_sim::SimWatchdog::kTimeoutTicks * kTickS + 2 * kTickS : (f.overrun_ticks + 1) * kTickS;
   }
   return 0.0;
 }
@@ -159,7 +172,7 @@ Result simulate(const Spec& s) {
     config.events.push_back(slip);
   }
   sim::World world(config);
-  sil::FirmwareHost host(world, sil::firmware_config_for(config));
+  sil::FirmwareHost host(world, firmware_config());
   const int8_t expected = expected_kind(type, fault_mode);
   Result r;
   double phase_start_s = s.phase == Phase::monitor ? kDisturbAtS + 0.5 : -1.0;
@@ -219,9 +232,11 @@ Result simulate(const Spec& s) {
       double seen_s = r.inject_s;
       if (drive_rule) {
         // The rules judge whole windows of drive >= 3 V: seen once one such window has passed.
-        if (std::abs(t.motor_voltage_v[s.fault.axis]) < kDriveSeenV) drive_since_s = -1.0;
+        const fw::FaultMonitor::Config& f = firmware_config().faults;
+        if (std::abs(t.motor_voltage_v[s.fault.axis]) * 1000.0 < f.stall_drive_mv) drive_since_s = -1.0;
         else if (drive_since_s < 0) drive_since_s = last_drive_start_s = now - world.step_s();
-        const double window_s = type == FaultType::encoder && fault_mode == FaultMode::reversed ? kDirectionWindowS : kStallWindowS;
+        const bool direction_rule = type == FaultType::encoder && fault_mode == FaultMode::reversed;
+        const double window_s = (direction_rule ? f.direction_window_ms : f.stall_window_ms) * kMsToS;
         seen_s = drive_since_s >= 0 && now - drive_since_s >= window_s ? std::max(drive_since_s, r.inject_s) : -1.0;
       }
       if (type == FaultType::relay && fault_mode == FaultMode::welded) seen_s = t.relay_coil != coil_at_inject ? now - world.step_s() : -1.0;
