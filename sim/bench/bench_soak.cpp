@@ -176,7 +176,7 @@ int run_soak_bench(const SoakBenchOptions& o) {
     world.step();
     host.telemetry().clear();
     (void)quality.step(world.step_s(), world.truth().rsl_true_dbm);
-    const bool off = host.power_off();
+    const bool off = !host.powered();
     if (off && !was_off) {
       if (contact_before == hal::RelayContact::vertical) ++coil_drops;
       if (previous != fw::AlignMode::monitor && episodes.size() > 0 && episodes.back().end_s < 0) {

@@ -3,9 +3,11 @@
 //   aa-bench servo [--json FILE] [--cap S]
 //   aa-bench soak [--hours H] [--seed N] [--json FILE]
 //   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME]
+//   aa-bench faults [--runs N] [--seed N] [--timeout S] [--json FILE]
 #include <CLI/CLI.hpp>
 
 #include "bench_align.hpp"
+#include "bench_faults.hpp"
 #include "bench_servo.hpp"
 #include "bench_sim.hpp"
 #include "bench_soak.hpp"
@@ -38,8 +40,16 @@ int main(int argc, char** argv) {
   soak->add_option("--hours", soak_options.hours, "simulated hours")->check(CLI::Range(0.1, 1000.0));
   soak->add_option("--seed", soak_options.seed, "seed of the disturbances and the world");
   soak->add_option("--json", soak_options.json_path, "also write every alignment and memory sample as JSON");
+  aa::bench::FaultBenchOptions fault_options;
+  auto* faults = app.add_subcommand("faults", "fault injection campaign: detection, latency, safe state, crashes and hangs");
+  faults->add_option("--runs", fault_options.runs, "runs per fault kind (a quarter per phase)")->check(CLI::Range(1, 100000));
+  faults->add_option("--seed", fault_options.seed, "seed of the draws");
+  faults->add_option("--timeout", fault_options.run_timeout_s, "wall seconds before a run counts as hung")
+      ->check(CLI::PositiveNumber);
+  faults->add_option("--json", fault_options.json_path, "also write every run as JSON");
   CLI11_PARSE(app, argc, argv);
   if (soak->parsed()) return aa::bench::run_soak_bench(soak_options);
+  if (faults->parsed()) return aa::bench::run_fault_bench(fault_options);
   if (align->parsed()) return aa::bench::run_align_bench(align_options);
   if (sim->parsed()) return aa::bench::run_sim_bench(sim_options);
   if (servo->parsed()) return aa::bench::run_servo_bench(servo_options);
