@@ -17,11 +17,15 @@
 
 #include "aa/plant/link_quality.hpp"
 #include "aa/sil/firmware_host.hpp"
+#include "aa/sim/fault_schedule.hpp"
+#include "aamsg/command_t.hpp"
 
 namespace aa::bench {
 namespace {
 
-constexpr const char* kKindNames[] = {"slip", "drift", "wind", "rain", "power_loss"};  // by sim::EventKind
+constexpr const char* kKindNames[] = {"slip", "drift", "wind", "rain", "power_loss", "fault"};  // by sim::EventKind
+constexpr int kFaultTypes = 7;                // sim::FaultType stall .. overrun
+constexpr double kOperatorCheckS = 600.0;     // the NOC looks at the mount's faults this often
 constexpr double kFirstEventS = 600.0;  // the commissioned position is stored by then
 constexpr double kBaseBoundDeg = 20.0;  // the base's total offset stays within this, inside the soft limits
 
@@ -70,6 +74,11 @@ std::vector<sim::Event> draw_events(double duration_s, uint64_t seed, double hpb
     e.duration_s = uniform(1800.0, 5400.0);
   });
   schedule(sim::EventKind::power_loss, 600.0, 6 * 3600.0, [&](sim::Event& e) { e.duration_s = uniform(0.5, 60.0); });
+  // A part that breaks stays broken for 1-10 min (a reset, a loose connector), then works again.
+  schedule(sim::EventKind::fault, 600.0, 3600.0, [&](sim::Event& e) {
+    const auto type = static_cast<sim::FaultType>(std::uniform_int_distribution<int>(0, kFaultTypes - 1)(rng));
+    e = sim::random_fault(type, e.t_s, uniform(60.0, 600.0), rng);
+  });
   std::sort(events.begin(), events.end(), [](const sim::Event& a, const sim::Event& b) { return a.t_s < b.t_s; });
   return events;
 }
@@ -137,7 +146,10 @@ int run_soak_bench(const SoakBenchOptions& o) {
   sim::World probe(config);
   config.events = draw_events(config.sim.duration_s, o.seed, probe.antenna().hpbw_deg());
   std::map<std::string, int> drawn;
-  for (const sim::Event& e : config.events) ++drawn[kKindNames[static_cast<int>(e.kind)]];
+  for (const sim::Event& e : config.events) {
+    const bool fault = e.kind == sim::EventKind::fault;
+    ++drawn[fault ? std::string("fault/") + sim::fault_type_name(e.fault) : kKindNames[static_cast<int>(e.kind)]];
+  }
 
   sim::World world(config);
   sil::FirmwareHost host(world, sil::firmware_config_for(config));
@@ -157,11 +169,19 @@ int run_soak_bench(const SoakBenchOptions& o) {
   uint32_t max_tick_work_us = 0;
   const double sample_every_s = std::min(3600.0, config.sim.duration_s / 24.0);  // at least 24 memory samples
   double next_sample_s = sample_every_s;
-  const auto end_life = [&](const fw::Firmware& f) {
-    firmware_switches += f.relay().switches();
-    alignments_counted += f.alignment().status().alignments;
-    max_tick_work_us = std::max(max_tick_work_us, f.scheduler().max_tick_us());
+  // The firmware's own counters start again at every restart (power loss,
+  // watchdog): the last values of each life are summed.
+  uint32_t life_switches = 0;
+  uint32_t life_alignments = 0;
+  int restarts_seen = 0;
+  const auto end_life = [&] {
+    firmware_switches += life_switches;
+    alignments_counted += life_alignments;
+    life_switches = life_alignments = 0;
   };
+  int clear_faults_sent = 0;
+  int32_t next_seq = 1;
+  double next_check_s = kOperatorCheckS;
   const auto close_episode = [&](fw::AlignMode ended_in, bool power_lost) {
     Episode& e = episodes.back();
     e.end_s = world.time_s();
@@ -177,15 +197,36 @@ int run_soak_bench(const SoakBenchOptions& o) {
     host.telemetry().clear();
     (void)quality.step(world.step_s(), world.truth().rsl_true_dbm);
     const bool off = !host.powered();
-    if (off && !was_off) {
+    if ((off && !was_off) || host.restarts() != restarts_seen) {
+      // The processor stopped (supply lost, or reset by the watchdog): the coil falls back.
       if (contact_before == hal::RelayContact::vertical) ++coil_drops;
-      if (previous != fw::AlignMode::monitor && episodes.size() > 0 && episodes.back().end_s < 0) {
+      if (previous != fw::AlignMode::monitor && !episodes.empty() && episodes.back().end_s < 0) {
         close_episode(previous, true);
       }
-      end_life(host.firmware());
+      if (host.restarts() != restarts_seen || !off) end_life();
+      restarts_seen = host.restarts();
       previous = fw::AlignMode::monitor;  // a cold start begins in monitor
     }
     was_off = off;
+    if (!off) {
+      const fw::Firmware& f = host.firmware();
+      life_switches = f.relay().switches();
+      life_alignments = f.alignment().status().alignments;
+      max_tick_work_us = std::max(max_tick_work_us, f.scheduler().max_tick_us());
+      // Latched faults wait for the operator: CLEAR_FAULT at each look (refused while the cause persists).
+      if (world.time_s() >= next_check_s) {
+        next_check_s += kOperatorCheckS;
+        // (The first look always sends one, refused with nothing latched, so
+        // the command path's one-off allocations fall before the memory is judged.)
+        if (f.faults().active() != 0 || clear_faults_sent == 0) {
+          aamsg::command_t clear{};
+          clear.seq = next_seq++;
+          clear.kind = aamsg::command_t::KIND_CLEAR_FAULT;
+          host.send(clear);
+          ++clear_faults_sent;
+        }
+      }
+    }
     if (!off) {
       const fw::AlignMode mode = host.firmware().alignment().mode();
       if (mode != previous) {
@@ -208,7 +249,7 @@ int run_soak_bench(const SoakBenchOptions& o) {
       next_sample_s += sample_every_s;
     }
   }
-  end_life(host.firmware());
+  end_life();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const plant::G826Counts g826 = quality.flush();
   const int64_t seconds_fed = quality.counters().seconds();
@@ -260,6 +301,8 @@ int run_soak_bench(const SoakBenchOptions& o) {
   std::printf("\nalignments: %zu episodes;", episodes.size());
   for (const auto& [outcome, n] : outcomes) std::printf(" %s %zu", outcome.c_str(), n);
   std::printf("; open at end %d; longest %.1f s\n", open_at_end, longest_s);
+  std::printf("faults: %d restarts (%d by the watchdog), %d CLEAR_FAULT sent by the operator's 10-min look\n",
+              host.restarts(), host.watchdog_resets(), clear_faults_sent);
   std::printf("relay: %d plant transfers, %llu by the firmware, %llu coil drops at power loss; hot switches %d; "
               "hard-stop contacts %d\n",
               truth.relay_transfers, static_cast<unsigned long long>(firmware_switches),
