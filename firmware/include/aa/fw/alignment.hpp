@@ -26,7 +26,7 @@
 //   hold     the operator froze automatic alignment (HOLD or ABORT).
 //   manual   the operator moved the mount (GOTO, JOG): no automatic action
 //            until START_ALIGN.
-//   fault    the motion layer cannot move (relay fault): nothing automatic.
+//   fault    a fault is active (docs/faults.md): nothing automatic until it clears.
 #include <array>
 #include <cstdint>
 
