@@ -103,6 +103,13 @@ TEST(Scenario, SyntaxErrorNamesTheLine) {
   EXPECT_EQ(message.find('\n'), std::string::npos);
 }
 
+// Found by scenario_fuzz: a value or key echoed in the message broke it over two lines.
+TEST(Scenario, EchoedControlCharactersAreEscaped) {
+  EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"w\\nd\"\n"),
+            "bad.toml:3: event.kind: 'w\\x0ad' is not one of slip | drift | wind | rain | power_loss");
+  EXPECT_EQ(error_of("[sim]\n\"a\\tb\" = 1\n"), "bad.toml:2: sim.a\\x09b: unknown key (aa-sim --list-keys lists them)");
+}
+
 TEST(Scenario, SetOverridesAnyKey) {
   auto config = parse_scenario("", "empty");
   apply_override(config, "antenna.diameter_m=0.6");

@@ -21,8 +21,24 @@ Where where_of(const std::string& source, const toml::node& node) {
   return {source + ":" + std::to_string(node.source().begin.line)};
 }
 
+// The message stays one line whatever the file holds: control characters in
+// the keys and values it echoes are escaped.
+std::string one_line(const std::string& text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) {
+      out += {'\\', 'x', kHex[byte >> 4], kHex[byte & 15]};
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 [[noreturn]] void fail(const Where& where, const std::string& key, const std::string& message) {
-  throw ScenarioError(where.origin + ": " + key + ": " + message);
+  throw ScenarioError(one_line(where.origin + ": " + key + ": " + message));
 }
 
 std::string format_number(double value) {
@@ -388,8 +404,8 @@ ScenarioConfig parse_scenario(const std::string& toml_text, const std::string& s
   try {
     table = toml::parse(toml_text, source_name);
   } catch (const toml::parse_error& error) {
-    throw ScenarioError(source_name + ":" + std::to_string(error.source().begin.line) +
-                        ": TOML syntax: " + std::string(error.description()));
+    throw ScenarioError(one_line(source_name + ":" + std::to_string(error.source().begin.line) +
+                                 ": TOML syntax: " + std::string(error.description())));
   }
   ScenarioConfig config;
   config.source = source_name;

@@ -1,0 +1,177 @@
+// Arbitrary bytes on the firmware's command port.
+//
+// Input: a mount start byte, then records [delay][len lo][len hi][len bytes]
+// (the last record takes what is left). Each record's bytes are one frame:
+//   (a) decode_command() on it: a rejection has a reason, an acceptance has
+//       its values inside the CommandLimits;
+//   (b) the frames, `delay` ticks apart, on the command port of the real
+//       firmware running against sim::World: every frame gets exactly one
+//       acknowledgement, in order, with the seq and kind the decoder read
+//       (-1 when it did not decode) and a reason when rejected; no joint
+//       passes the soft limit, none touches a hard stop.
+// A violated property aborts (__builtin_trap), which libFuzzer reports.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "aa/fw/commands.hpp"
+#include "aa/hal/byte_port.hpp"
+#include "aa/hal/channels.hpp"
+#include "aa/sil/firmware_host.hpp"
+#include "aa/sim/world.hpp"
+#include "aamsg/command_ack_t.hpp"
+
+namespace {
+
+constexpr std::size_t kMaxFrames = 8;
+constexpr unsigned kMaxDelayTicks = 31;  // 8 frames x 31 ms + the tail: < 0.3 s of sim time
+constexpr unsigned kTailTicks = 40;      // the command task runs every 10 ticks
+constexpr std::size_t kMaxLen = 511;     // > kMaxFrameBytes: the port's too-long path too
+
+void require(bool ok) {
+  if (!ok) __builtin_trap();
+}
+
+struct Frame {
+  unsigned delay_ticks;
+  std::vector<uint8_t> bytes;
+};
+
+std::vector<Frame> split(const uint8_t* data, std::size_t size) {
+  std::vector<Frame> frames;
+  std::size_t at = 0;
+  while (at < size && frames.size() < kMaxFrames) {
+    const unsigned delay = data[at++] % (kMaxDelayTicks + 1);
+    std::size_t len = size - at;
+    if (len >= 2) {
+      len = std::min<std::size_t>((data[at] | std::size_t{data[at + 1]} << 8) % (kMaxLen + 1), len - 2);
+      at += 2;
+    }
+    frames.push_back({delay, std::vector<uint8_t>(data + at, data + at + len)});
+    at += len;
+  }
+  return frames;
+}
+
+bool within(int32_t value, int32_t lo, int32_t hi) { return value >= lo && value <= hi; }
+
+// Level (a): the decoder's own contract.
+aa::fw::DecodedCommand check_decode(const std::vector<uint8_t>& bytes, const aa::fw::CommandLimits& limits) {
+  const aa::fw::DecodedCommand d = aa::fw::decode_command(bytes.data(), bytes.size(), limits);
+  require(d.reason != nullptr);
+  if (!d.accepted) {
+    require(d.reason[0] != '\0');
+    return d;
+  }
+  const aa::fw::Command& c = d.command;
+  require(d.reason[0] == '\0' && d.seq == c.seq && d.kind == static_cast<int8_t>(c.kind));
+  require(within(d.kind, 0, 8));
+  const int64_t limit_raw = int64_t{limits.soft_limit_mdeg} * 65536 / 1000;  // Q16.16 degrees, rounded down
+  switch (c.kind) {
+    case aa::fw::CommandKind::go_to:
+      for (const aa::fw::Q16_16 q : c.target_deg) require(q.raw() >= -limit_raw - 1 && q.raw() <= limit_raw + 1);
+      break;
+    case aa::fw::CommandKind::jog:
+      require(c.delta_deg.raw() >= -2 * limit_raw - 1 && c.delta_deg.raw() <= 2 * limit_raw + 1);
+      break;
+    case aa::fw::CommandKind::set_gains:
+      require(within(c.gains.kp_mv_per_deg, 1, limits.max_kp_mv_per_deg));
+      require(within(c.gains.ti_ms, 0, limits.max_ti_ms) && within(c.gains.td_ms, 0, limits.max_td_ms));
+      break;
+    case aa::fw::CommandKind::set_expected_rsl:
+      require(within(c.expected_rsl_cdbm, -9000, -1100));
+      break;
+    case aa::fw::CommandKind::set_thresholds:
+      require(within(c.alarm_margin_cdb, 1, 10000) && within(c.hysteresis_cdb, 0, c.alarm_margin_cdb));
+      require(within(c.hold_ms, 0, 600000));
+      break;
+    default:
+      break;
+  }
+  return d;
+}
+
+struct Expected {
+  int32_t seq;
+  int8_t kind;
+  bool decoder_accepted;
+};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  // The antenna pattern (Bessel functions) makes a World and its firmware
+  // configuration slow to build: each start is built once and copied.
+  static const aa::fw::FirmwareConfig config = aa::sil::firmware_config_for(aa::sim::ScenarioConfig{});
+  static std::array<std::optional<aa::sim::World>, 16> worlds;
+  const unsigned start = data[0] & 15u;
+  if (!worlds[start]) {
+    // Where the mount starts: at rest, or just inside either soft limit, so a
+    // move past it is one command away.
+    static constexpr double kStartDeg[4] = {0.0, 43.5, -43.5, 20.0};
+    aa::sim::ScenarioConfig scenario;
+    scenario.mount.q1_init_deg = kStartDeg[start & 3];
+    scenario.mount.q2_init_deg = kStartDeg[start >> 2];
+    worlds[start].emplace(scenario);
+  }
+  aa::sim::World world = *worlds[start];
+  const std::vector<Frame> frames = split(data + 1, size - 1);
+  aa::sil::FirmwareHost host(world, config);
+  require(host.ok());
+
+  std::vector<Expected> expected;
+  for (const Frame& f : frames) {
+    const aa::fw::DecodedCommand d = check_decode(f.bytes, config.commands);
+    // A frame longer than the port's buffer is refused before it is decoded.
+    if (f.bytes.size() > aa::hal::kMaxFrameBytes) {
+      expected.push_back({-1, -1, false});
+    } else {
+      expected.push_back({d.seq, d.kind, d.accepted});
+    }
+  }
+
+  const double soft_limit_deg = config.commands.soft_limit_mdeg / 1000.0;
+  // A goto to the limit itself may settle a hair past it: the servo's in-position window.
+  const double tolerance_deg = std::max(config.servo[0].in_position_deg.raw(), config.servo[1].in_position_deg.raw()) / 65536.0;
+  std::size_t next = 0;
+  std::size_t acks = 0;
+  unsigned wait = frames.empty() ? 0 : frames[0].delay_ticks;
+  unsigned tail = kTailTicks;
+  while (tail > 0) {
+    if (next < frames.size()) {
+      if (wait == 0) {
+        host.send_bytes(frames[next].bytes.data(), frames[next].bytes.size());
+        ++next;
+        wait = next < frames.size() ? frames[next].delay_ticks : 0;
+        continue;  // frames with no delay between them arrive in the same tick
+      }
+      --wait;
+    } else {
+      --tail;
+    }
+    host.before_step();
+    world.step();
+    for (const auto& frame : host.telemetry()) {
+      if (frame.channel != static_cast<uint8_t>(aa::hal::Channel::command_ack)) continue;
+      aamsg::command_ack_t ack;
+      require(ack.decode(frame.bytes.data(), 0, static_cast<int>(frame.bytes.size())) > 0);
+      require(acks < next);  // only frames already delivered are answered, each once
+      const Expected& e = expected[acks++];
+      require(ack.seq == e.seq && ack.kind == e.kind);
+      require(ack.result == aamsg::command_ack_t::RESULT_ACCEPTED || ack.result == aamsg::command_ack_t::RESULT_REJECTED);
+      const bool accepted = ack.result == aamsg::command_ack_t::RESULT_ACCEPTED;
+      require(accepted ? ack.reason.empty() : !ack.reason.empty());
+      require(!accepted || e.decoder_accepted);  // the firmware never accepts what the decoder refused
+    }
+    host.telemetry().clear();
+    const aa::sim::PlantTruth& truth = world.truth();
+    for (const double q : truth.q_deg) require(std::fabs(q) <= soft_limit_deg + tolerance_deg);
+    require(truth.hard_stop_contacts == 0);
+  }
+  require(acks == frames.size());
+  return 0;
+}
