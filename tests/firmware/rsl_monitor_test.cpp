@@ -18,6 +18,7 @@
 #include <deque>
 #include <optional>
 #include <random>
+#include <tuple>
 #include <vector>
 
 namespace {
@@ -505,6 +506,37 @@ TEST(RslMonitorAlarm, StaleFreezesTheAlarmAndItsHold) {
   for (int i = 0; i < 100; ++i) rig.repeat(code_for(-4100));
   EXPECT_EQ(rig.monitor.status(), RslStatus::stale);
   EXPECT_TRUE(rig.monitor.alarm());
+}
+
+// The ADC's 32-bit conversion counter may start anywhere: a script of a
+// drop, a stale gap, a recovery and a clear gives the same alarm, status and
+// level on every tick with seq started 150 samples before the wrap (it wraps
+// across the two missed conversions, in the hold) as from zero.
+TEST(RslMonitorAlarm, HoldAndStaleTimingAreTheSameAcrossTheSeqWrap) {
+  const auto trace = [](uint32_t start_seq) {
+    Rig rig;
+    rig.seq = start_seq;
+    std::vector<std::tuple<bool, RslStatus, int32_t, uint32_t>> out;
+    const auto step = [&](bool fresh, uint16_t code) {
+      fresh ? rig.fresh(code) : rig.repeat(code);
+      out.emplace_back(rig.monitor.alarm(), rig.monitor.status(), rig.monitor.filtered_cdbm(), rig.monitor.missed_samples());
+    };
+    const uint16_t low = code_for(-5000);
+    for (int i = 0; i < 50; ++i) step(true, code_for(-4100));
+    for (int i = 0; i < 100; ++i) step(true, low);
+    for (int i = 0; i < 30; ++i) step(false, low);  // stale in the hold
+    rig.seq += 2;                                   // two conversions missed
+    for (int i = 0; i < 300; ++i) step(true, low);
+    for (int i = 0; i < 100; ++i) step(true, code_for(-4100));
+    return out;
+  };
+  const auto from_zero = trace(0);
+  EXPECT_FALSE(std::get<0>(from_zero[149]));
+  EXPECT_EQ(std::get<1>(from_zero[179]), RslStatus::stale);
+  EXPECT_TRUE(std::get<0>(from_zero[479]));  // raised in the low run
+  EXPECT_FALSE(std::get<0>(from_zero.back()));
+  EXPECT_EQ(std::get<3>(from_zero.back()), 2u);
+  EXPECT_EQ(trace(0xFFFF'FFFFu - 150), from_zero);
 }
 
 // ---- Configuration ----------------------------------------------------------------

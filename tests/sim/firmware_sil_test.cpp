@@ -18,12 +18,13 @@ struct Ack {
   int kind;
   bool accepted;
   std::string reason;
+  bool operator==(const Ack&) const = default;
 };
 
 class Rig {
  public:
-  explicit Rig(uint32_t start_ticks = 0, const std::string& toml = "")
-      : config_(make_config(toml)), world_(config_), host_(world_, firmware_config_for(config_), start_ticks) {}
+  explicit Rig(uint32_t start_ticks = 0, const std::string& toml = "", uint32_t start_cycles = 0)
+      : config_(make_config(toml)), world_(config_), host_(world_, firmware_config_for(config_), start_ticks, start_cycles) {}
 
   void run_s(double seconds) {
     const double end_s = world_.time_s() + seconds;
@@ -179,6 +180,59 @@ TEST(FirmwareSil, WorksAcrossTheTickCounterWrap) {
   EXPECT_NEAR(rig.world().truth().q_deg[0], 2.0, 0.02);
   EXPECT_NEAR(rig.world().truth().q_deg[1], -2.0, 0.02);
   EXPECT_EQ(rig.world().truth().hot_switches, 0);
+}
+
+// Both 32-bit counters, the 1 kHz tick and the cycle counter, started just
+// before the wrap: a scenario ends exactly as the same run from zero (the
+// plant and the firmware are deterministic; only the counters differ).
+// 1 ms of host time before the cycle counter wraps: among the first few
+// hundred ticks (scheduler_test wraps it inside a task deterministically).
+constexpr uint32_t kCyclesBeforeWrap = 1'000'000;
+
+// acks, alignments: what the run from zero must do, so the comparison is not vacuous.
+void expect_same_run(const std::string& toml, double duration_s, uint32_t ticks_before_wrap, std::size_t acks,
+                     uint32_t alignments) {
+  Rig from_zero(0, toml);
+  Rig wrapped(0u - ticks_before_wrap, toml, 0u - kCyclesBeforeWrap);
+  from_zero.run_s(duration_s);
+  wrapped.run_s(duration_s);
+  const sim::PlantTruth& a = wrapped.world().truth();
+  const sim::PlantTruth& b = from_zero.world().truth();
+  constexpr double kEncoderDeg = 360.0 / 65536 * 50 / 200;  // one count of the finer (horizontal) axis
+  EXPECT_NEAR(a.q_deg[0], b.q_deg[0], kEncoderDeg);
+  EXPECT_NEAR(a.q_deg[1], b.q_deg[1], kEncoderDeg);
+  EXPECT_EQ(a.relay_transfers, b.relay_transfers);
+  EXPECT_EQ(a.hot_switches, 0);
+  EXPECT_EQ(a.hard_stop_contacts, 0);
+  EXPECT_EQ(wrapped.acks(), from_zero.acks());
+  const fw::Firmware& fa = wrapped.host().firmware();
+  const fw::Firmware& fb = from_zero.host().firmware();
+  ASSERT_EQ(from_zero.acks().size(), acks);
+  ASSERT_EQ(fb.alignment().status().alignments, alignments);
+  EXPECT_FALSE(fa.fault());
+  EXPECT_EQ(fa.alignment().status().mode, fb.alignment().status().mode);
+  EXPECT_EQ(fa.alignment().status().alignments, fb.alignment().status().alignments);
+  for (std::size_t i = 0; i < fw::Firmware::kTaskCount; ++i) {
+    EXPECT_EQ(fa.scheduler().stats()[i].runs, fb.scheduler().stats()[i].runs) << i;
+  }
+  // A difference taken the wrong way across the wrap reads about 2^32 ns = 4.3 s.
+  EXPECT_LT(fa.scheduler().max_tick_us(), 1'000'000u);
+}
+
+TEST(FirmwareSil, GotoThroughBothCounterWrapsEndsAsFromZero) {
+  // goto_combined.toml: the tick counter wraps 2 s in, during the horizontal
+  // leg, before the relay switch; two rejections at 6 and 6.5 s.
+  expect_same_run(
+      "[[command]]\nt_s = 0.5\nkind = \"goto\"\nq1_deg = 5.0\nq2_deg = 3.0\n"
+      "[[command]]\nt_s = 6.0\nkind = \"goto\"\nq1_deg = 50.0\nq2_deg = 3.0\n"
+      "[[command]]\nt_s = 6.5\nkind = \"jog\"\naxis = \"el\"\ndelta_deg = 60.0\n",
+      8.0, 2000, 3, 0);
+}
+
+TEST(FirmwareSil, AlignmentAfterASlipThroughBothCounterWrapsEndsAsFromZero) {
+  // The default scenario to 30 s: the slip at 10 s, the search from about
+  // 12 s; the tick counter wraps at 12 s, in the middle of it.
+  expect_same_run(sim::default_scenario_toml(), 30.0, 12000, 0, 1);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 
 namespace aa::hal_sim {
 namespace {
@@ -23,6 +24,21 @@ TEST(SimBoard, ClockCountsMillisecondsAndWrapsModulo2To32) {
   for (int i = 0; i < 6; ++i) world.step();  // 3 ms
   EXPECT_EQ(board.clock.ticks(), 1u);
   EXPECT_EQ(board.clock.ticks() - 0xFFFFFFFEu, 3u);  // unsigned differences survive the wrap
+}
+
+TEST(SimBoard, CycleCounterStartsAtItsValueAndWrapsModulo2To32) {
+  sim::World world(config_with_step(0.001));
+  constexpr uint32_t kStart = 0xFFFFFFFFu - 999;  // 1 us of host time before the wrap
+  SimBoard sim_board(world, 0, kStart);
+  hal::Board board = sim_board.board();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(20);
+  while (std::chrono::steady_clock::now() < until) {
+  }
+  const uint32_t now = board.cycles.cycles();
+  EXPECT_LT(now, kStart);  // wrapped
+  const uint32_t elapsed_us = (now - kStart) / board.cycles.cycles_per_us();
+  EXPECT_GE(elapsed_us, 20u);
+  EXPECT_LT(elapsed_us, 1'000'000u);
 }
 
 TEST(SimBoard, MotorDriverRejectsBadDutyAndCoasts) {

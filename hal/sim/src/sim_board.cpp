@@ -14,9 +14,20 @@ uint32_t SimClock::ticks() const {
   return static_cast<uint32_t>(start_ticks_ + world_.steps() / steps_per_tick);
 }
 
-uint32_t SimCycleCounter::cycles() const {
+namespace {
+
+int64_t steady_ns() {
   const auto ns = std::chrono::steady_clock::now().time_since_epoch();
-  return static_cast<uint32_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(ns).count());
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(ns).count();
+}
+
+}  // namespace
+
+SimCycleCounter::SimCycleCounter(uint32_t start_cycles) : start_cycles_(start_cycles), start_ns_(steady_ns()) {}
+
+uint32_t SimCycleCounter::cycles() const {
+  // Modulo 2^32, as DWT->CYCCNT wraps.
+  return static_cast<uint32_t>(start_cycles_ + static_cast<uint64_t>(steady_ns() - start_ns_));
 }
 
 hal::Status SimEncoders::read_counts(hal::Axis axis, int32_t& counts) {
@@ -76,8 +87,9 @@ hal::Status SimCommandPort::receive(uint8_t* buf, std::size_t cap, std::size_t& 
   return hal::Status::ok;
 }
 
-SimBoard::SimBoard(sim::World& world, uint32_t start_ticks)
+SimBoard::SimBoard(sim::World& world, uint32_t start_ticks, uint32_t start_cycles)
     : clock_(world, start_ticks),
+      cycles_(start_cycles),
       encoders_(world),
       motor_(world),
       relay_(world),

@@ -81,9 +81,10 @@ aamsg::command_t to_command(const sim::CommandEntry& entry, int32_t seq) {
   return c;
 }
 
-FirmwareHost::FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks)
+FirmwareHost::FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks,
+                           uint32_t start_cycles)
     : world_(world),
-      board_(world, start_ticks),
+      board_(world, start_ticks, start_cycles),
       hal_board_(board_.board()),
       config_(config),
       firmware_(std::in_place, hal_board_),

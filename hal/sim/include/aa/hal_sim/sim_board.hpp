@@ -33,8 +33,13 @@ class SimClock final : public hal::TickClock {
 // The host's monotonic clock in nanoseconds: tick work measured in real time.
 class SimCycleCounter final : public hal::CycleCounter {
  public:
+  explicit SimCycleCounter(uint32_t start_cycles);
   uint32_t cycles() const override;
   uint32_t cycles_per_us() const override { return 1000; }
+
+ private:
+  uint32_t start_cycles_;  // the value at construction (wrap tests start near 2^32)
+  int64_t start_ns_;
 };
 
 class SimEncoders final : public hal::QuadratureEncoders {
@@ -124,7 +129,8 @@ class SimCommandPort final : public hal::CommandPort {
 // All of the above, wired to one World, handed to the firmware as a hal::Board.
 class SimBoard {
  public:
-  explicit SimBoard(sim::World& world, uint32_t start_ticks = 0);
+  // The tick and cycle counters start at these values (a board may boot with any).
+  explicit SimBoard(sim::World& world, uint32_t start_ticks = 0, uint32_t start_cycles = 0);
   hal::Board board();
 
   SimNvStorage& nv() { return nv_; }

@@ -28,7 +28,8 @@ aamsg::command_t to_command(const sim::CommandEntry& entry, int32_t seq);
 
 class FirmwareHost {
  public:
-  FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks = 0);
+  // start_ticks, start_cycles: the board's counters at power-on (SimBoard).
+  FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks = 0, uint32_t start_cycles = 0);
 
   // false if the firmware refused its configuration (it then never drives).
   bool ok() const { return init_status_ == hal::Status::ok; }
