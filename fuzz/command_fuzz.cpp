@@ -27,8 +27,10 @@
 namespace {
 
 constexpr std::size_t kMaxFrames = 8;
-constexpr unsigned kMaxDelayTicks = 31;  // 8 frames x 31 ms + the tail: < 0.3 s of sim time
-constexpr unsigned kTailTicks = 40;      // the command task runs every 10 ticks
+constexpr unsigned kMaxDelayTicks = 31;
+constexpr unsigned kRunTicks = 300;      // 0.3 s of sim time, long enough to move past a limit 0.1 deg away
+// The command task runs every 10 ticks: the last frame is answered in time.
+static_assert(kMaxFrames * kMaxDelayTicks + 20 <= kRunTicks);
 constexpr std::size_t kMaxLen = 511;     // > kMaxFrameBytes: the port's too-long path too
 
 void require(bool ok) {
@@ -112,7 +114,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   if (!worlds[start]) {
     // Where the mount starts: at rest, or just inside either soft limit, so a
     // move past it is one command away.
-    static constexpr double kStartDeg[4] = {0.0, 43.5, -43.5, 20.0};
+    static constexpr double kStartDeg[4] = {0.0, 43.9, -43.9, 20.0};
     aa::sim::ScenarioConfig scenario;
     scenario.mount.q1_init_deg = kStartDeg[start & 3];
     scenario.mount.q2_init_deg = kStartDeg[start >> 2];
@@ -139,19 +141,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const double tolerance_deg = std::max(config.servo[0].in_position_deg.raw(), config.servo[1].in_position_deg.raw()) / 65536.0;
   std::size_t next = 0;
   std::size_t acks = 0;
-  unsigned wait = frames.empty() ? 0 : frames[0].delay_ticks;
-  unsigned tail = kTailTicks;
-  while (tail > 0) {
-    if (next < frames.size()) {
-      if (wait == 0) {
-        host.send_bytes(frames[next].bytes.data(), frames[next].bytes.size());
-        ++next;
-        wait = next < frames.size() ? frames[next].delay_ticks : 0;
-        continue;  // frames with no delay between them arrive in the same tick
-      }
-      --wait;
-    } else {
-      --tail;
+  unsigned due = frames.empty() ? 0 : frames[0].delay_ticks;
+  for (unsigned tick = 0; tick < kRunTicks; ++tick) {
+    while (next < frames.size() && tick == due) {  // frames with no delay between them arrive in the same tick
+      host.send_bytes(frames[next].bytes.data(), frames[next].bytes.size());
+      if (++next < frames.size()) due += frames[next].delay_ticks;
     }
     host.before_step();
     world.step();

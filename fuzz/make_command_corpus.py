@@ -51,7 +51,7 @@ seeds = {
 out = pathlib.Path(__file__).resolve().parent / "corpus" / "command"
 out.mkdir(parents=True, exist_ok=True)
 for name, frames in seeds.items():
-    # Start at rest, except the limit seeds: both joints 43.5 deg in (start bytes in command_fuzz.cpp).
+    # Start at rest, except the limit seeds: both joints at 43.9 deg (start bytes in command_fuzz.cpp).
     start = 0b0101 if "limit" in name or "beyond" in name else 0
     data = bytes([start]) + b"".join(record(f, delay=0 if i == 0 else 12) for i, f in enumerate(frames))
     (out / name).write_bytes(data)
