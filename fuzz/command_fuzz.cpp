@@ -10,10 +10,11 @@
 //       (-1 when it did not decode) and a reason when rejected; no joint
 //       passes the soft limit, none touches a hard stop.
 // A violated property aborts (__builtin_trap), which libFuzzer reports.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <array>
 #include <optional>
 #include <vector>
 
