@@ -1,5 +1,7 @@
 #include "aa/fw/config.hpp"
 
+#include <algorithm>
+
 #include "aa/fw/isqrt.hpp"
 
 namespace aa::fw {
@@ -42,7 +44,9 @@ PidConfig servo_pid_for(const AxisModel& model, int32_t wn_mrad_s, int32_t zeta_
   const Q16_16 two_zeta_wn = Q16_16::from_ratio(int64_t{2} * zeta_milli * wn_mrad_s, 1000000);
   PidConfig pid;
   pid.gain = wn * wn / model.gain_dps2_per_v;
-  const Q16_16 kd = (two_zeta_wn - model.pole_a_per_s) / model.gain_dps2_per_v;
+  // A plant already more damped than the target (a > 2 zeta wn) gets no
+  // derivative action rather than a negative one, which the servo refuses.
+  const Q16_16 kd = std::max((two_zeta_wn - model.pole_a_per_s) / model.gain_dps2_per_v, Q16_16{});
   pid.derivative_time_us = (kd / pid.gain * Q16_16::from_int(1000)).to_int() * 1000;
   pid.derivative_filter_time_us = pid.derivative_time_us / 20;  // N = 20
   pid.integral_time_us = ti_ms * 1000;

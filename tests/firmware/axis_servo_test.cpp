@@ -445,6 +445,19 @@ TEST_P(ServoAxis, StopBrakesAlongTheReferenceAndHoldsThere) {
 
 // ---- Gains -----------------------------------------------------------------------------
 
+// Found by scenario_fuzz ([motors.v] dl_nms = 8): a plant with its own pole
+// beyond 2 zeta wn (here 20 1/s against 14.4) got a negative Td, and the
+// servo refused the configuration. It gets no derivative action instead.
+TEST(ServoPidFor, OverDampedPlantGetsNoDerivativeAndIsAccepted) {
+  ServoConfig config = default_firmware_config().servo[1];
+  config.trajectory.model.pole_a_per_s = fx(20.0);
+  config.pid = servo_pid_for(config.trajectory.model, 8000, 900, 1000, fx(kSupplyV));
+  EXPECT_EQ(config.pid.derivative_time_us, 0);
+  EXPECT_GT(config.pid.gain, Q16_16{});
+  AxisServo servo;
+  EXPECT_EQ(servo.configure(config), hal::Status::ok);
+}
+
 TEST_P(ServoAxis, SetPidIsBumplessAndKeepsWorking) {
   const AxisData axis = GetParam();
   const ServoConfig config = config_of(axis);
