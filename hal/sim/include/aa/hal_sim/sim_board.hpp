@@ -35,12 +35,15 @@ class SimClock final : public hal::TickClock {
 // two reads had taken that much longer.
 class SimCycleCounter final : public hal::CycleCounter {
  public:
+  explicit SimCycleCounter(uint32_t start_cycles);
   uint32_t cycles() const override;
   uint32_t cycles_per_us() const override { return 1000; }
   void set_extra_us_per_read(uint32_t extra_us) { extra_ns_ = uint64_t{extra_us} * 1000u; }
 
  private:
-  uint64_t extra_ns_ = 0;
+  uint32_t start_cycles_;  // the value at construction (wrap tests start near 2^32)
+  int64_t start_ns_;
+  uint64_t extra_ns_ = 0;          // added at every read: an overrun fault's slow task
   mutable uint64_t offset_ns_ = 0;
 };
 
@@ -161,7 +164,8 @@ class SimCommandPort final : public hal::CommandPort {
 // All of the above, wired to one World, handed to the firmware as a hal::Board.
 class SimBoard {
  public:
-  explicit SimBoard(sim::World& world, uint32_t start_ticks = 0);
+  // The tick and cycle counters start at these values (a board may boot with any).
+  explicit SimBoard(sim::World& world, uint32_t start_ticks = 0, uint32_t start_cycles = 0);
   hal::Board board();
 
   SimNvStorage& nv() { return nv_; }
