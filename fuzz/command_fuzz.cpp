@@ -71,7 +71,7 @@ aa::fw::DecodedCommand check_decode(const std::vector<uint8_t>& bytes, const aa:
   }
   const aa::fw::Command& c = d.command;
   require(d.reason[0] == '\0' && d.seq == c.seq && d.kind == static_cast<int8_t>(c.kind));
-  require(within(d.kind, 0, 8));
+  require(within(d.kind, 0, static_cast<int32_t>(aa::fw::CommandKind::clear_fault)));
   const int64_t limit_raw = int64_t{limits.soft_limit_mdeg} * 65536 / 1000;  // Q16.16 degrees, rounded down
   switch (c.kind) {
     case aa::fw::CommandKind::go_to:
