@@ -216,24 +216,36 @@ int32_t AlignmentSupervisor::level_ago(uint32_t ms) const {
   return levels_[(level_next_ + kLevels - back) % kLevels];
 }
 
+int32_t AlignmentSupervisor::level_mean_ago(uint32_t ms) const {
+  int64_t sum = 0;
+  for (uint32_t i = 0; i < kMeanLevels; ++i) sum += level_ago(ms + i * kLevelEveryTicks * 1000 / config_.tick_hz);
+  return static_cast<int32_t>(sum / kMeanLevels);
+}
+
 bool AlignmentSupervisor::step_detected() const {
   // A slip: the level fell by the margin within sudden_drop_ms, more than its
   // trend before (rain building) explains, and has stayed on that trend for
-  // the alarm's hold time. The end of a rain ramp is a bend, not a step.
+  // the alarm's hold time. The end of a rain ramp is a bend, not a step, and
+  // an accelerating fade falls faster after than before.
   const uint32_t hold_ms = rsl_.config().hold_ms;
   if (level_count_ < kLevels || hold_ms <= 500) return false;
   const uint32_t span_before_ms = 1000;                            // earlier -> before: the trend
   const uint32_t span_step_ms = config_.sudden_drop_ms + 800;      // before -> after: the step
   const uint32_t span_after_ms = hold_ms - 500;                    // after -> now: it stayed
-  const int64_t earlier = level_ago(hold_ms + config_.sudden_drop_ms + 300 + span_before_ms);
-  const int64_t before = level_ago(hold_ms + config_.sudden_drop_ms + 300);
-  const int64_t after = level_ago(span_after_ms);  // the filter has settled past the step
-  const int64_t now = rsl_.filtered_cdbm();
+  // Each level a mean over 0.5 s: a trend from two single filtered levels is
+  // noise enough (0.1 dB/s at 0.3 dB rms) to hide a 2 dB slip once extrapolated.
+  const int64_t earlier = level_mean_ago(hold_ms + config_.sudden_drop_ms + 300 + span_before_ms);
+  const int64_t before = level_mean_ago(hold_ms + config_.sudden_drop_ms + 300);
+  const int64_t after = level_mean_ago(span_after_ms);  // the filter has settled past the step
+  const int64_t now = level_mean_ago(0);
   const int64_t margin = rsl_.config().alarm_margin_cdb;
   const int64_t trend = earlier - before;  // fall per span_before_ms (> 0: falling)
   const int64_t step = (before - after) - trend * span_step_ms / span_before_ms;
   const int64_t stayed = (after - now) - trend * span_after_ms / span_before_ms;
-  const int64_t slack = margin / 2 + (trend < 0 ? -trend : trend) / 2;
+  // After a slip the level falls as fast as before it; rain building up falls
+  // faster and faster. So the rates must agree, to a third of the margin (3
+  // sigma of the means' noise) and an eighth of the trend.
+  const int64_t slack = margin / 3 + (trend < 0 ? -trend : trend) / 8;
   return step >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
 }
 

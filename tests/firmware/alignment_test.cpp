@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -94,7 +96,8 @@ class Rig {
   void run_s(double seconds) {
     for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
       motion.step();
-      const double code = (rsl_dbm() * 100.0 - hal::kRslAdcMinCdbm) * hal::kRslAdcCodeMax / hal::kRslAdcSpanCdbm;
+      const double dbm = rsl_dbm() + noise_db_rms * gauss(rng);
+      const double code = (dbm * 100.0 - hal::kRslAdcMinCdbm) * hal::kRslAdcCodeMax / hal::kRslAdcSpanCdbm;
       rsl.update({static_cast<uint16_t>(std::lround(std::clamp(code, 0.0, 4095.0))), ++seq}, hal::Status::ok);
       AlignmentSupervisor::Event e{};
       if (supervisor.update(e)) events.push_back(std::string(mode_name(e.from)) + ">" + mode_name(e.to));
@@ -114,6 +117,9 @@ class Rig {
   AlignmentSupervisor supervisor;
   double peak_mdeg[2] = {0.0, 0.0};
   double fade_db = 0.0;
+  double noise_db_rms = 0.0;  // white, per reading
+  std::mt19937_64 rng{1};
+  std::normal_distribution<double> gauss{0.0, 1.0};
   uint32_t seq = 0;
   double t_s = 0.0;
   std::vector<std::string> events;
@@ -183,6 +189,42 @@ TEST(Alignment, AnAxisAlreadyOnTheBeamIsNotSwept) {
   // No first-round sweep of the vertical (at least 450 mdeg); refinement sweeps
   // are a quarter of 1100 mdeg, centred.
   EXPECT_LT(reach.max_mdeg[1] - reach.min_mdeg[1], 300);
+}
+
+// A slip a little under half the beamwidth (a 2 dB drop) in 0.3 dB rms noise
+// is a step, not a fade: straight to peak, on every seed.
+TEST(Alignment, ASmallSlipInNoiseIsASuddenDrop) {
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    Rig rig;
+    rig.noise_db_rms = 0.3;
+    rig.rng.seed(seed);
+    rig.run_s(15);
+    rig.peak_mdeg[0] = -713;
+    rig.peak_mdeg[1] = -249;
+    rig.run_s(5);
+    ASSERT_FALSE(rig.events.empty()) << "seed " << seed;
+    EXPECT_EQ(rig.events.front(), "monitor>peak") << "seed " << seed;
+  }
+}
+
+// A rain cell: 20 dB over 10 s on a raised cosine, falling faster and faster
+// (up to 3 dB/s) for 5 s, then slower: no step, though it falls by more than
+// the margin within a second.
+TEST(Alignment, AnAcceleratingFadeIsNotASlip) {
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    Rig rig;
+    rig.noise_db_rms = 0.3;
+    rig.rng.seed(seed);
+    rig.run_s(15);
+    for (int i = 0; i <= 100; ++i) {
+      rig.fade_db = 10.0 * (1.0 - std::cos(std::numbers::pi * i / 100.0));
+      rig.run_s(0.1);
+    }
+    rig.run_s(20);
+    ASSERT_FALSE(rig.events.empty()) << "seed " << seed;
+    EXPECT_EQ(rig.events.front(), "monitor>verify") << "seed " << seed;
+    EXPECT_LT(rig.motion.travel_mdeg, 200.0) << "seed " << seed;  // the probes only
+  }
 }
 
 TEST(Alignment, ALostBeamIsFoundBySearching) {

@@ -132,9 +132,9 @@ def test_power_loss_during_search_resumes_from_nv_and_realigns(aa_sim, tmp_path)
 
 SLIPS = {
     # name: (max final loss dB, realign time bound s (measured), searches expected)
-    "slip_in_lobe": (0.5, 10.0, 0),  # measured 7.27 s (seed 14); 6.8 .. 8.4 s over seeds 1..8
-    "slip_near": (0.5, 30.0, 1),  # measured 19.0 s (seed 15); 19.0 .. 20.2 s over seeds 1..8
-    "slip_gross": (1.0, 220.0, 1),  # measured 156.2 s (seed 16): near-field pass, then the whole radius
+    "slip_in_lobe": (0.5, 10.0, 0),  # measured 2.2 s (seed 14)
+    "slip_near": (0.5, 30.0, 1),  # measured 10.6 s (seed 15)
+    "slip_gross": (1.0, 220.0, 1),  # measured 153.2 s (seed 16): near-field pass, then the whole radius
 }
 
 
@@ -166,3 +166,11 @@ def test_slip_in_lobe_peaks_without_leaving_the_main_lobe(aa_sim, tmp_path):
     # The peak sweeps stay inside the first null (measured 2.12 deg at most).
     assert s["max_pointing_error_deg"] < FIRST_NULL_DEG
     assert s["final_pointing_error_deg"] < 0.2
+
+
+def test_small_slip_in_noise_is_a_step_not_a_fade(aa_sim, tmp_path):
+    s, events, _, _ = run_scenario(aa_sim, tmp_path, "slip_small")
+    assert events and events[0][1:3] == ("monitor", "peak"), timeline(events)
+    assert s["outcome"] == "realigned", timeline(events)
+    assert s["final_loss_db"] <= 0.3
+    assert s["hot_switches"] == 0
