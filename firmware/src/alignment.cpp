@@ -216,9 +216,12 @@ int32_t AlignmentSupervisor::level_ago(uint32_t ms) const {
   return levels_[(level_next_ + kLevels - back) % kLevels];
 }
 
-int32_t AlignmentSupervisor::level_mean_ago(uint32_t ms) const {
+int32_t AlignmentSupervisor::level_mean_around(uint32_t centre_ms) const {
+  // kMeanLevels levels, kLevelEveryTicks apart, centred on centre_ms ago.
+  const uint32_t every_ms = kLevelEveryTicks * 1000 / config_.tick_hz;
+  const uint32_t oldest_ms = centre_ms + every_ms * (kMeanLevels / 2);
   int64_t sum = 0;
-  for (uint32_t i = 0; i < kMeanLevels; ++i) sum += level_ago(ms + i * kLevelEveryTicks * 1000 / config_.tick_hz);
+  for (uint32_t i = 0; i < kMeanLevels; ++i) sum += level_ago(oldest_ms - i * every_ms);
   return static_cast<int32_t>(sum / kMeanLevels);
 }
 
@@ -228,25 +231,44 @@ bool AlignmentSupervisor::step_detected() const {
   // the alarm's hold time. The end of a rain ramp is a bend, not a step, and
   // an accelerating fade falls faster after than before.
   const uint32_t hold_ms = rsl_.config().hold_ms;
-  if (level_count_ < kLevels || hold_ms <= 500) return false;
-  const uint32_t span_before_ms = 1000;                            // earlier -> before: the trend
-  const uint32_t span_step_ms = config_.sudden_drop_ms + 800;      // before -> after: the step
-  const uint32_t span_after_ms = hold_ms - 500;                    // after -> now: it stayed
-  // Each level a mean over 0.5 s: a trend from two single filtered levels is
-  // noise enough (0.1 dB/s at 0.3 dB rms) to hide a 2 dB slip once extrapolated.
-  const int64_t earlier = level_mean_ago(hold_ms + config_.sudden_drop_ms + 300 + span_before_ms);
-  const int64_t before = level_mean_ago(hold_ms + config_.sudden_drop_ms + 300);
-  const int64_t after = level_mean_ago(span_after_ms);  // the filter has settled past the step
-  const int64_t now = level_mean_ago(0);
+  if (level_count_ < kLevels || hold_ms < 1000) return false;
+  // Each level is a mean over 0.5 s: a trend from two single filtered levels
+  // is noisy enough (0.1 dB/s at 0.3 dB rms) to hide a 2 dB slip once
+  // extrapolated. The windows by their centres, in ms ago: the slip came at
+  // least hold_ms and at most hold_ms + sudden_drop_ms ago.
+  const uint32_t now_ms = kMeanHalfMs;
+  const uint32_t after_ms = hold_ms - 400 - kMeanHalfMs;  // from 0.4 s after the latest possible slip: settled
+  const uint32_t before_ms = hold_ms + config_.sudden_drop_ms + kMeanHalfMs + 100;  // ends before the earliest
+  const uint32_t earlier_ms = before_ms + 1000;
+  const int64_t earlier = level_mean_around(earlier_ms);
+  const int64_t before = level_mean_around(before_ms);
+  const int64_t after = level_mean_around(after_ms);
+  const int64_t now = level_mean_around(now_ms);
+  const int64_t span_before_ms = earlier_ms - before_ms;  // the trend
+  const int64_t span_step_ms = before_ms - after_ms;      // the step
+  const int64_t span_after_ms = after_ms - now_ms;        // it stayed
   const int64_t margin = rsl_.config().alarm_margin_cdb;
-  const int64_t trend = earlier - before;  // fall per span_before_ms (> 0: falling)
+  // The fall per span_before_ms, 1 s (> 0: falling); within the noise of two
+  // means (3 sigma: 0.2 dB) it counts as none, so extrapolating it adds no noise.
+  const int64_t raw_trend = earlier - before;
+  const int64_t trend = raw_trend < kTrendDeadbandCdb && raw_trend > -kTrendDeadbandCdb ? 0 : raw_trend;
   const int64_t step = (before - after) - trend * span_step_ms / span_before_ms;
   const int64_t stayed = (after - now) - trend * span_after_ms / span_before_ms;
   // After a slip the level falls as fast as before it; rain building up falls
   // faster and faster. So the rates must agree, to a third of the margin (3
   // sigma of the means' noise) and an eighth of the trend.
   const int64_t slack = margin / 3 + (trend < 0 ? -trend : trend) / 8;
-  return step >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
+  // And the fall came within sudden_drop_ms, as a slip's does: the largest
+  // fall over that time, about when the slip can have been, less the trend's
+  // share. Rain at 2 dB/s piles up a "step" between the means; it never falls
+  // the margin faster than its own trend within half a second.
+  const uint32_t every_ms = kLevelEveryTicks * 1000 / config_.tick_hz;
+  int64_t sudden_fall = 0;
+  for (uint32_t newer_ms = after_ms + kMeanHalfMs; newer_ms + config_.sudden_drop_ms <= before_ms; newer_ms += every_ms) {
+    sudden_fall = std::max<int64_t>(sudden_fall, int64_t{level_ago(newer_ms + config_.sudden_drop_ms)} - level_ago(newer_ms));
+  }
+  sudden_fall -= trend * config_.sudden_drop_ms / span_before_ms;
+  return step >= margin && sudden_fall >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
 }
 
 void AlignmentSupervisor::update_verify() {

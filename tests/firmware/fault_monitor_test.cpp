@@ -30,7 +30,9 @@ class Rig {
   }
   // One servo tick: the driven axis moves by step counts under drive_mv.
   void tick(int32_t step = 0, int32_t drive_mv = 0) {
-    sense.axis[hal::index(sense.driven_axis)].counts += step;
+    // Modulo 2^32, as the hardware counter wraps (unsigned: no signed overflow).
+    int32_t& counts = sense.axis[hal::index(sense.driven_axis)].counts;
+    counts = static_cast<int32_t>(static_cast<uint32_t>(counts) + static_cast<uint32_t>(step));
     sense.drive_mv = drive_mv;
     monitor.update(sense, now++);
     FaultMonitor::Event e{};

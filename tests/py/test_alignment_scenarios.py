@@ -23,10 +23,13 @@ NOMINAL_RSL_DBM = -33.54
 ALIGN_LINE = re.compile(r"^\s*([0-9.]+) s\s+align: (\w+) -> (\w+): (.*?)\s+\[", re.MULTILINE)
 
 
-def run_scenario(aa_sim, tmp_path, name, csv_hz=None):
-    """Runs scenarios/NAME.toml; returns (summary, align events [(t, from, to, reason)], csv or None, stdout)."""
+def run_scenario(aa_sim, tmp_path, name, csv_hz=None, seed=None):
+    """Runs scenarios/NAME.toml (with another seed if given); returns (summary, align events
+    [(t, from, to, reason)], csv or None, stdout)."""
     summary_path = tmp_path / f"{name}.json"
     args = [os.path.join(SCENARIOS, f"{name}.toml"), "--summary-json", str(summary_path)]
+    if seed is not None:
+        args += ["--seed", str(seed)]
     csv_path = tmp_path / f"{name}.csv"
     if csv_hz is not None:
         args += ["--csv", str(csv_path), "--csv-hz", str(csv_hz)]
@@ -49,8 +52,11 @@ def figures(summary, *keys):
 # --- 1. rain fade: a 20 dB fade, no slip -------------------------------------------------------
 
 
-def test_rain_fade_of_20_db_does_not_move_the_mount(aa_sim, tmp_path):
-    s, events, d, _ = run_scenario(aa_sim, tmp_path, "rain_fade", csv_hz=20)
+# The scenario's seed, and seeds on which an earlier step detector took the
+# fade's accelerating fall for a slip (1, 3, 6).
+@pytest.mark.parametrize("seed", [11, 1, 3, 6])
+def test_rain_fade_of_20_db_does_not_move_the_mount(aa_sim, tmp_path, seed):
+    s, events, d, _ = run_scenario(aa_sim, tmp_path, "rain_fade", csv_hz=20, seed=seed)
     # The fade was real: 20 dB of rain attenuation on the plateau (P.838 H, 2 km).
     assert d["rain_loss_db"].max() == pytest.approx(20.0, abs=0.05)
     plateau = (d["t_s"] > 26.0) & (d["t_s"] < 64.0)

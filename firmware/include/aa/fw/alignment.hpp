@@ -176,8 +176,10 @@ class AlignmentSupervisor {
   void finish_alignment(const char* reason);
   void record_level(int32_t filtered_cdbm);
   int32_t level_ago(uint32_t ms) const;
-  static constexpr uint32_t kMeanLevels = 5;  // levels in a mean: 0.5 s
-  int32_t level_mean_ago(uint32_t ms) const;  // mean of the kMeanLevels levels from ms ago back
+  static constexpr uint32_t kMeanLevels = 5;     // levels in a mean: 0.5 s
+  static constexpr uint32_t kMeanHalfMs = 200;   // from a mean's centre to its ends
+  static constexpr int64_t kTrendDeadbandCdb = 20;  // a trend under 0.2 dB/s is none
+  int32_t level_mean_around(uint32_t centre_ms) const;
   bool step_detected() const;
   void save_last_good();
   static constexpr uint32_t kCommissionS = 10;  // at plan this long with nothing stored: store it
@@ -200,7 +202,7 @@ class AlignmentSupervisor {
   uint32_t near_expected_tick_ = 0;  // last tick with filtered RSL within 1 dB of expected
   // Filtered RSL every kLevelEveryTicks, the last kLevels of them: how the level got where it is.
   static constexpr uint32_t kLevelEveryTicks = 10;
-  static constexpr std::size_t kLevels = 64;  // 6.4 s: the step detector looks back 4.2 s (hold 2 s + sudden_drop 0.5 s + 1.7 s)
+  static constexpr std::size_t kLevels = 64;  // 6.4 s: the step detector looks back 4.5 s (hold 2 s + sudden_drop 0.5 s + 2 s)
   std::array<int32_t, kLevels> levels_{};
   std::size_t level_next_ = 0;
   std::size_t level_count_ = 0;
