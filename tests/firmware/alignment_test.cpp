@@ -191,31 +191,35 @@ TEST(Alignment, AnAxisAlreadyOnTheBeamIsNotSwept) {
   EXPECT_LT(reach.max_mdeg[1] - reach.min_mdeg[1], 300);
 }
 
-// A slip a little under half the beamwidth (a 2 dB drop) in 0.3 dB rms noise
-// is a step, not a fade: straight to peak, on every seed.
-TEST(Alignment, ASmallSlipInNoiseIsASuddenDrop) {
+// Runs body on rigs with 0.3 dB rms reading noise, 20 seeds, each after 15 s at plan.
+template <typename Body>
+void on_noisy_rigs(Body body) {
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     Rig rig;
     rig.noise_db_rms = 0.3;
     rig.rng.seed(seed);
     rig.run_s(15);
+    body(rig, seed);
+  }
+}
+
+// A slip a little under half the beamwidth (a 2 dB drop) in 0.3 dB rms noise
+// is a step, not a fade: straight to peak, on every seed.
+TEST(Alignment, ASmallSlipInNoiseIsASuddenDrop) {
+  on_noisy_rigs([](Rig& rig, uint64_t seed) {
     rig.peak_mdeg[0] = -713;
     rig.peak_mdeg[1] = -249;
     rig.run_s(5);
     ASSERT_FALSE(rig.events.empty()) << "seed " << seed;
     EXPECT_EQ(rig.events.front(), "monitor>peak") << "seed " << seed;
-  }
+  });
 }
 
 // A rain cell: 20 dB over 10 s on a raised cosine, falling faster and faster
 // (up to 3 dB/s) for 5 s, then slower: no step, though it falls by more than
 // the margin within a second.
 TEST(Alignment, AnAcceleratingFadeIsNotASlip) {
-  for (uint64_t seed = 1; seed <= 20; ++seed) {
-    Rig rig;
-    rig.noise_db_rms = 0.3;
-    rig.rng.seed(seed);
-    rig.run_s(15);
+  on_noisy_rigs([](Rig& rig, uint64_t seed) {
     for (int i = 0; i <= 100; ++i) {
       rig.fade_db = 10.0 * (1.0 - std::cos(std::numbers::pi * i / 100.0));
       rig.run_s(0.1);
@@ -224,7 +228,7 @@ TEST(Alignment, AnAcceleratingFadeIsNotASlip) {
     ASSERT_FALSE(rig.events.empty()) << "seed " << seed;
     EXPECT_EQ(rig.events.front(), "monitor>verify") << "seed " << seed;
     EXPECT_LT(rig.motion.travel_mdeg, 200.0) << "seed " << seed;  // the probes only
-  }
+  });
 }
 
 TEST(Alignment, ALostBeamIsFoundBySearching) {
