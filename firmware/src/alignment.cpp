@@ -134,7 +134,7 @@ bool AlignmentSupervisor::probe_step(int32_t& average_cdbm) {
 bool AlignmentSupervisor::update(Event& event) {
   if (!configured_) return false;
   ++ticks_;
-  ++mode_ticks_;
+  mode_ticks_ = sat_inc(mode_ticks_);  // saturates: after 497 days in one mode its timers stay expired
   record_angles();
   const int32_t expected = rsl_.config().expected_rsl_cdbm;
   if (rsl_.valid() && rsl_.filtered_cdbm() >= expected - 100) near_expected_tick_ = ticks_;
