@@ -162,7 +162,7 @@ class AlignmentSupervisor {
   void add_to_fit(int32_t x_mdeg, int32_t cdbm);
   static constexpr int32_t kFitDepthCdb = 1000;      // the known-curvature parabola holds this far below the peak
   int32_t offset_for_drop_mdeg(int32_t drop_cdb) const;
-  static constexpr int32_t kNothingToGainCdb = 50;   // a drop this small: the axis is within 0.4 beamwidth... of the peak
+  static constexpr int32_t kNothingToGainCdb = 50;   // a drop this small: within 0.2 beamwidth of the peak (0.39 deg)
   static constexpr int32_t kSweepMarginMdeg = 300;   // a first sweep reaches this far past the offset the drop implies
   static constexpr int32_t kMinSweepMdeg = 450;      // enough span for the fit (a third of it) above the noise
   static constexpr uint32_t kMaxAxisSweeps = 3;      // per axis and round, while the peak lies beyond reach
