@@ -218,7 +218,7 @@ int32_t AlignmentSupervisor::level_ago(uint32_t ms) const {
 
 int32_t AlignmentSupervisor::level_mean_around(uint32_t centre_ms) const {
   // kMeanLevels levels, kLevelEveryTicks apart, centred on centre_ms ago.
-  const uint32_t every_ms = kLevelEveryTicks * 1000 / config_.tick_hz;
+  const uint32_t every_ms = level_every_ms();
   const uint32_t oldest_ms = centre_ms + every_ms * (kMeanLevels / 2);
   int64_t sum = 0;
   for (uint32_t i = 0; i < kMeanLevels; ++i) sum += level_ago(oldest_ms - i * every_ms);
@@ -262,9 +262,8 @@ bool AlignmentSupervisor::step_detected() const {
   // fall over that time, about when the slip can have been, less the trend's
   // share. Rain at 2 dB/s piles up a "step" between the means; it never falls
   // the margin faster than its own trend within half a second.
-  const uint32_t every_ms = kLevelEveryTicks * 1000 / config_.tick_hz;
   int64_t sudden_fall = 0;
-  for (uint32_t newer_ms = after_ms + kMeanHalfMs; newer_ms + config_.sudden_drop_ms <= before_ms; newer_ms += every_ms) {
+  for (uint32_t newer_ms = after_ms + kMeanHalfMs; newer_ms + config_.sudden_drop_ms <= before_ms; newer_ms += level_every_ms()) {
     sudden_fall = std::max<int64_t>(sudden_fall, int64_t{level_ago(newer_ms + config_.sudden_drop_ms)} - level_ago(newer_ms));
   }
   sudden_fall -= trend * config_.sudden_drop_ms / span_before_ms;

@@ -180,6 +180,7 @@ class AlignmentSupervisor {
   static constexpr uint32_t kMeanHalfMs = 200;   // from a mean's centre to its ends
   static constexpr int64_t kTrendDeadbandCdb = 20;  // a trend under 0.2 dB/s is none
   int32_t level_mean_around(uint32_t centre_ms) const;
+  uint32_t level_every_ms() const { return kLevelEveryTicks * 1000 / config_.tick_hz; }
   bool step_detected() const;
   void save_last_good();
   static constexpr uint32_t kCommissionS = 10;  // at plan this long with nothing stored: store it
