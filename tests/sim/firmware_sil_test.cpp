@@ -114,6 +114,20 @@ TEST(FirmwareSil, CombinedGotoSwitchesTheRelayOnceAndSettlesBothAxes) {
   EXPECT_NEAR(rig.world().truth().q_deg[1], 3.0, 0.02);
 }
 
+// An ideal relay (0 s operate and release, inside the scenario's range) is a
+// configuration the firmware takes: its transfer window is at least one tick.
+// (Found by scenario_fuzz: aa-sim refused "relay.operate_s = 0".)
+TEST(FirmwareSil, AnIdealRelayIsAcceptedAndSwitchesCold) {
+  Rig rig(0, "[relay]\noperate_s = 0\nrelease_s = 0\nbounce_s = 0\n");
+  ASSERT_TRUE(rig.host().ok());
+  rig.run_s(0.3);
+  rig.send(sim::CommandKind::go_to, 1.0, 1.0);
+  rig.run_until_idle(20.0);
+  EXPECT_NEAR(rig.world().truth().q_deg[1], 1.0, 0.02);
+  EXPECT_EQ(rig.world().truth().relay_transfers, 1);
+  EXPECT_EQ(rig.world().truth().hot_switches, 0);
+}
+
 TEST(FirmwareSil, RejectedCommandsAreAcknowledgedAndNothingMoves) {
   Rig rig;
   rig.run_s(0.3);

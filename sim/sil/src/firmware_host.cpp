@@ -49,8 +49,10 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.align.rsl_lag_ms = static_cast<uint32_t>(std::lround(1000.0 * (scenario.rsl.agc_tau_s + 0.5 / scenario.rsl.update_hz)));
   config.align.peak_sweep_mdeg = config.align.beamwidth_mdeg * 6 / 10;
   config.align.search_step_mdeg = config.align.beamwidth_mdeg / 2;
-  config.relay.operate_ms = ms_ceil(scenario.relay.operate_s);
-  config.relay.release_ms = ms_ceil(scenario.relay.release_s);
+  // The firmware times the transfer in whole 1 ms ticks: a relay faster than
+  // a tick (down to an ideal 0 s) is judged after one.
+  config.relay.operate_ms = std::max<uint32_t>(1, ms_ceil(scenario.relay.operate_s));
+  config.relay.release_ms = std::max<uint32_t>(1, ms_ceil(scenario.relay.release_s));
   config.relay.bounce_ms = ms_ceil(scenario.relay.bounce_s);
   // The ODU's reading from its datasheet: its range, and whether it has noise
   // at all (without, a stuck reading cannot be told from a steady link).
