@@ -15,15 +15,70 @@ int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
 
 hal::Status AlignmentSupervisor::configure(const Config& config) {
   const bool ok = config.tick_hz >= 10 && config.tick_hz <= 1000 && config.beamwidth_mdeg >= 100 &&
-                  config.beamwidth_mdeg <= 20000 && config.verify_probe_mdeg[0] > 0 && config.verify_probe_mdeg[1] > 0 && config.peak_sweep_mdeg > 0 &&
-                  config.search_step_mdeg > 0 && config.search_step_mdeg <= config.beamwidth_mdeg / 2 + 1 &&
-                  config.soft_limit_mdeg > 0 && config.rsl_lag_ms * config.tick_hz / 1000 < kHistory &&
-                  config.max_peak_rounds >= 1 && config.average_ms > 0;
+                  config.beamwidth_mdeg <= 20000 && config.peak_sweep_mdeg > 0 && config.search_step_mdeg > 0 &&
+                  config.search_step_mdeg <= config.beamwidth_mdeg / 2 + 1 && config.soft_limit_mdeg > 0 &&
+                  config.rsl_lag_ms * config.tick_hz / 1000 < kHistory && config.max_peak_rounds >= 1 &&
+                  config.rsl_update_hz >= 1 && config.rsl_update_hz <= 1000 && config.agc_tau_ms <= 10000 &&
+                  config.noise_cdb >= 0 && config.noise_cdb <= 1000 && config.resolution_cdb >= 0 &&
+                  config.resolution_cdb <= 500;
   if (!ok) return hal::Status::out_of_range;
   config_ = config;
   configured_ = true;
+  noise_.reset(config.noise_cdb);
+  derived_ = derive();
   has_last_good_ = nv_.load(last_good_);
   return hal::Status::ok;
+}
+
+namespace {
+
+// ceil(sigma^2 / target^2), the readings a mean needs for an rms of target;
+// at least 4 (a median-free mean of fewer is at the mercy of one outlier),
+// at most 512 (8.5 min at 1 Hz: beyond that the link changes faster than the
+// mean converges).
+uint32_t samples_for(int64_t sigma_cdb, int64_t target_cdb) {
+  const int64_t n = (sigma_cdb * sigma_cdb + target_cdb * target_cdb - 1) / (target_cdb * target_cdb);
+  return static_cast<uint32_t>(std::clamp<int64_t>(n, 4, 512));
+}
+
+}  // namespace
+
+AlignmentSupervisor::Derived AlignmentSupervisor::derive() const {
+  Derived d{};
+  const int64_t hpbw = config_.beamwidth_mdeg;
+  // The noise the averages must beat: the online estimate, but never below
+  // the quantisation's rms (res / sqrt 12 ~ res / 3.5, which averaging of a
+  // noise-free reading does not reduce) nor 0.05 dB.
+  const int64_t sigma = std::max<int64_t>({noise_.rms_cdb(), config_.resolution_cdb * 2 / 7, 5});
+  // A first-order AGC settles to 5 % in 3 tau; the next fresh reading is up to one update later.
+  d.settle_ms = 3 * config_.agc_tau_ms + (1000 + config_.rsl_update_hz - 1) / config_.rsl_update_hz;
+  // Slope probe (verify after a slow drop): +-d, d = HPBW / 15, costs at most
+  // 12 / 225 = 0.05 dB. Mispointing worth peaking loses 0.3 dB: theta_min =
+  // HPBW sqrt(0.3 / 12) = 0.158 HPBW, slope 2 k theta_min = 379 473 / HPBW
+  // [cdB/deg, HPBW in mdeg]. The slope ((R1 + R3) / 2 - R2) / 2d has the rms
+  // 1.22 sigma_L / 2d; for 3 rms below the needed slope each level's mean
+  // needs sigma_L <= 379 473 / HPBW x 2 HPBW / 15 000 / 3.67 = 13.8 cdB,
+  // whatever the beamwidth.
+  d.slope_probe_mdeg = static_cast<int32_t>(std::max<int64_t>(hpbw / 15, 2));
+  d.slope_needed_cdb_per_deg = static_cast<int32_t>(379473 / hpbw);
+  d.slope_probe_samples = samples_for(sigma, 13);
+  // Shape probe: the offset where the main beam loses shape_drop (1 dB, or two
+  // resolution steps of a coarse reading): d = HPBW sqrt(drop / 12 dB). The
+  // drop (centre mean - sides mean) has the rms sigma_L; sigma_L <= drop / 10
+  // tells a main beam (drop ~ k d^2) from a flat floor (0) or a narrow
+  // sidelobe (many dB) at 3 rms.
+  d.shape_drop_cdb = std::max<int32_t>(100, 2 * config_.resolution_cdb);
+  d.shape_probe_mdeg = static_cast<int32_t>(isqrt(static_cast<uint64_t>(hpbw * hpbw * d.shape_drop_cdb / 1200)));
+  d.shape_probe_samples = samples_for(sigma, d.shape_drop_cdb / 10);
+  // A peak round is judged on a mean good to 0.1 dB (its gain threshold is 0.3 dB).
+  d.level_samples = samples_for(sigma, 10);
+  // Sweep speed: the known-curvature fit over a span of one HPBW with M
+  // readings places the peak with an expected loss sigma^2 / (4 M) [dB];
+  // for 0.02 dB, M >= sigma^2 / 800 [cdB^2], and at least 10 readings per
+  // beamwidth for the fit's shape. The speed is then update_hz x HPBW / M.
+  const int64_t per_hpbw = std::max<int64_t>(10, (sigma * sigma + 799) / 800);
+  d.sweep_rate_mdeg_s = static_cast<int32_t>(std::min<int64_t>(config_.rsl_update_hz * hpbw / per_hpbw, 1000000));
+  return d;
 }
 
 int32_t AlignmentSupervisor::curvature_cdb_per_deg2() const {
@@ -37,16 +92,23 @@ void AlignmentSupervisor::enter(AlignMode mode, const char* reason) {
   pending_reason_ = reason;
   mode_ = mode;
   mode_ticks_ = 0;
+  derived_ = derive();  // the noise estimate as it is now, for this mode's dwells and sweeps
+  if (mode == AlignMode::monitor) shape_rechecked_ = false;
   stage_ = 0;
   step_ = Step::done;
 }
 
-bool AlignmentSupervisor::go(int32_t q1_mdeg, int32_t q2_mdeg) {
+bool AlignmentSupervisor::go(int32_t q1_mdeg, int32_t q2_mdeg, int32_t rate_mdeg_s) {
   const int32_t limit = config_.soft_limit_mdeg;
   const int32_t target[2] = {std::clamp(q1_mdeg, -limit, limit), std::clamp(q2_mdeg, -limit, limit)};
   step_ = Step::moving;
   step_ticks_ = 0;
-  return motion_.move_to(target);
+  return motion_.move_to(target, rate_mdeg_s);
+}
+
+void AlignmentSupervisor::go_axis(int32_t q_mdeg, int32_t rate_mdeg_s) {
+  if (axis_ == hal::Axis::q1) go(q_mdeg, motion_.angle_mdeg(hal::Axis::q2), rate_mdeg_s);
+  else go(motion_.angle_mdeg(hal::Axis::q1), q_mdeg, rate_mdeg_s);
 }
 
 void AlignmentSupervisor::record_angles() {
@@ -70,6 +132,7 @@ void AlignmentSupervisor::note_best(int32_t cdbm, int32_t q1_mdeg, int32_t q2_md
 void AlignmentSupervisor::collect_samples(bool into_fit) {
   RslReading reading;
   while (rsl_.pop_reading(reading)) {
+    noise_.add(reading, !motion_.moving());
     if (reading.status != RslStatus::ok) continue;
     const int32_t q1 = lagged_angle(hal::Axis::q1);
     const int32_t q2 = lagged_angle(hal::Axis::q2);
@@ -104,7 +167,7 @@ void AlignmentSupervisor::add_to_fit(int32_t x_mdeg, int32_t cdbm) {
   fit_.add(x_mdeg, cdbm);
 }
 
-bool AlignmentSupervisor::probe_step(int32_t& average_cdbm) {
+bool AlignmentSupervisor::probe_step(int32_t& average_cdbm, uint32_t samples) {
   ++step_ticks_;
   switch (step_) {
     case Step::moving:
@@ -114,14 +177,14 @@ bool AlignmentSupervisor::probe_step(int32_t& average_cdbm) {
       }
       return false;
     case Step::settling:
-      if (step_ticks_ >= ms_to_ticks(config_.settle_ms)) {
+      if (step_ticks_ >= ms_to_ticks(derived_.settle_ms)) {
         rsl_.start_average();
         step_ = Step::averaging;
         step_ticks_ = 0;
       }
       return false;
     case Step::averaging:
-      if (step_ticks_ < ms_to_ticks(config_.average_ms) || rsl_.average_count() == 0) return false;
+      if (rsl_.average_count() < samples) return false;
       average_cdbm = rsl_.average_cdbm();
       step_ = Step::done;
       return true;
@@ -170,7 +233,9 @@ void AlignmentSupervisor::update_monitor() {
       mode_ticks_ >= config_.tick_hz * kCommissionS) {
     save_last_good();
   }
-  const bool sudden = step_detected();
+  const StepVerdict verdict = step_detected();
+  const bool sudden = verdict.step;
+  if (!rsl_.alarm()) ratchet_reference();
   if (fade_) {
     if (!rsl_.alarm()) fade_ = false;  // the level is back: the fade is over
     // During a fade only a sudden further drop, or the periodic re-check
@@ -180,13 +245,22 @@ void AlignmentSupervisor::update_monitor() {
   } else if (!rsl_.alarm()) {
     return;
   }
-  // Just after a start with the link far below plan, the position itself is
-  // in doubt (a power loss mid-move): search.
+  // Far below the reference just after a start (a power loss mid-move), or
+  // after a sudden deep drop: the beam may be lost, or a deep fade came.
+  // Only the beam's shape where the mount points tells; no search before it.
   const bool just_started = level_count_ < kLevels;
-  if (just_started && rsl_.drop_cdb() > config_.in_lobe_drop_cdb) {
+  const bool deep = rsl_.drop_cdb() > config_.in_lobe_drop_cdb;
+  const int64_t fastest_fade_cdb = int64_t{config_.max_fade_rate_cdb_per_s} * config_.sudden_drop_ms / 1000;
+  if (deep && sudden && !just_started && verdict.fall_cdb > 2 * fastest_fade_cdb) {
     ++alignments_;
     begin_acquire();
-    pending_reason_ = "started far below plan: searching from the last good position";
+    pending_reason_ = "sudden deep drop, faster than any fade: the beam is lost, searching";
+    return;
+  }
+  if (deep && (just_started || sudden)) {
+    ++alignments_;
+    begin_verify(VerifyFor::deep_drop, just_started ? "started far below the reference: probing the beam's shape"
+                                                    : "sudden deep drop: probing the beam's shape");
     return;
   }
   // A level still falling (rain building) would make the probe's readings
@@ -194,14 +268,30 @@ void AlignmentSupervisor::update_monitor() {
   if (!sudden && level_ago(2000) - filtered > kSettledFallCdb) return;
   ++alignments_;
   if (!sudden) {
-    enter(AlignMode::verify, "slow sustained drop: probing for mispointing");
-  } else if (rsl_.drop_cdb() <= config_.in_lobe_drop_cdb) {
+    begin_verify(VerifyFor::slow_drop, "slow sustained drop: probing for mispointing");
+  } else {
     begin_peak();
     pending_reason_ = "sudden drop: the mount moved, peaking";
-  } else {
-    begin_acquire();
-    pending_reason_ = "sudden deep drop: the beam is lost, searching";
   }
+}
+
+void AlignmentSupervisor::ratchet_reference() {
+  // Mispointing only ever lowers the level: a link steadily above the
+  // reference means the reference is low (a plan below the real link, a
+  // reading with a positive offset, a peak measured in rain). After 5 s above
+  // it by 3 rms of the filtered level (at least 0.5 dB), the lowest level of
+  // that time becomes the reference.
+  const int32_t filtered = rsl_.filtered_cdbm();
+  const int32_t window = static_cast<int32_t>(isqrt(rsl_.config().window_samples));
+  const int32_t margin = std::max<int32_t>(50, 3 * noise_.rms_cdb() / std::max<int32_t>(window, 1));
+  if (motion_.moving() || filtered < rsl_.config().expected_rsl_cdbm + margin) {
+    above_reference_ticks_ = 0;
+    return;
+  }
+  above_reference_min_cdbm_ = above_reference_ticks_ == 0 ? filtered : std::min(above_reference_min_cdbm_, filtered);
+  if (++above_reference_ticks_ < 5 * config_.tick_hz) return;
+  rsl_.set_expected(above_reference_min_cdbm_);
+  above_reference_ticks_ = 0;
 }
 
 void AlignmentSupervisor::record_level(int32_t filtered_cdbm) {
@@ -225,13 +315,13 @@ int32_t AlignmentSupervisor::level_mean_around(uint32_t centre_ms) const {
   return static_cast<int32_t>(sum / kMeanLevels);
 }
 
-bool AlignmentSupervisor::step_detected() const {
+AlignmentSupervisor::StepVerdict AlignmentSupervisor::step_detected() const {
   // A slip: the level fell by the margin within sudden_drop_ms, more than its
   // trend before (rain building) explains, and has stayed on that trend for
   // the alarm's hold time. The end of a rain ramp is a bend, not a step, and
   // an accelerating fade falls faster after than before.
   const uint32_t hold_ms = rsl_.config().hold_ms;
-  if (level_count_ < kLevels || hold_ms < 1000) return false;
+  if (level_count_ < kLevels || hold_ms < 1000) return {false, 0};
   // Each level is a mean over 0.5 s: a trend from two single filtered levels
   // is noisy enough (0.1 dB/s at 0.3 dB rms) to hide a 2 dB slip once
   // extrapolated. The windows by their centres, in ms ago: the slip came at
@@ -267,74 +357,72 @@ bool AlignmentSupervisor::step_detected() const {
     sudden_fall = std::max<int64_t>(sudden_fall, int64_t{level_ago(newer_ms + config_.sudden_drop_ms)} - level_ago(newer_ms));
   }
   sudden_fall -= trend * config_.sudden_drop_ms / span_before_ms;
-  return step >= margin && sudden_fall >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
+  const bool is_step = step >= margin && sudden_fall >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
+  return {is_step, static_cast<int32_t>(std::clamp<int64_t>(sudden_fall, 0, 100000))};
+}
+
+void AlignmentSupervisor::begin_verify(VerifyFor why, const char* reason) {
+  enter(AlignMode::verify, reason);
+  verify_for_ = why;
+  probe_stage_ = ProbeStage::start;
+  second_pass_ = false;
 }
 
 void AlignmentSupervisor::update_verify() {
   collect_samples(false);
-  // Per axis three averaged readings at offsets o1, o2, o1 from the centre,
-  // then back: ((R1 + R3)/2 - R2) / (o1 - o2) is the slope with a level that
-  // changes steadily in time (rain building) cancelled. The horizontal axis
-  // probes at +d, -d, +d; the vertical one, whose encoder steps are coarser,
-  // one-sided at 0, +d, 0, which moves it half as far for the same d.
-  constexpr int kStages = 5;
-  const int axis_pass = stage_ / kStages;
-  const hal::Axis axis = axis_pass == 0 ? motion_.connected_axis() : other(axis_);
-  const int32_t probe = config_.verify_probe_mdeg[idx(axis_pass == 0 ? axis : axis_)];
-  const bool symmetric = (axis_pass == 0 ? axis : axis_) == hal::Axis::q1;
-  const int32_t outer = symmetric ? probe : 0;
-  const int32_t inner = symmetric ? -probe : probe;
-  const auto go_axis = [&](int32_t q_mdeg) {
-    if (axis_ == hal::Axis::q1) go(q_mdeg, motion_.angle_mdeg(hal::Axis::q2));
-    else go(motion_.angle_mdeg(hal::Axis::q1), q_mdeg);
-  };
+  if (verify_for_ == VerifyFor::slow_drop) update_slope_probe();
+  else update_shape_probe();
+}
+
+void AlignmentSupervisor::update_slope_probe() {
+  // Per axis three averaged readings at +d, -d, +d, then back:
+  // ((R1 + R3) / 2 - R2) / 2d is the slope with a level that changes steadily
+  // in time (rain building) cancelled.
+  const int32_t probe = derived_.slope_probe_mdeg;
+  const uint32_t samples = derived_.slope_probe_samples;
   int32_t average = 0;
-  switch (stage_ % kStages) {
-    case 0:
-      axis_ = axis;
-      origin_mdeg_ = motion_.angle_mdeg(axis);
-      if (axis_pass == 0) round_start_cdbm_ = rsl_.filtered_cdbm();
-      go_axis(origin_mdeg_ + outer);
-      ++stage_;
+  switch (probe_stage_) {
+    case ProbeStage::start:
+      axis_ = second_pass_ ? other(axis_) : motion_.connected_axis();
+      origin_mdeg_ = motion_.angle_mdeg(axis_);
+      if (!second_pass_) round_start_cdbm_ = rsl_.filtered_cdbm();
+      go_axis(origin_mdeg_ + probe);
+      probe_stage_ = ProbeStage::plus;
       break;
-    case 1:
-      if (!probe_step(average)) return;
+    case ProbeStage::plus:
+      if (!probe_step(average, samples)) return;
       probe_plus_cdbm_ = average;
-      go_axis(origin_mdeg_ + inner);
-      ++stage_;
+      go_axis(origin_mdeg_ - probe);
+      probe_stage_ = ProbeStage::minus;
       break;
-    case 2:
-      if (!probe_step(average)) return;
+    case ProbeStage::minus:
+      if (!probe_step(average, samples)) return;
       probe_minus_cdbm_ = average;
-      go_axis(origin_mdeg_ + outer);
-      ++stage_;
+      go_axis(origin_mdeg_ + probe);
+      probe_stage_ = ProbeStage::plus_again;
       break;
-    case 3:
-      if (!probe_step(average)) return;
+    case ProbeStage::plus_again:
+      if (!probe_step(average, samples)) return;
       slope_cdb_per_deg_[idx(axis_)] = static_cast<int32_t>(
-          (int64_t{probe_plus_cdbm_} + average - 2 * int64_t{probe_minus_cdbm_}) * 1000 / (2 * (outer - inner)));
+          (int64_t{probe_plus_cdbm_} + average - 2 * int64_t{probe_minus_cdbm_}) * 1000 / (4 * int64_t{probe}));
       sweep_direction_[idx(axis_)] = slope_cdb_per_deg_[idx(axis_)] < 0 ? -1 : 1;
       go_axis(origin_mdeg_);
-      ++stage_;
+      probe_stage_ = ProbeStage::judge;
       break;
-    case 4: {
+    case ProbeStage::judge: {
       if (motion_.moving()) return;
-      // Mispointing by theta near the beam: drop D = k theta^2, slope 2 k theta = 2 sqrt(k D).
-      const int64_t drop = std::max<int64_t>(0, int64_t{rsl_.config().expected_rsl_cdbm} - round_start_cdbm_);
-      const auto implied = static_cast<int32_t>(2 * isqrt(static_cast<uint64_t>(curvature_cdb_per_deg2() * drop)));
-      // At least 6 dB/deg: well above the noise of a slope from three averaged readings.
-      const int32_t needed = std::max<int32_t>(600, implied * 3 / 10);
       const int64_t g0 = slope_cdb_per_deg_[0];
-      const int64_t g1 = axis_pass == 1 ? slope_cdb_per_deg_[1] : 0;
+      const int64_t g1 = second_pass_ ? slope_cdb_per_deg_[1] : 0;
       const auto slope = static_cast<int32_t>(isqrt(static_cast<uint64_t>(g0 * g0 + g1 * g1)));
       const bool level_moved = abs32(rsl_.filtered_cdbm() - round_start_cdbm_) > 2 * kSettledFallCdb;
       if (level_moved) {
         enter(AlignMode::monitor, "the level moved during the probe: looking again once it settles");
-      } else if (slope >= needed) {
+      } else if (slope >= derived_.slope_needed_cdb_per_deg) {
         begin_peak();
         pending_reason_ = "probe slope shows mispointing: peaking";
-      } else if (axis_pass == 0) {
-        ++stage_;  // the other axis
+      } else if (!second_pass_) {
+        second_pass_ = true;  // the other axis
+        probe_stage_ = ProbeStage::start;
       } else {
         fade_ = true;
         fade_level_cdbm_ = rsl_.filtered_cdbm();
@@ -345,6 +433,94 @@ void AlignmentSupervisor::update_verify() {
     default:
       break;
   }
+}
+
+void AlignmentSupervisor::update_shape_probe() {
+  // Per axis six averaged readings at 0, +d, -2d, +2d, -d, 0 (the order puts
+  // each pair's mean at the same time, so a level changing linearly in time
+  // cancels). On the main beam the sides drop k d^2 and k (2d)^2: shape_drop
+  // and four times it. A flat floor drops neither; a sidelobe or a scatter
+  // ripple (lobes about lambda / D apart, a little under one HPBW) drops at
+  // d but not four times as much at 2d.
+  static constexpr int32_t kOffsets[6] = {0, 1, -2, 2, -1, 0};  // in units of d
+  static constexpr ProbeStage kNext[6] = {ProbeStage::plus,     ProbeStage::minus_far, ProbeStage::plus_far,
+                                          ProbeStage::minus,    ProbeStage::back,      ProbeStage::judge};
+  const int32_t probe = derived_.shape_probe_mdeg;
+  const uint32_t samples = derived_.shape_probe_samples;
+  int32_t average = 0;
+  if (probe_stage_ == ProbeStage::start) {
+    axis_ = second_pass_ ? other(axis_) : motion_.connected_axis();
+    origin_mdeg_ = motion_.angle_mdeg(axis_);
+    step_ = Step::settling;  // the first mean where the mount is
+    step_ticks_ = 0;
+    probe_stage_ = ProbeStage::centre;
+    return;
+  }
+  if (probe_stage_ != ProbeStage::judge) {
+    if (!probe_step(average, samples)) return;
+    const std::size_t i = probe_stage_ == ProbeStage::centre     ? 0
+                          : probe_stage_ == ProbeStage::plus      ? 1
+                          : probe_stage_ == ProbeStage::minus_far ? 2
+                          : probe_stage_ == ProbeStage::plus_far  ? 3
+                          : probe_stage_ == ProbeStage::minus     ? 4
+                                                                  : 5;
+    probe_levels_cdbm_[i] = average;
+    probe_stage_ = kNext[i];
+    if (i < 5) go_axis(origin_mdeg_ + kOffsets[i + 1] * probe);
+    return;
+  }
+  switch (judge_shape()) {
+    case Shape::level_moved:
+      enter(AlignMode::monitor, "the level moved during the probe: looking again once it settles");
+      break;
+    case Shape::not_main_beam:
+      begin_acquire(searching_);
+      pending_reason_ = verify_for_ == VerifyFor::peak_end ? "probe: a sidelobe, not the main beam: searching"
+                                                           : "probe: not on the main beam: searching";
+      break;
+    case Shape::mispointed:
+      if (verify_for_ == VerifyFor::peak_end) shape_rechecked_ = true;
+      sweep_direction_[idx(axis_)] = probe_levels_cdbm_[3] >= probe_levels_cdbm_[2] ? 1 : -1;
+      begin_peak();
+      pending_reason_ = "probe: on the main beam, mispointed: peaking";
+      break;
+    case Shape::on_peak:
+      if (!second_pass_) {
+        second_pass_ = true;
+        probe_stage_ = ProbeStage::start;
+        break;
+      }
+      searching_ = false;
+      fade_ = true;
+      fade_level_cdbm_ = rsl_.filtered_cdbm();
+      save_last_good();
+      enter(AlignMode::monitor, "probe: on the main beam's peak: a fade, not chasing it");
+      break;
+  }
+}
+
+AlignmentSupervisor::Shape AlignmentSupervisor::judge_shape() const {
+  const int32_t* r = probe_levels_cdbm_;
+  const int64_t expected = derived_.shape_drop_cdb;
+  // The level's own change over the probe (five dwells): more than the drop
+  // being measured and the comparison means nothing.
+  const int64_t drift = int64_t{r[5]} - r[0];
+  if (drift > expected || drift < -expected) return Shape::level_moved;
+  const int64_t centre = int64_t{r[0]} + r[5];
+  const int64_t near_drop = (centre - r[1] - r[4]) / 2;  // at +-d
+  const int64_t far_drop = (centre - r[2] - r[3]) / 2;   // at +-2d
+  // Each drop's rms is that of one level's mean, expected / 10: the bands are
+  // 5 rms wide or more. The main beam's far drop is four times its near one
+  // (a parabola); a ripple's is not.
+  if (near_drop < expected / 2 || near_drop > 2 * expected) return Shape::not_main_beam;
+  if (far_drop < 5 * expected / 2 || far_drop > 6 * expected) return Shape::not_main_beam;
+  if (far_drop < 3 * near_drop || far_drop > 6 * near_drop) return Shape::not_main_beam;
+  // Least-squares slope over x = -2d, -d, d, 2d: (2 (R2d+ - R2d-) + (Rd+ - Rd-)) / 10d,
+  // with the trend's share (drift / 5 per dwell) taken out.
+  const int64_t slope = (2 * (int64_t{r[3]} - r[2]) + (int64_t{r[1]} - r[4]) + drift / 5) * 1000 /
+                        (10 * int64_t{derived_.shape_probe_mdeg});
+  const int64_t needed = derived_.slope_needed_cdb_per_deg;
+  return slope >= needed || slope <= -needed ? Shape::mispointed : Shape::on_peak;
 }
 
 void AlignmentSupervisor::begin_peak() {
@@ -365,8 +541,7 @@ void AlignmentSupervisor::begin_sweep(hal::Axis axis, int32_t from_mdeg, int32_t
   fit_.reset(curvature_cdb_per_deg2());
   fit_lowest_cdbm_ = sweep_best_cdbm_ = -20000;
   sweep_best_x_mdeg_ = 0;
-  if (axis == hal::Axis::q1) go(to_mdeg, motion_.angle_mdeg(hal::Axis::q2));
-  else go(motion_.angle_mdeg(hal::Axis::q1), to_mdeg);
+  go_axis(to_mdeg, derived_.sweep_rate_mdeg_s);  // slow enough for the fit's readings
 }
 
 int32_t AlignmentSupervisor::offset_for_drop_mdeg(int32_t drop_cdb) const {
@@ -393,10 +568,6 @@ AlignmentSupervisor::SweepTrend AlignmentSupervisor::sweep_trend() {
 
 void AlignmentSupervisor::update_peak() {
   const int32_t width = sweep_width_mdeg_;
-  const auto go_axis = [&](int32_t q_mdeg) {
-    if (axis_ == hal::Axis::q1) go(q_mdeg, motion_.angle_mdeg(hal::Axis::q2));
-    else go(motion_.angle_mdeg(hal::Axis::q1), q_mdeg);
-  };
   int32_t average = 0;
   switch (stage_) {
     case 0: {  // to the near end of a sweep centred where the axis is
@@ -490,7 +661,7 @@ void AlignmentSupervisor::update_peak() {
       break;
     case 4: {
       collect_samples(false);
-      if (!probe_step(average)) return;
+      if (!probe_step(average, derived_.level_samples)) return;
       const int32_t expected = rsl_.config().expected_rsl_cdbm;
       const bool improved = average > round_start_cdbm_ + 30;
       const bool main_beam = average >= expected - config_.accept_margin_cdb;
@@ -500,16 +671,22 @@ void AlignmentSupervisor::update_peak() {
       const bool at_peak = average >= expected - 30 || (bracketed && average >= fitted_peak_cdbm_ - 30);
       ++peak_round_;
       if (main_beam && (!improved || at_peak || peak_round_ >= config_.max_peak_rounds)) {
+        // The reference is what the peak measures (the plan only seeds it):
+        // an offset or slope error of the reading then hides nothing.
+        rsl_.set_expected(average);
         finish_alignment("aligned on the main beam");
-      } else if (peak_round_ >= config_.max_peak_rounds || (!improved && !main_beam)) {
-        // Not the main beam: the search goes on where it was, and passes
-        // over this candidate from now on.
+      } else if ((peak_round_ >= config_.max_peak_rounds || (!improved && !main_beam)) && !shape_rechecked_) {
+        // Far below the reference: a fade on the peak, or not the main beam.
+        // Only the beam's shape tells; a search happens only if it is not there.
         has_rejected_ = true;
         rejected_q_mdeg_[0] = detect_q_mdeg_[0];
         rejected_q_mdeg_[1] = detect_q_mdeg_[1];
-        const bool resume = searching_;
-        begin_acquire(resume);
-        pending_reason_ = "peak far below the expected RSL: a sidelobe, searching";
+        begin_verify(VerifyFor::peak_end, "peak far below the reference: probing the beam's shape");
+      } else if (peak_round_ >= config_.max_peak_rounds || (!improved && !main_beam)) {
+        // Probed once already, peaked again, and still nothing: a sidelobe.
+        shape_rechecked_ = false;
+        begin_acquire(searching_);
+        pending_reason_ = "peak far below the reference: a sidelobe, searching";
       } else {
         round_start_cdbm_ = average;
         axis_ = motion_.connected_axis();

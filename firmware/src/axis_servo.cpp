@@ -83,11 +83,11 @@ void AxisServo::applied(Q16_16 volts) {
   rate_w_ = sat_add64(rate_w_, per_tick(accel_w, hz));
 }
 
-hal::Status AxisServo::move_to(Q16_16 target_deg) {
+hal::Status AxisServo::move_to(Q16_16 target_deg, Q16_16 rate_limit_dps) {
   if (abs_q(target_deg) > config_.soft_limit_deg) return hal::Status::out_of_range;
   target_deg_ = target_deg;
   if (state_ == ServoState::idle || state_ == ServoState::in_position) engage();
-  trajectory_.set_target(target_deg);
+  trajectory_.set_target(target_deg, rate_limit_dps);
   state_ = ServoState::moving;
   in_window_ticks_ = 0;
   return hal::Status::ok;

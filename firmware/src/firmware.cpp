@@ -159,7 +159,7 @@ void Firmware::run_sequencer() {
     relay_.request(leg.axis);
     if (relay_.ready() && relay_.selected() == leg.axis) {
       // Validated when the command was accepted; a refusal here ends the motion rather than hanging it.
-      motion_ = servo.move_to(leg.target_deg) == hal::Status::ok ? Motion::moving : Motion::idle;
+      motion_ = servo.move_to(leg.target_deg, leg.rate_limit_dps) == hal::Status::ok ? Motion::moving : Motion::idle;
     }
     return;
   }
@@ -168,7 +168,7 @@ void Firmware::run_sequencer() {
   motion_ = leg_index_ < leg_count_ ? Motion::switching : Motion::idle;
 }
 
-void Firmware::start_goto(const Q16_16 (&target_deg)[hal::kAxisCount]) {
+void Firmware::start_goto(const Q16_16 (&target_deg)[hal::kAxisCount], Q16_16 rate_limit_dps) {
   // Connected axis first: a combined move switches the relay at most once.
   leg_count_ = 0;
   leg_index_ = 0;
@@ -177,14 +177,14 @@ void Firmware::start_goto(const Q16_16 (&target_deg)[hal::kAxisCount]) {
     const Q16_16 target = target_deg[hal::index(axis)];
     const bool already_there = servo.in_position() && servo.target_deg() == target;
     if (!already_there && abs_q(target - servo.angle_deg()) > servo.config().in_position_deg / Q16_16::from_int(2)) {
-      legs_[leg_count_++] = {axis, target};
+      legs_[leg_count_++] = {axis, target, rate_limit_dps};
     }
   }
   motion_ = leg_count_ > 0 ? Motion::switching : Motion::idle;
 }
 
 void Firmware::start_leg(hal::Axis axis, Q16_16 target_deg) {
-  legs_[0] = {axis, target_deg};
+  legs_[0] = {axis, target_deg, Q16_16{}};
   leg_count_ = 1;
   leg_index_ = 0;
   motion_ = Motion::switching;
@@ -200,14 +200,14 @@ void Firmware::stop_motion() {
   }
 }
 
-bool Firmware::move_to(const int32_t (&target_mdeg)[2]) {
+bool Firmware::move_to(const int32_t (&target_mdeg)[2], int32_t max_rate_mdeg_s) {
   if (fault()) return false;
   Q16_16 target[hal::kAxisCount];
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
     if (target_mdeg[i] < -config_.commands.soft_limit_mdeg || target_mdeg[i] > config_.commands.soft_limit_mdeg) return false;
     target[i] = Q16_16::from_ratio(target_mdeg[i], 1000);
   }
-  start_goto(target);
+  start_goto(target, Q16_16::from_ratio(std::max<int32_t>(max_rate_mdeg_s, 0), 1000));
   return true;
 }
 

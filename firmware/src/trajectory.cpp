@@ -55,6 +55,7 @@ hal::Status Trajectory::configure(const TrajectoryConfig& config) {
       ++curve_points_;
     }
   }
+  move_cap_w_ = rate_cap_w_;
   reset(position_deg());
   return hal::Status::ok;
 }
@@ -62,7 +63,7 @@ hal::Status Trajectory::configure(const TrajectoryConfig& config) {
 int64_t Trajectory::braking_rate_w(int64_t distance_w) const {
   const int32_t d_q16 = to_q16(distance_w);
   if (curve_points_ < 2 || d_q16 >= curve_distance_q16_[static_cast<std::size_t>(curve_points_ - 1)]) {
-    return rate_cap_w_;
+    return move_cap_w_;
   }
   const auto first = curve_distance_q16_.begin();
   const auto upper = std::upper_bound(first + 1, first + curve_points_, d_q16);
@@ -78,7 +79,7 @@ int64_t Trajectory::braking_rate_w(int64_t distance_w) const {
   } else {
     rate_q16 = v0 + div_round((v1 - v0) * (d_q16 - d0), d1 - d0);
   }
-  return std::min(rate_q16 * (int64_t{1} << (kWideFracBits - 16)), rate_cap_w_);
+  return std::min(rate_q16 * (int64_t{1} << (kWideFracBits - 16)), move_cap_w_);
 }
 
 int64_t Trajectory::braking_distance_w(int64_t rate_w) const {
@@ -103,7 +104,8 @@ Q16_16 Trajectory::stop() {
   return target_deg();
 }
 
-void Trajectory::set_target(Q16_16 target_deg) {
+void Trajectory::set_target(Q16_16 target_deg, Q16_16 rate_limit_dps) {
+  move_cap_w_ = rate_limit_dps > Q16_16{} ? std::min(to_wide(rate_limit_dps), rate_cap_w_) : rate_cap_w_;
   target_w_ = to_wide(target_deg);
   done_ = target_w_ == position_w_ && rate_w_ == 0;
 }

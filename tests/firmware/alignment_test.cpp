@@ -15,11 +15,14 @@ namespace {
 
 constexpr double kHpbwDeg = 1.888;
 constexpr double kExpectedDbm = -33.5;
+// Verify's slope probes, the only motion a fade may cause: +d, -d, +d and back
+// on each axis (6 d per axis) with d = HPBW / 15, plus 5 % for rounding.
+constexpr double kSlopeProbesTravelMdeg = 2 * 6 * kHpbwDeg * 1000.0 / 15 * 1.05;
 
 // Joints that move at a finite rate towards their targets, one at a time.
 class FakeMotion final : public MotionPort {
  public:
-  bool move_to(const int32_t (&target_mdeg)[2]) override {
+  bool move_to(const int32_t (&target_mdeg)[2], int32_t /*max_rate_mdeg_s*/) override {
     if (fault_flag) return false;
     target[0] = target_mdeg[0];
     target[1] = target_mdeg[1];
@@ -227,7 +230,7 @@ TEST(Alignment, AnAcceleratingFadeIsNotASlip) {
     rig.run_s(20);
     ASSERT_FALSE(rig.events.empty()) << "seed " << seed;
     EXPECT_EQ(rig.events.front(), "monitor>verify") << "seed " << seed;
-    EXPECT_LT(rig.motion.travel_mdeg, 200.0) << "seed " << seed;  // the probes only
+    EXPECT_LT(rig.motion.travel_mdeg, kSlopeProbesTravelMdeg) << "seed " << seed;
   });
 }
 
@@ -256,7 +259,7 @@ TEST(Alignment, ASlowFadeIsProbedAndNotChased) {
   EXPECT_EQ(rig.events[0], "monitor>verify");
   EXPECT_EQ(rig.events[1], "verify>monitor");
   EXPECT_TRUE(rig.supervisor.status().fade);
-  EXPECT_LT(rig.motion.travel_mdeg - travel_before, 200.0);  // the probes only
+  EXPECT_LT(rig.motion.travel_mdeg - travel_before, kSlopeProbesTravelMdeg);
   EXPECT_NEAR(rig.motion.q[0], 0, 5);
   EXPECT_NEAR(rig.motion.q[1], 0, 5);
 }

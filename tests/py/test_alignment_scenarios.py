@@ -62,17 +62,17 @@ def test_rain_fade_of_20_db_does_not_move_the_mount(aa_sim, tmp_path, seed):
     plateau = (d["t_s"] > 26.0) & (d["t_s"] < 64.0)
     assert np.all(d["rain_loss_db"][plateau] > 19.9)
     why = f"\n{figures(s, 'outcome', 'alignments', 'searches', 'travel_deg', 'max_pointing_error_deg')}\n{timeline(events)}"
-    # A fade is not a mispointing: verify's probes (tens of mdeg each way) are all
-    # the motion allowed, and no search. The mount never gets a tenth of a
-    # beamwidth from where it was (the probes' path adds up to a little more,
-    # encoder-count dither of the vertical axis included, so it is bounded apart).
+    # A fade is not a mispointing: verify's slope probes (HPBW / 15 each way:
+    # +d, -d, +d and back on each axis, 12 d in all) are all the motion
+    # allowed, and no search. The mount never gets a tenth of a beamwidth from
+    # where it was; the path is bounded apart (encoder-count dither included).
     assert s["searches"] == 0, "the supervisor searched during a rain fade" + why
     excursion = np.hypot(d["q1_deg"] - d["q1_deg"][0], d["q2_deg"] - d["q2_deg"][0]).max()
     assert excursion < HPBW_DEG / 10, f"the mount chased the rain fade (excursion {excursion:.4f} deg)" + why
-    assert s["travel_deg"] < 0.3, "the probes travelled too far" + why
+    assert s["travel_deg"] < 12 * HPBW_DEG / 15 * 1.1, "the probes travelled too far" + why
     assert s["hot_switches"] == 0
-    assert s["max_pointing_error_deg"] < 0.1, why
-    assert np.all(d["pointing_error_deg"] < 0.1), why
+    assert s["max_pointing_error_deg"] < HPBW_DEG / 10, why
+    assert np.all(d["pointing_error_deg"] < HPBW_DEG / 10), why
     assert s["hard_stop_contacts"] == 0
     # After the rain the link is back at plan with the mount where it was.
     assert s["final_loss_db"] < 0.1
@@ -110,8 +110,10 @@ def test_power_loss_during_search_resumes_from_nv_and_realigns(aa_sim, tmp_path)
     # Before the power loss: the slip (8, -3) deg loses the beam and the firmware searches.
     assert events and events[0][1:3] == ("monitor", "acquire") and 20.0 < events[0][0] < 25.0, why
     # After the restart at 33 s it reports the brownout and holds the brake for 0.5 s (a fault
-    # that clears itself), then comes up watching, sees the link still down and searches again
-    # around the position kept in NV storage, then peaks and settles.
+    # that clears itself), then comes up watching and sees the link still down. A restart far
+    # below the reference may be a deep fade as well as a lost beam: it probes the beam's shape
+    # first, finds no main beam, and searches again around the position kept in NV storage,
+    # then peaks and settles.
     after = [e for e in events if e[0] > 33.0]
     assert [e[1:3] for e in after[:2]] == [("monitor", "fault"), ("fault", "monitor")], why
     assert after[1][0] - after[0][0] == pytest.approx(0.5, abs=0.02), why
@@ -120,7 +122,8 @@ def test_power_loss_during_search_resumes_from_nv_and_realigns(aa_sim, tmp_path)
         {"t_s": 33.499, "kind": "brownout", "raised": False, "axis": -1, "detail": 0},
     ], why
     after = after[2:]
-    assert after and after[0][1:3] == ("monitor", "acquire") and after[0][0] < 40.0, why
+    assert [e[1:3] for e in after[:2]] == [("monitor", "verify"), ("verify", "acquire")], why
+    assert after[1][0] < 45.0, why
     assert after[-1][2] == "monitor" and after[-1][3] == "aligned on the main beam", why
     assert s["outcome"] == "realigned", why
     assert s["final_loss_db"] < 1.0, why

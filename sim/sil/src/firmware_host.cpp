@@ -47,6 +47,12 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.rsl.expected_rsl_cdbm = static_cast<int32_t>(std::lround(link.nominal_rsl_dbm() * 100.0));
   config.align.beamwidth_mdeg = static_cast<int32_t>(std::lround(antenna.hpbw_deg() * 1000.0));
   config.align.rsl_lag_ms = static_cast<uint32_t>(std::lround(1000.0 * (scenario.rsl.agc_tau_s + 0.5 / scenario.rsl.update_hz)));
+  // The reading as the ODU's data sheet gives it: the supervisor derives its
+  // dwells, averages, probes and sweep speeds from these.
+  config.align.rsl_update_hz = static_cast<uint32_t>(std::clamp(std::lround(scenario.rsl.update_hz), 1L, 1000L));
+  config.align.agc_tau_ms = static_cast<uint32_t>(std::lround(scenario.rsl.agc_tau_s * 1000.0));
+  config.align.noise_cdb = static_cast<int32_t>(std::lround(scenario.rsl.noise_db_rms * 100.0));
+  config.align.resolution_cdb = static_cast<int32_t>(std::lround(scenario.rsl.resolution_db * 100.0));
   config.align.peak_sweep_mdeg = config.align.beamwidth_mdeg * 6 / 10;
   config.align.search_step_mdeg = config.align.beamwidth_mdeg / 2;
   // The firmware times the transfer in whole 1 ms ticks: a relay faster than

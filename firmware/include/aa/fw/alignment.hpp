@@ -34,6 +34,7 @@
 #include "aa/fw/nv_position.hpp"
 #include "aa/fw/peak_fit.hpp"
 #include "aa/fw/rsl_monitor.hpp"
+#include "aa/fw/rsl_noise.hpp"
 #include "aa/hal/status.hpp"
 
 namespace aa::fw {
@@ -41,9 +42,10 @@ namespace aa::fw {
 // What the supervisor may ask of the motion layer (the firmware implements it).
 class MotionPort {
  public:
-  // Moves both joints to target (one at a time, relay switched at most once);
-  // false if a target is beyond the soft limits or the relay is in fault.
-  virtual bool move_to(const int32_t (&target_mdeg)[2]) = 0;
+  // Moves both joints to target (one at a time, relay switched at most once),
+  // no faster than max_rate_mdeg_s (0: as fast as the axis goes); false if a
+  // target is beyond the soft limits or the relay is in fault.
+  virtual bool move_to(const int32_t (&target_mdeg)[2], int32_t max_rate_mdeg_s) = 0;
   virtual void stop_motion() = 0;
   virtual bool moving() const = 0;
   // On the last leg, with the reference at the target: the axis is settling
@@ -71,16 +73,21 @@ class AlignmentSupervisor {
     int32_t beamwidth_mdeg = 1888;
     /** Delay of the RSL reading behind the beam (AGC lag + update), ms. */
     uint32_t rsl_lag_ms = 60;
-    /** After a probe move, wait this long before averaging, ms. */
-    uint32_t settle_ms = 150;
-    /** Averaging time at a probe position, ms (and after a peak round). */
-    uint32_t average_ms = 800;
-    /** Verify probe amplitude per axis, mdeg: small against the beam (a fade
-        must not move the mount), a few encoder counts at least. The two
-        probes together travel 6 x q1 + 2 x q2: 152 mdeg, 0.08 beamwidth. */
-    int32_t verify_probe_mdeg[2] = {12, 40};
+    /** The reading: new values per second, Hz (1 .. 1000); AGC detector time
+        constant, ms; data-sheet noise, cdB rms (the prior of the online
+        estimate); resolution, cdB. Every dwell, average, probe size and sweep
+        speed is derived from these and the beamwidth (see derive()). */
+    uint32_t rsl_update_hz = 100;
+    uint32_t agc_tau_ms = 50;
+    int32_t noise_cdb = 30;
+    int32_t resolution_cdb = 10;
     /** A drop by the alarm margin within this time is a slip (rain builds slower), ms. */
     uint32_t sudden_drop_ms = 500;
+    /** The fastest fade the path can produce, cdB/s (ITU-R P.1623: a few dB/s
+        in convective cells; 5 dB/s bounds the envelope). A deep drop that
+        fell twice as fast within sudden_drop_ms is a slip: searched at once,
+        not probed. */
+    int32_t max_fade_rate_cdb_per_s = 500;
     /** While a drop is judged a fade, it is probed again this often, s. */
     uint32_t fade_recheck_s = 300;
     /** Deepest drop peak still starts from; deeper: acquire, cdB. */
@@ -105,6 +112,20 @@ class AlignmentSupervisor {
     uint32_t retry_after_s = 1800;
     /** Peak iterations before it settles for the best found. */
     uint32_t max_peak_rounds = 6;
+  };
+
+  // What configure() and the noise estimate give the supervisor's timing and
+  // geometry; each formula is in derive() (alignment.cpp) and docs/alignment.md.
+  struct Derived {
+    uint32_t settle_ms;              // a dwell after a move: 3 AGC time constants + one update
+    int32_t slope_probe_mdeg;        // verify's slope probe: HPBW / 15 (0.05 dB of loss)
+    uint32_t slope_probe_samples;    // readings averaged per slope-probe position
+    int32_t slope_needed_cdb_per_deg;  // a slope this steep is mispointing worth peaking
+    int32_t shape_probe_mdeg;        // the shape probe: the offset where the main beam loses shape_drop
+    int32_t shape_drop_cdb;          // its expected drop on the main beam's peak
+    uint32_t shape_probe_samples;    // readings averaged per shape-probe position
+    uint32_t level_samples;          // readings averaged to judge a peak round (0.1 dB)
+    int32_t sweep_rate_mdeg_s;       // peak sweeps: enough readings per beamwidth for the fit
   };
 
   struct Status {
@@ -141,13 +162,30 @@ class AlignmentSupervisor {
 
   Status status() const;
   AlignMode mode() const { return mode_; }
+  // The parameters derived from the configuration and the noise estimated now.
+  const Derived& derived() const { return derived_; }
+  int32_t noise_cdb() const { return noise_.rms_cdb(); }
 
  private:
   enum class Step : uint8_t { moving, settling, averaging, done };
 
+  // Why verify probes: a slow drop (slope probes: mispointing or a fade?), a
+  // sudden deep drop or a peak that ended far below the reference (shape
+  // probes: is the mount on the main beam at all?).
+  enum class VerifyFor : uint8_t { slow_drop, deep_drop, peak_end };
+  enum class ProbeStage : uint8_t { start, centre, plus, minus, plus_again, minus_far, plus_far, back, judge };
+  // What a shape probe found on one axis.
+  enum class Shape : uint8_t { on_peak, mispointed, not_main_beam, level_moved };
+
   void enter(AlignMode mode, const char* reason);
   void update_monitor();
+  void begin_verify(VerifyFor why, const char* reason);
   void update_verify();
+  void update_slope_probe();
+  void update_shape_probe();
+  Shape judge_shape() const;
+  void ratchet_reference();
+  Derived derive() const;
   void update_peak();
   void update_acquire();
   void update_parked();
@@ -168,11 +206,12 @@ class AlignmentSupervisor {
   static constexpr uint32_t kMaxAxisSweeps = 3;      // per axis and round, while the peak lies beyond reach
   static constexpr int32_t kRiseCdb = 30;            // a sweep that rose this much found the uphill side
   static constexpr int32_t kFallCdb = 150;           // filtered fall (5 x its noise) that ends or turns a sweep
-  bool go(int32_t q1_mdeg, int32_t q2_mdeg);
+  bool go(int32_t q1_mdeg, int32_t q2_mdeg, int32_t rate_mdeg_s = 0);
+  void go_axis(int32_t q_mdeg, int32_t rate_mdeg_s = 0);  // axis_ to q, the other stays
   void record_angles();
   int32_t lagged_angle(hal::Axis axis) const;
   void collect_samples(bool into_fit);
-  bool probe_step(int32_t& average_cdbm);
+  bool probe_step(int32_t& average_cdbm, uint32_t samples);
   void finish_alignment(const char* reason);
   void record_level(int32_t filtered_cdbm);
   int32_t level_ago(uint32_t ms) const;
@@ -181,7 +220,12 @@ class AlignmentSupervisor {
   static constexpr int64_t kTrendDeadbandCdb = 20;  // a trend under 0.2 dB/s is none
   int32_t level_mean_around(uint32_t centre_ms) const;
   uint32_t level_every_ms() const { return kLevelEveryTicks * 1000 / config_.tick_hz; }
-  bool step_detected() const;
+  // A step, and the largest fall within sudden_drop_ms beyond the trend, cdB.
+  struct StepVerdict {
+    bool step;
+    int32_t fall_cdb;
+  };
+  StepVerdict step_detected() const;
   void save_last_good();
   static constexpr uint32_t kCommissionS = 10;  // at plan this long with nothing stored: store it
   static constexpr int32_t kSettledFallCdb = 50;  // a level falling less than 0.5 dB in 2 s has settled
@@ -214,6 +258,18 @@ class AlignmentSupervisor {
   static constexpr std::size_t kHistory = 32;
   std::array<int32_t, kHistory> angle_history_[2] = {};
   std::size_t history_next_ = 0;
+
+  RslNoise noise_;
+  Derived derived_{};
+  VerifyFor verify_for_ = VerifyFor::slow_drop;
+  ProbeStage probe_stage_ = ProbeStage::start;
+  bool second_pass_ = false;                    // verify is probing its second axis
+  int32_t probe_levels_cdbm_[6] = {};  // shape probe, in order: 0, +d, -2d, +2d, -d, 0
+  bool shape_rechecked_ = false;                // peak_end: one more peak after a mispointed verdict
+  // The reference follows the level up: a link steadily above it (the plan was
+  // low, or the rain that lowered the measured reference has gone).
+  uint32_t above_reference_ticks_ = 0;
+  int32_t above_reference_min_cdbm_ = 0;
 
   // A probe or sweep in progress.
   Step step_ = Step::done;

@@ -89,8 +89,9 @@ class AxisServo {
   Q16_16 update(bool engaged);
   void applied(Q16_16 volts);
 
-  // out_of_range if |target| > soft limit (nothing changes).
-  hal::Status move_to(Q16_16 target_deg);
+  // out_of_range if |target| > soft limit (nothing changes). rate_limit_dps:
+  // this move's cruise-rate cap (0: the configured one).
+  hal::Status move_to(Q16_16 target_deg, Q16_16 rate_limit_dps = Q16_16{});
   // Brakes along the reference to the nearest stopping point, then holds there.
   void stop();
   // Drive off now (a fault): idle, the caller brakes the bridge.

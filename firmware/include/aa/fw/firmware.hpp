@@ -56,7 +56,7 @@ class Firmware final : public MotionPort {
   void telemetry_task();
 
   // MotionPort, for the alignment supervisor.
-  bool move_to(const int32_t (&target_mdeg)[2]) override;
+  bool move_to(const int32_t (&target_mdeg)[2], int32_t max_rate_mdeg_s) override;
   void stop_motion() override;
   bool moving() const override { return motion_ != Motion::idle; }
   bool settling() const override;
@@ -69,10 +69,11 @@ class Firmware final : public MotionPort {
   struct Leg {
     hal::Axis axis;
     Q16_16 target_deg;
+    Q16_16 rate_limit_dps;  // 0: the servo's own cap
   };
 
   void handle(const DecodedCommand& decoded);
-  void start_goto(const Q16_16 (&target_deg)[hal::kAxisCount]);
+  void start_goto(const Q16_16 (&target_deg)[hal::kAxisCount], Q16_16 rate_limit_dps = Q16_16{});
   void start_leg(hal::Axis axis, Q16_16 target_deg);
   void run_sequencer();
   DriveCommand drive_for(Q16_16 volts) const;

@@ -52,8 +52,10 @@ class Trajectory {
   hal::Status configure(const TrajectoryConfig& config);
 
   // Starts (or re-aims) the reference at target, from the current reference
-  // state: a new target mid-move is smooth.
-  void set_target(Q16_16 target_deg);
+  // state: a new target mid-move is smooth. rate_limit_dps > 0 caps this
+  // move's cruise rate below the configured cap (a sweep slowed to the RSL
+  // reading's rate); 0 moves at the configured cap.
+  void set_target(Q16_16 target_deg, Q16_16 rate_limit_dps = Q16_16{});
   // Places the reference at rest at position (no motion), e.g. on enable.
   void reset(Q16_16 position_deg);
   // Re-aims at the point where braking at -u_max from the present rate ends,
@@ -77,7 +79,8 @@ class Trajectory {
   int64_t braking_distance_w(int64_t rate_w) const;
 
   TrajectoryConfig config_{};
-  int64_t rate_cap_w_ = 0;
+  int64_t rate_cap_w_ = 0;    // the configured cap
+  int64_t move_cap_w_ = 0;    // this move's: <= rate_cap_w_
   std::array<int32_t, kCurvePoints> curve_distance_q16_{};  // increasing
   std::array<int32_t, kCurvePoints> curve_rate_q16_{};
   int curve_points_ = 0;
