@@ -86,6 +86,7 @@ void AxisServo::applied(Q16_16 volts) {
 hal::Status AxisServo::move_to(Q16_16 target_deg, Q16_16 rate_limit_dps) {
   if (abs_q(target_deg) > config_.soft_limit_deg) return hal::Status::out_of_range;
   target_deg_ = target_deg;
+  rate_limit_dps_ = rate_limit_dps;
   if (state_ == ServoState::idle || state_ == ServoState::in_position) engage();
   trajectory_.set_target(target_deg, rate_limit_dps);
   state_ = ServoState::moving;
@@ -117,13 +118,14 @@ hal::Status AxisServo::set_pid(const PidConfig& pid) {
 void AxisServo::engage() {
   // Start the reference where the joint is, at rest: no step for the PID.
   trajectory_.reset(angle_deg());
-  trajectory_.set_target(target_deg_);
+  trajectory_.set_target(target_deg_, rate_limit_dps_);
   pid_.reset();
 }
 
 Q16_16 AxisServo::update(bool engaged) {
   const Q16_16 angle = angle_deg();
   if (state_ == ServoState::in_position && abs_q(target_deg_ - angle) > config_.deadband_deg) {
+    rate_limit_dps_ = Q16_16{};  // a correction, at the servo's own pace
     engage();  // pushed out of the deadband (a slipping gear): correct, once
     state_ = ServoState::moving;
   }

@@ -144,3 +144,31 @@ TEST(Trajectory, RetargetMidMoveIsSmoothAndStopBrakesToTheNearestPoint) {
 
 }  // namespace
 }  // namespace aa::fw
+
+namespace aa::fw {
+namespace {
+
+// A sweep slowed to the RSL reading's rate: this move cruises at its own cap,
+// the next one (no cap given) at the configured one again.
+TEST(Trajectory, APerMoveRateLimitCapsThatMoveOnly) {
+  Trajectory t;
+  ASSERT_EQ(t.configure(config()), hal::Status::ok);
+  t.set_target(fx(2.0), fx(0.5));
+  double top_dps = 0.0;
+  while (!t.done()) {
+    t.update();
+    top_dps = std::max(top_dps, q(t.rate_dps()));
+  }
+  EXPECT_NEAR(top_dps, 0.5, 0.001);
+  EXPECT_EQ(t.position_deg(), fx(2.0));
+  t.set_target(fx(12.0));
+  top_dps = 0.0;
+  while (!t.done()) {
+    t.update();
+    top_dps = std::max(top_dps, q(t.rate_dps()));
+  }
+  EXPECT_GT(top_dps, 10.0);
+}
+
+}  // namespace
+}  // namespace aa::fw

@@ -53,6 +53,18 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.align.agc_tau_ms = static_cast<uint32_t>(std::lround(scenario.rsl.agc_tau_s * 1000.0));
   config.align.noise_cdb = static_cast<int32_t>(std::lround(scenario.rsl.noise_db_rms * 100.0));
   config.align.resolution_cdb = static_cast<int32_t>(std::lround(scenario.rsl.resolution_db * 100.0));
+  // The monitor's timing follows the reading's period T: stale after 2.5 T
+  // (one late update is no fault), an average over at most 0.16 s of readings
+  // (16 at 100 Hz, fewer for a slower reading, whose filter would otherwise
+  // trail a slip by seconds), and the fault monitor's rules a few periods
+  // beyond: an invalid status for stale + 2 T, one code for 20 updates (with
+  // any noise, 20 equal readings in a row do not happen).
+  const double period_ms = 1000.0 / scenario.rsl.update_hz;
+  config.rsl.stale_ms = std::max<uint32_t>(100, static_cast<uint32_t>(std::ceil(2.5 * period_ms)));
+  config.rsl.window_samples = static_cast<uint32_t>(std::clamp(std::lround(0.16 * scenario.rsl.update_hz), 1L, 16L));
+  config.faults.rsl_invalid_ms = std::max<uint32_t>(config.faults.rsl_invalid_ms,
+                                                    config.rsl.stale_ms + static_cast<uint32_t>(std::ceil(2.0 * period_ms)));
+  config.faults.rsl_stuck_ms = std::max<uint32_t>(config.faults.rsl_stuck_ms, static_cast<uint32_t>(std::ceil(20.0 * period_ms)));
   config.align.peak_sweep_mdeg = config.align.beamwidth_mdeg * 6 / 10;
   config.align.search_step_mdeg = config.align.beamwidth_mdeg / 2;
   // The firmware times the transfer in whole 1 ms ticks: a relay faster than
@@ -64,7 +76,7 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   // at all (without, a stuck reading cannot be told from a steady link).
   config.faults.rsl_range_min_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.min_dbm * 100.0));
   config.faults.rsl_range_max_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.max_dbm * 100.0));
-  if (scenario.rsl.noise_db_rms == 0.0) config.faults.rsl_stuck_ms = 0;
+  if (scenario.rsl.noise_db_rms == 0.0) config.faults.rsl_stuck_ms = 0;  // after the rule above: off
   const int32_t soft_limit_mdeg = milli(scenario.mount.soft_limit_deg);
   for (fw::ServoConfig& servo : config.servo) servo.soft_limit_deg = fw::Q16_16::from_ratio(soft_limit_mdeg, 1000);
   config.commands.soft_limit_mdeg = soft_limit_mdeg;

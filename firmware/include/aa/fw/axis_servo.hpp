@@ -126,6 +126,7 @@ class AxisServo {
   Q16_16 observer_l2_{};          // wo^2 h, 1/s
   Q16_16 kd_v_per_dps_{};         // K Td
   Q16_16 target_deg_{};
+  Q16_16 rate_limit_dps_{};       // this move's cap (0: the configured one), kept for a re-engage
   uint32_t in_window_ticks_ = 0;  // ticks inside the in-position window
   Q16_16 window_start_deg_{};     // angle when the window was entered
   bool was_engaged_ = false;
