@@ -118,7 +118,7 @@ CsvWriter::CsvWriter(const std::string& path) : out_(path) {
   if (!out_) throw std::runtime_error("cannot write the CSV file '" + path + "'");
   out_ << "t_s,q1_deg,q2_deg,q1_rate_dps,q2_rate_dps,drive_v,relay,pointing_error_deg,rsl_true_dbm,"
           "rsl_meas_dbm,motor_h_v,motor_v_v,current_m1_a,current_m2_a,current_m3_a,relay_contact,"
-          "hot_switches,hard_stop_contacts,limit_switches,base_az_deg,base_el_deg,rain_mm_h,rain_loss_db\n";
+          "hot_switches,hard_stop_contacts,limit_switches,base_az_deg,base_el_deg,rain_mm_h,rain_loss_db,far_loss_db\n";
   out_.precision(9);
 }
 
@@ -129,7 +129,7 @@ void CsvWriter::write(const PlantTruth& t) {
        << t.motor_voltage_v[1] << ',' << t.motor_current_a[0] << ',' << t.motor_current_a[1] << ','
        << t.motor_current_a[2] << ',' << static_cast<int>(t.relay_contact) << ',' << t.hot_switches << ','
        << t.hard_stop_contacts << ',' << static_cast<int>(t.limit_switches) << ',' << t.base.az_deg << ','
-       << t.base.el_deg << ',' << t.rain_rate_mm_h << ',' << t.rain_loss_db << '\n';
+       << t.base.el_deg << ',' << t.rain_rate_mm_h << ',' << t.rain_loss_db << ',' << t.far_loss_db << '\n';
 }
 
 }  // namespace aa::sim

@@ -72,6 +72,7 @@ void RunSummary::finish(const World& world, double wall_s) {
       {"final_pointing_error_deg", t.pointing_error_deg},
       {"final_loss_db", world.antenna().peak_gain_dbi() - t.rx_gain_dbi},
       {"final_rsl_dbm", t.rsl_true_dbm},
+      {"far_end_loss_db", t.far_loss_db},
       {"min_rsl_dbm", min_rsl_dbm_},
       {"max_pointing_error_deg", max_pointing_error_deg_},
       {"relay_switches", t.relay_transfers},

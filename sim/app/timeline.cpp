@@ -24,6 +24,9 @@ void Timeline::observe(const PlantTruth& t) {
       case EventKind::slip:
         std::fprintf(out_, "slip: base turns az %+.2f deg, el %+.2f deg", e.az_deg, e.el_deg);
         break;
+      case EventKind::far_slip:
+        std::fprintf(out_, "far_slip: the far-end dish turns az %+.2f deg, el %+.2f deg", e.az_deg, e.el_deg);
+        break;
       case EventKind::drift:
         std::fprintf(out_, "drift: az %+.3f deg/s, el %+.3f deg/s for %.0f s", e.az_dps, e.el_dps, e.duration_s);
         break;

@@ -27,6 +27,23 @@ TEST(Scenario, DefaultScenarioLoadsAndValidates) {
   EXPECT_DOUBLE_EQ(config.link.local_antenna.diameter_m, 0.3);
 }
 
+TEST(Scenario, FarEndKeysAndFarSlip) {
+  const auto config = parse_scenario(
+      "[link]\nfar_taper_p = 2\nfar_pointing_az_deg = 0.25\nfar_pointing_el_deg = -0.5\n"
+      "[[event]]\nt_s = 3\nkind = \"far_slip\"\naz_deg = 1.5\n",
+      "far.toml");
+  EXPECT_NO_THROW(validate(config));
+  EXPECT_EQ(config.link.remote_antenna.taper_p, 2);
+  EXPECT_DOUBLE_EQ(config.link.far_pointing_az_deg, 0.25);
+  EXPECT_DOUBLE_EQ(config.link.far_pointing_el_deg, -0.5);
+  ASSERT_EQ(config.events.size(), 1u);
+  EXPECT_EQ(config.events[0].kind, EventKind::far_slip);
+  EXPECT_DOUBLE_EQ(config.events[0].az_deg, 1.5);
+  // A far dish with no main lobe at the frequency names its key.
+  EXPECT_EQ(error_of("[link]\nfrequency_ghz = 1\nfar_diameter_m = 0.05\n"),
+            "bad.toml: link.far_diameter_m: 0.05 m is too small a dish for link.frequency_ghz = 1 (no main lobe in front of it)");
+}
+
 TEST(Scenario, TablesSetTheirFields) {
   const auto config = parse_scenario(R"(
 [sim]
@@ -87,7 +104,7 @@ TEST(Scenario, EventErrors) {
   EXPECT_EQ(error_of("[sim]\nduration_s = 10\n[[event]]\nt_s = 20\nkind = \"slip\"\naz_deg = 1\n"),
             "bad.toml:3: event.t_s: 20 s is after the end of the run (sim.duration_s = 10 s)");
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"quake\"\n"),
-            "bad.toml:3: event.kind: 'quake' is not one of slip | drift | wind | rain | power_loss | fault");
+            "bad.toml:3: event.kind: 'quake' is not one of slip | far_slip | drift | wind | rain | power_loss | fault");
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"slip\"\nrate_mm_h = 3\n"),
             "bad.toml:4: event.slip.rate_mm_h: unknown key");
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"rain\"\nrate_mm_h = 3\n"),
@@ -128,7 +145,7 @@ TEST(Scenario, SyntaxErrorNamesTheLine) {
 // Found by scenario_fuzz: a value or key echoed in the message broke it over two lines.
 TEST(Scenario, EchoedControlCharactersAreEscaped) {
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"w\\nd\"\n"),
-            "bad.toml:3: event.kind: 'w\\x0ad' is not one of slip | drift | wind | rain | power_loss | fault");
+            "bad.toml:3: event.kind: 'w\\x0ad' is not one of slip | far_slip | drift | wind | rain | power_loss | fault");
   EXPECT_EQ(error_of("[sim]\n\"a\\tb\" = 1\n"), "bad.toml:2: sim.a\\x09b: unknown key (aa-sim --list-keys lists them)");
 }
 

@@ -75,6 +75,80 @@ TEST(World, SlipOfTwoDegreesLowersRslAsThePatternPredicts) {
   EXPECT_NEAR(world2.truth().pointing_error_deg, 0.0, 1e-9);
 }
 
+// The far-end dish (its own size and taper, not ours) turned by a far_slip:
+// the RSL drops by the far pattern's loss at the turn, and our own pointing
+// is untouched (the line of sight does not move).
+TEST(World, FarSlipLowersRslByTheFarPatternsLossAndLeavesOurPointing) {
+  ScenarioConfig config = parse_scenario(R"(
+[link]
+far_diameter_m = 0.6
+far_taper_p = 2
+[[event]]
+kind = "far_slip"
+t_s = 1.0
+el_deg = 0.8
+)", "test");
+  config.rsl.noise_db_rms = 0.0;
+  World world(config);
+  run_until(world, 0.5);
+  const PlantTruth before = world.truth();
+  EXPECT_DOUBLE_EQ(before.far_loss_db, 0.0);
+  run_until(world, 2.0);
+  const PlantTruth& after = world.truth();
+  const plant::AntennaPattern far({0.6, config.link.remote_antenna.efficiency, 2, config.link.remote_antenna.scatter_floor_dbi},
+                                  config.link.frequency_ghz * 1e9);
+  const double far_loss_db = far.gain_dbi(0.0) - far.gain_dbi(0.8 * kDegToRad);
+  EXPECT_GT(far_loss_db, 1.0);   // 0.8 deg is a real part of the 0.6 m dish's ~1.2 deg beam
+  EXPECT_LT(far_loss_db, 10.0);  // and inside its main lobe
+  EXPECT_NEAR(after.far_pointing_error_deg, 0.8, 1e-9);
+  EXPECT_NEAR(after.far_loss_db, far_loss_db, 1e-9);
+  EXPECT_NEAR(before.rsl_true_dbm - after.rsl_true_dbm, far_loss_db, 1e-9);
+  EXPECT_DOUBLE_EQ(after.pointing_error_deg, before.pointing_error_deg);
+  EXPECT_DOUBLE_EQ(after.rx_gain_dbi, before.rx_gain_dbi);
+}
+
+TEST(World, FarEndPointingErrorAtStartCostsItsPatternLoss) {
+  ScenarioConfig config = quiet_config(1);
+  config.link.far_pointing_az_deg = 0.5;
+  World world(config);
+  const double far_loss_db = world.far_antenna().gain_dbi(0.0) - world.far_antenna().gain_dbi(0.5 * kDegToRad);
+  EXPECT_GT(far_loss_db, 0.5);
+  EXPECT_NEAR(world.truth().far_pointing_error_deg, 0.5, 1e-9);
+  EXPECT_NEAR(world.link().nominal_rsl_dbm() - world.truth().rsl_true_dbm, far_loss_db, 1e-3);  // table vs formula
+}
+
+// The counterfactual of a move: the RSL the link would have with the joints
+// elsewhere, now, is what a world started with the joints there has.
+TEST(World, RslAtJointsIsTheRslOfTheJointsThereUnderTheSameDisturbances) {
+  ScenarioConfig config = quiet_config(3);
+  Event slip;
+  slip.kind = EventKind::slip;
+  slip.t_s = 1.0;
+  slip.az_deg = 1.2;
+  slip.el_deg = -0.5;
+  Event rain;
+  rain.kind = EventKind::rain;
+  rain.t_s = 0.5;
+  rain.rate_mm_h = 30.0;
+  rain.duration_s = 2.0;
+  Event far;
+  far.kind = EventKind::far_slip;
+  far.t_s = 1.5;
+  far.az_deg = 0.3;
+  config.events = {slip, rain, far};
+  World world(config);
+  run_until(world, 2.0);
+  EXPECT_DOUBLE_EQ(world.rsl_at_joints_dbm(0.0, 0.0), world.truth().rsl_true_dbm);  // the joints where they are
+  EXPECT_DOUBLE_EQ(world.rx_gain_at_joints_dbi(0.0, 0.0), world.truth().rx_gain_dbi);
+  ScenarioConfig moved = config;
+  moved.mount.q1_init_deg = -0.7;
+  moved.mount.q2_init_deg = 0.4;
+  World there(moved);
+  run_until(there, 2.0);
+  EXPECT_NEAR(world.rsl_at_joints_dbm(-0.7, 0.4), there.truth().rsl_true_dbm, 1e-9);
+  EXPECT_GT(world.rsl_at_joints_dbm(-0.7, 0.4) - world.truth().rsl_true_dbm, 1.0);  // nearer the far end: better
+}
+
 TEST(World, OpenLoopDriveSwitchesTheRelayColdAndMovesOnlyTheSelectedAxis) {
   ScenarioConfig config = quiet_config(4);
   config.drives = {{0.0, DriveAxis::az, 7.2, 0}, {1.0, DriveAxis::el, -7.2, 0}, {2.0, DriveAxis::az, 0.0, 0}};

@@ -48,8 +48,8 @@ double LinkBudget::rain_loss_db(double rain_rate_mm_h) const {
   return rain_specific_attenuation_db_per_km(rain_rate_mm_h, c.k, c.alpha) * params_.distance_km;
 }
 
-double LinkBudget::rsl_dbm(double rx_gain_dbi, double rain_rate_mm_h) const {
-  return rsl_without_rx_gain_dbm_ + rx_gain_dbi - rain_loss_db(rain_rate_mm_h);
+double LinkBudget::rsl_dbm(double rx_gain_dbi, double rain_rate_mm_h, double far_loss_db) const {
+  return rsl_without_rx_gain_dbm_ + rx_gain_dbi - rain_loss_db(rain_rate_mm_h) - far_loss_db;
 }
 
 }  // namespace aa::plant

@@ -58,6 +58,7 @@ BaseRotation Disturbances::base_rotation_at(double t_s) const {
       case EventKind::rain:
       case EventKind::power_loss:
       case EventKind::fault:
+      case EventKind::far_slip:
         break;
     }
   }
@@ -70,6 +71,16 @@ BaseRotation Disturbances::base_rotation_at(double t_s) const {
     const double shape = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (t_s - g.start_s) / g.duration_s));
     r.az_deg += g.amplitude_deg * shape * std::cos(g.direction_rad);
     r.el_deg += g.amplitude_deg * shape * std::sin(g.direction_rad);
+  }
+  return r;
+}
+
+BaseRotation Disturbances::far_rotation_at(double t_s) const {
+  BaseRotation r;
+  for (const auto& e : events_) {
+    if (e.kind != EventKind::far_slip || t_s < e.t_s) continue;
+    r.az_deg += e.az_deg;
+    r.el_deg += e.el_deg;
   }
   return r;
 }

@@ -148,8 +148,11 @@ std::vector<KeyBinding> bindings(ScenarioConfig& c) {
   k.push_back(number("link.frequency_ghz", c.link.frequency_ghz, 1, 100, "GHz", "carrier frequency"));
   k.push_back(number("link.distance_km", c.link.distance_km, 0.01, 200, "km", "hop length"));
   k.push_back(number("link.tx_power_dbm", c.link.tx_power_dbm, -30, 40, "dBm", "far-end transmit power"));
-  k.push_back(number("link.far_diameter_m", c.link.remote_antenna.diameter_m, 0.05, 5, "m", "far-end dish diameter (on boresight)"));
+  k.push_back(number("link.far_diameter_m", c.link.remote_antenna.diameter_m, 0.05, 5, "m", "far-end dish diameter"));
   k.push_back(number("link.far_efficiency", c.link.remote_antenna.efficiency, 0.05, 1, "-", "far-end aperture efficiency"));
+  k.push_back(number("link.far_taper_p", c.link.remote_antenna.taper_p, 0, 3, "-", "far-end illumination (1 - r^2)^p"));
+  k.push_back(number("link.far_pointing_az_deg", c.link.far_pointing_az_deg, -30, 30, "deg", "far dish's pointing error at start, about its vertical"));
+  k.push_back(number("link.far_pointing_el_deg", c.link.far_pointing_el_deg, -30, 30, "deg", "far dish's pointing error at start, about its horizontal"));
   k.push_back(number("link.gas_loss_db_per_km", c.link.gas_loss_db_per_km, 0, 20, "dB/km", "gaseous absorption (ITU-R P.676)"));
   k.push_back(number("link.misc_loss_db", c.link.misc_loss_db, 0, 30, "dB", "radome, connectors, branching"));
   k.push_back(choice("link.polarization", c.link.polarization,
@@ -213,6 +216,10 @@ const std::map<std::string, std::pair<EventKind, std::vector<EventField>>>& even
        {EventKind::slip,
         {{"az_deg", &Event::az_deg, -90, 90, false, "deg", "step rotation of the base about the vertical"},
          {"el_deg", &Event::el_deg, -90, 90, false, "deg", "step rotation of the base about the horizontal"}}}},
+      {"far_slip",
+       {EventKind::far_slip,
+        {{"az_deg", &Event::az_deg, -90, 90, false, "deg", "step turn of the far-end dish about its vertical"},
+         {"el_deg", &Event::el_deg, -90, 90, false, "deg", "step turn of the far-end dish about its horizontal"}}}},
       {"drift",
        {EventKind::drift,
         {{"az_dps", &Event::az_dps, -10, 10, false, "deg/s", "base rotation rate about the vertical"},
@@ -395,7 +402,7 @@ void read_events(const toml::array& array, const std::string& source, ScenarioCo
     const auto found = event_schema().find(kind);
     if (found == event_schema().end()) {
       fail(where_of(source, *entry.get("kind")), "event.kind",
-           "'" + kind + "' is not one of slip | drift | wind | rain | power_loss | fault");
+           "'" + kind + "' is not one of slip | far_slip | drift | wind | rain | power_loss | fault");
     }
     Event event;
     event.kind = found->second.first;
@@ -557,6 +564,13 @@ void validate(const ScenarioConfig& config) {
   if (config.rsl.min_dbm >= config.rsl.max_dbm) fail({config.source}, "rsl.min_dbm", "must be below rsl.max_dbm");
   if (config.mount.soft_limit_deg >= config.mount.travel.limit_switch_deg) {
     fail({config.source}, "mount.soft_limit_deg", "must be inside mount.limit_switch_deg");
+  }
+  try {
+    plant::AntennaPattern far(config.link.remote_antenna, config.link.frequency_ghz * 1e9);
+  } catch (const std::invalid_argument&) {
+    fail({config.source}, "link.far_diameter_m",
+         format_number(config.link.remote_antenna.diameter_m) + " m is too small a dish for link.frequency_ghz = " +
+             format_number(config.link.frequency_ghz) + " (no main lobe in front of it)");
   }
 }
 

@@ -27,6 +27,7 @@ World::World(const ScenarioConfig& config)
       encoder_v_(config.encoder_v),
       relay_(config.relay),
       antenna_(config.link.local_antenna, config.link.frequency_ghz * 1e9),
+      far_antenna_(config.link.remote_antenna, config.link.frequency_ghz * 1e9),
       link_(config.link),
       rsl_sensor_(config.rsl, config.sim.seed),
       disturbances_(config.events, config.sim.seed) {
@@ -208,14 +209,35 @@ void World::update_truth() {
   for (const double i : t.motor_current_a) t.peak_motor_current_a = std::max(t.peak_motor_current_a, std::abs(i));
 
   t.base = disturbances_.base_rotation_at(t.t_s);
-  const Eigen::Vector3d boresight = plant::base_rotation(t.base.az_deg * kDegToRad, t.base.el_deg * kDegToRad) *
-                                    plant::boresight_base(axis_h_.load_angle_rad(), axis_v_.load_angle_rad());
-  const double error_rad = plant::angle_between_rad(boresight, kFarEndDirection);
+  const double error_rad = pointing_error_rad(axis_h_.load_angle_rad(), axis_v_.load_angle_rad());
   t.pointing_error_deg = error_rad * kRadToDeg;
   t.rx_gain_dbi = antenna_.gain_dbi(error_rad);
+  // The far dish turns on its own mount: the line of sight stays put, so its
+  // turn is its pointing error (same kinematics as our base, about its axes).
+  const BaseRotation far_slip = disturbances_.far_rotation_at(t.t_s);
+  t.far_rotation = {config_.link.far_pointing_az_deg + far_slip.az_deg, config_.link.far_pointing_el_deg + far_slip.el_deg};
+  const double far_error_rad = plant::angle_between_rad(
+      plant::base_rotation(t.far_rotation.az_deg * kDegToRad, t.far_rotation.el_deg * kDegToRad) * kFarEndDirection,
+      kFarEndDirection);
+  t.far_pointing_error_deg = far_error_rad * kRadToDeg;
+  t.far_loss_db = far_antenna_.gain_dbi(0.0) - far_antenna_.gain_dbi(far_error_rad);
   t.rain_rate_mm_h = disturbances_.rain_rate_mm_h_at(t.t_s);
   t.rain_loss_db = link_.rain_loss_db(t.rain_rate_mm_h);
-  t.rsl_true_dbm = link_.rsl_dbm(t.rx_gain_dbi, t.rain_rate_mm_h);
+  t.rsl_true_dbm = link_.rsl_dbm(t.rx_gain_dbi, t.rain_rate_mm_h, t.far_loss_db);
+}
+
+double World::pointing_error_rad(double q1_rad, double q2_rad) const {
+  const Eigen::Vector3d boresight = plant::base_rotation(truth_.base.az_deg * kDegToRad, truth_.base.el_deg * kDegToRad) *
+                                    plant::boresight_base(q1_rad, q2_rad);
+  return plant::angle_between_rad(boresight, kFarEndDirection);
+}
+
+double World::rx_gain_at_joints_dbi(double q1_deg, double q2_deg) const {
+  return antenna_.gain_dbi(pointing_error_rad(q1_deg * kDegToRad, q2_deg * kDegToRad));
+}
+
+double World::rsl_at_joints_dbm(double q1_deg, double q2_deg) const {
+  return link_.rsl_dbm(rx_gain_at_joints_dbi(q1_deg, q2_deg), truth_.rain_rate_mm_h, truth_.far_loss_db);
 }
 
 int32_t World::true_encoder_counts(hal::Axis axis) const {

@@ -24,9 +24,15 @@ struct LinkParams {
   // simulator builds its AntennaPattern from the same params to get the gain
   // off axis.
   AntennaParams local_antenna{};
-  // The far end's dish: fixed and on boresight, so only its peak gain counts
-  // (diameter and efficiency; taper and floor are unused).
+  // The far end's dish. The budget uses its peak gain; the simulator builds
+  // its AntennaPattern from the same params (taper and floor included) to get
+  // the far end's gain towards us when it is turned off boresight.
   AntennaParams remote_antenna{};
+  // [deg] The far dish's pointing error at the start of the run (its own
+  // installation error), about its vertical and horizontal axes; far_slip
+  // events add to it. 0: the far end points straight at us.
+  double far_pointing_az_deg = 0.0;
+  double far_pointing_el_deg = 0.0;
   double gas_loss_db_per_km = 0.12;  // [dB/km] oxygen + water vapour, ITU-R P.676 at 38-39 GHz
   Polarization polarization = Polarization::horizontal;
   // P.838-3 coefficients. The defaults are for 38.5 GHz only: set both for
@@ -63,9 +69,11 @@ class LinkBudget {
   double rain_loss_db(double rain_rate_mm_h) const;
   // [dBm] RSL with our dish on boresight and no rain.
   double nominal_rsl_dbm() const { return rsl_dbm(local_peak_gain_dbi_, 0.0); }
-  // [dBm] RSL for our dish's current gain toward the far end [dBi] and a rain
-  // rate [mm/h]. Rain and mispointing simply add (in dB).
-  double rsl_dbm(double rx_gain_dbi, double rain_rate_mm_h) const;
+  // [dBm] RSL for our dish's current gain toward the far end [dBi], a rain
+  // rate [mm/h] and the far dish's pointing loss towards us [dB] (its peak
+  // gain minus its gain towards us; 0 with the far end on boresight). Rain and
+  // both ends' mispointing simply add (in dB).
+  double rsl_dbm(double rx_gain_dbi, double rain_rate_mm_h, double far_loss_db = 0.0) const;
   // [dB] RSL above the receiver threshold (negative: link down).
   double margin_db(double rsl_dbm) const { return rsl_dbm - params_.rx_threshold_dbm; }
   const LinkParams& params() const { return params_; }

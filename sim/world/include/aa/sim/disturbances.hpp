@@ -9,6 +9,7 @@
 
 namespace aa::sim {
 
+// A rotation of a dish's support: our base, or the far end's dish.
 struct BaseRotation {
   double az_deg = 0.0;  // about the vertical
   double el_deg = 0.0;  // about the horizontal
@@ -19,6 +20,8 @@ class Disturbances {
   Disturbances(const std::vector<Event>& events, uint64_t seed);
 
   BaseRotation base_rotation_at(double t_s) const;
+  // How far the far_slip events have turned the far-end dish by t_s (sum of steps).
+  BaseRotation far_rotation_at(double t_s) const;
   double rain_rate_mm_h_at(double t_s) const;
 
  private:

@@ -37,7 +37,7 @@ struct MountParams {
   plant::TravelLimits travel;   // limit switches and hard stops, both axes
 };
 
-enum class EventKind { slip, drift, wind, rain, power_loss, fault };
+enum class EventKind { slip, drift, wind, rain, power_loss, fault, far_slip };
 
 // [[event]] kind = "fault": what fails (docs/faults.md), and how.
 enum class FaultType { stall, encoder, limit_switch, relay, rsl_sensor, brownout, overrun };
@@ -51,8 +51,8 @@ const char* fault_mode_name(FaultMode mode);
 struct Event {
   EventKind kind = EventKind::slip;
   double t_s = 0.0;                 // start time
-  double az_deg = 0.0;              // slip: step rotation of the base about the vertical
-  double el_deg = 0.0;              // slip: step rotation about the horizontal
+  double az_deg = 0.0;              // slip: step rotation of the base about the vertical; far_slip: of the far dish
+  double el_deg = 0.0;              // slip, far_slip: step rotation about the horizontal
   double az_dps = 0.0;              // drift: rotation rates of the base
   double el_dps = 0.0;
   double duration_s = 0.0;          // drift, wind, rain, power_loss: how long it lasts

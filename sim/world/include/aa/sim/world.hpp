@@ -42,6 +42,12 @@ struct PlantTruth {
   BaseRotation base;
   double pointing_error_deg = 0.0;
   double rx_gain_dbi = 0.0;
+  // The far end: its dish's turn (link.far_pointing_* plus far_slip events),
+  // the angle between its boresight and us, and its pointing loss towards us
+  // (its peak gain minus its gain towards us), which this end cannot fix.
+  BaseRotation far_rotation;
+  double far_pointing_error_deg = 0.0;
+  double far_loss_db = 0.0;
   double rsl_true_dbm = 0.0;
   double rsl_meas_dbm = 0.0;
   double rain_rate_mm_h = 0.0;
@@ -78,12 +84,22 @@ class World {
   uint8_t limit_switches() const;
 
   const PlantTruth& truth() const { return truth_; }
+  // [dBi] Our dish's gain towards the far end with the joints at q1_deg,
+  // q2_deg under the base rotation of now; the world does not change. With
+  // the joints where they are, it is truth().rx_gain_dbi.
+  double rx_gain_at_joints_dbi(double q1_deg, double q2_deg) const;
+  // [dBm] The true RSL we would have now with the joints at q1_deg, q2_deg:
+  // same base rotation, rain and far end. The counterfactual of a move.
+  double rsl_at_joints_dbm(double q1_deg, double q2_deg) const;
   const plant::LinkBudget& link() const { return link_; }
   const plant::AntennaPattern& antenna() const { return antenna_; }
+  const plant::AntennaPattern& far_antenna() const { return far_antenna_; }
   const ScenarioConfig& config() const { return config_; }
 
  private:
   double bridge_volts() const;
+  // [rad] Off-axis angle of the far end for these joint angles, base rotation of truth_.
+  double pointing_error_rad(double q1_rad, double q2_rad) const;
   void update_truth();
   void apply_brake();
   void inject_faults();
@@ -116,6 +132,7 @@ class World {
   plant::QuadratureEncoderModel encoder_v_;
   plant::RelayModel relay_;
   plant::AntennaPattern antenna_;
+  plant::AntennaPattern far_antenna_;
   plant::LinkBudget link_;
   plant::RslSensorModel rsl_sensor_;
   Disturbances disturbances_;
