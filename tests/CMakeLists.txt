@@ -47,3 +47,7 @@ set_tests_properties(bench.faults_campaign PROPERTIES TIMEOUT 300)
 # exits 1 when a check fails (memory growth, an alignment without an outcome,
 # relay or G.826 counters that disagree, a hot switch, a hard-stop contact).
 add_test(NAME sim.soak_one_hour COMMAND aa-bench soak --hours 1 --seed 3)
+# The envelope Monte Carlo, two runs per class: it runs, draws and reports
+# (a benchmark: exit 1 only when a run crashes).
+add_test(NAME bench.envelope_smoke COMMAND aa-bench envelope --runs 2 --seed 5)
+set_tests_properties(bench.envelope_smoke PROPERTIES TIMEOUT 120)

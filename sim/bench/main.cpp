@@ -4,9 +4,11 @@
 //   aa-bench soak [--hours H] [--seed N] [--json FILE]
 //   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME]
 //   aa-bench faults [--runs N] [--seed N] [--timeout S] [--json FILE]
+//   aa-bench envelope [--runs N] [--seed N] [--class NAME] [--jobs N] [--json FILE]
 #include <CLI/CLI.hpp>
 
 #include "bench_align.hpp"
+#include "bench_envelope.hpp"
 #include "bench_faults.hpp"
 #include "bench_servo.hpp"
 #include "bench_sim.hpp"
@@ -47,7 +49,16 @@ int main(int argc, char** argv) {
   faults->add_option("--timeout", fault_options.run_timeout_s, "wall seconds before a run counts as hung")
       ->check(CLI::PositiveNumber);
   faults->add_option("--json", fault_options.json_path, "also write every run as JSON");
+  aa::bench::EnvelopeBenchOptions envelope_options;
+  auto* envelope = app.add_subcommand("envelope", "Monte Carlo over the operating envelope: hops, readings, disturbances");
+  envelope->add_option("--runs", envelope_options.runs, "runs per class")->check(CLI::Range(1, 1000000));
+  envelope->add_option("--seed", envelope_options.seed, "base seed (run i of class c draws from seed, c, i)");
+  envelope->add_option("--class", envelope_options.only_class, "one class only")
+      ->check(CLI::IsMember({"in_lobe", "near", "gross", "rain", "far_end", "wind", "power_loss"}));
+  envelope->add_option("--jobs", envelope_options.jobs, "runs in parallel threads")->check(CLI::Range(1, 256));
+  envelope->add_option("--json", envelope_options.json_path, "also write every run (with its aa-sim command) as JSON");
   CLI11_PARSE(app, argc, argv);
+  if (envelope->parsed()) return aa::bench::run_envelope_bench(envelope_options);
   if (soak->parsed()) return aa::bench::run_soak_bench(soak_options);
   if (faults->parsed()) return aa::bench::run_fault_bench(fault_options);
   if (align->parsed()) return aa::bench::run_align_bench(align_options);

@@ -38,12 +38,11 @@ void AlignmentMetrics::observe(const sim::World& world, const FirmwareHost& host
   const auto& fw = host.firmware();
   harm_.observe(world, fw.alignment().mode());
   const double t = world.time_s();
-  if (!trigger_s_ && fw.alignment().mode() != fw::AlignMode::monitor && fw.alignment().mode() != fw::AlignMode::hold &&
-      fw.alignment().mode() != fw::AlignMode::manual) {
-    trigger_s_ = t;
-  }
-  if (trigger_s_ && pointing_loss_db(world) > tolerance_db_) last_outside_s_ = t;
   const fw::AlignMode mode = fw.alignment().mode();
+  const bool own_mode = mode != fw::AlignMode::monitor && mode != fw::AlignMode::hold && mode != fw::AlignMode::manual;
+  if (own_mode && t < armed_from_s_ && last_mode_ == fw::AlignMode::monitor) ++early_triggers_;
+  if (!trigger_s_ && own_mode && t >= armed_from_s_) trigger_s_ = t;
+  if (trigger_s_ && pointing_loss_db(world) > tolerance_db_) last_outside_s_ = t;
   if (mode == fw::AlignMode::acquire && last_mode_ != fw::AlignMode::acquire) ++searches_;
   last_mode_ = mode;
   for (int a = 0; a < 2; ++a) {
@@ -71,6 +70,7 @@ AlignmentOutcome AlignmentMetrics::finish(const sim::World& world, const Firmwar
   AlignmentOutcome r;
   const auto& fw = host.firmware();
   r.trigger_time_s = trigger_s_;
+  r.early_triggers = early_triggers_;
   r.final_loss_db = pointing_loss_db(world);
   r.final_loss_vs_best_db = r.final_loss_db;
   r.far_end_loss_db = world.truth().far_loss_db;

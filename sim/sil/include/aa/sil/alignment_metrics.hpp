@@ -51,7 +51,8 @@ struct AlignmentOutcome {
   // realigned | failed | no_trigger | fault | harmed (harm is judged first:
   // a run that harmed the link is "harmed" whatever else it did).
   std::string outcome = "no_trigger";
-  std::optional<double> trigger_time_s;  // first time the supervisor left monitor
+  std::optional<double> trigger_time_s;  // first time the supervisor left monitor (from armed_from_s)
+  int early_triggers = 0;                // times it left monitor before armed_from_s
   std::optional<double> realign_time_s;  // trigger until the pointing loss is within 1 dB of the best and stays
   double final_loss_db = 0.0;            // pointing loss at the end (peak gain - gain towards the far end)
   // Against the best RSL achievable given the far end's state (our dish on
@@ -75,7 +76,11 @@ struct AlignmentOutcome {
 class AlignmentMetrics {
  public:
   // loss_tolerance_db: "realigned" is within this of the best achievable.
-  explicit AlignmentMetrics(double loss_tolerance_db = 1.0) : tolerance_db_(loss_tolerance_db) {}
+  // armed_from_s: the trigger is the first time the supervisor leaves monitor
+  // at or after this (a benchmark's disturbance time; an earlier, false,
+  // trigger is counted in early_triggers instead).
+  explicit AlignmentMetrics(double loss_tolerance_db = 1.0, double armed_from_s = 0.0)
+      : tolerance_db_(loss_tolerance_db), armed_from_s_(armed_from_s) {}
 
   // After every world step.
   void observe(const sim::World& world, const FirmwareHost& host);
@@ -83,7 +88,9 @@ class AlignmentMetrics {
 
  private:
   double tolerance_db_;
+  double armed_from_s_;
   std::optional<double> trigger_s_;
+  int early_triggers_ = 0;
   double last_outside_s_ = 0.0;  // last time the loss was beyond the tolerance, after the trigger
   double target_deg_[2] = {0.0, 0.0};
   double move_start_deg_[2] = {0.0, 0.0};
