@@ -51,3 +51,4 @@ add_test(NAME sim.soak_one_hour COMMAND aa-bench soak --hours 1 --seed 3)
 # (a benchmark: exit 1 only when a run crashes).
 add_test(NAME bench.envelope_smoke COMMAND aa-bench envelope --runs 2 --seed 5)
 set_tests_properties(bench.envelope_smoke PROPERTIES TIMEOUT 120)
+aa_pytest(envelope_scenarios test_envelope_scenarios.py)
