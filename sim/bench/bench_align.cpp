@@ -37,6 +37,7 @@ struct Slip {
 struct RunResult {
   bool success = false;
   bool untriggered = false;
+  bool triggered = false;
   bool sidelobe = false;
   double realign_s = 0.0;
   double final_loss_db = 0.0;
@@ -105,6 +106,7 @@ RunResult run_firmware(const Slip& slip, int seed, const AlignBenchOptions& o, d
   const sil::AlignmentOutcome a = metrics.finish(world, host);
   RunResult r;
   r.untriggered = a.outcome == "no_trigger" && a.final_loss_db <= 1.0;  // the slip left the link within 1 dB
+  r.triggered = a.trigger_time_s.has_value();
   r.success = (a.outcome == "realigned" && !a.sidelobe_lock) || r.untriggered;
   r.sidelobe = a.sidelobe_lock;
   r.realign_s = a.realign_time_s.value_or(NAN);
@@ -115,11 +117,14 @@ RunResult run_firmware(const Slip& slip, int seed, const AlignBenchOptions& o, d
   return r;
 }
 
-// The paper's approach: a comparator watches the RSL (the ODU's AGC voltage,
-// RC-filtered with 0.5 s as a comparator input would be, so noise alone does
-// not flip it) against the desired level; below it, the controller steps one
-// axis (each step a setpoint change its PID carries out) until the RSL
-// crosses the level, reversing when it gets worse, then the other axis.
+// The paper's approach, reconstructed (the paper reports step responses of
+// its closed loop, not a search): a comparator watches the RSL (the ODU's AGC
+// voltage, RC-filtered with 0.5 s as a comparator input would be, so noise
+// alone does not flip it) against the desired level; below it, the
+// controller steps one axis (each step a setpoint change its PID carries out)
+// until the RSL crosses the level, reversing when it gets worse, then the
+// other axis. It is judged by the firmware's rule: within 1 dB of the peak
+// and staying there (the mount is held kStayS after the controller stops).
 RunResult run_paper(const Slip& slip, int seed, const AlignBenchOptions& o, double budget_s,
                     const std::function<std::unique_ptr<Baseline>(int axis)>& make) {
   const auto config = align_scenario(slip, seed, o, budget_s);
@@ -130,12 +135,17 @@ RunResult run_paper(const Slip& slip, int seed, const AlignBenchOptions& o, doub
   constexpr double kWaitS = 20.0;    // the longest a step is given to settle
   constexpr double kComparatorTauS = 0.5;
   double comparator_dbm = world.truth().rsl_meas_dbm;
+  constexpr double kStayS = 5.0;
+  constexpr double kToleranceDb = 1.0;  // the firmware's "realigned" (AlignmentMetrics)
+  double trigger_s = -1.0;
+  double last_outside_s = 0.0;  // last time the loss was beyond the tolerance, after the trigger
+  const auto loss_db = [&] { return world.antenna().peak_gain_dbi() - world.truth().rx_gain_dbi; };
   const auto step = [&](Q16_16 volts) {
     rig.drive(volts);
     comparator_dbm += (world.truth().rsl_meas_dbm - comparator_dbm) * config.sim.step_s / kComparatorTauS;
+    if (trigger_s >= 0 && loss_db() > kToleranceDb) last_outside_s = world.time_s();
   };
   while (world.time_s() < kSlipAtS + 0.5) step(Q16_16{});
-  double trigger_s = -1.0;
   while (world.time_s() < config.sim.duration_s && trigger_s < 0) {
     step(Q16_16{});
     if (comparator_dbm < desired_dbm) trigger_s = world.time_s();
@@ -165,11 +175,16 @@ RunResult run_paper(const Slip& slip, int seed, const AlignBenchOptions& o, doub
       previous_dbm = now_dbm;
     }
   }
+  const double stay_until_s = world.time_s() + kStayS;
+  while (world.time_s() < stay_until_s) step(Q16_16{});
   RunResult r;
-  r.untriggered = trigger_s < 0;  // the comparator never saw the RSL below its level: nothing to do, by its rule
-  r.success = restored();
-  r.realign_s = r.success ? world.time_s() - trigger_s : NAN;
-  r.final_loss_db = world.antenna().peak_gain_dbi() - world.truth().rx_gain_dbi;
+  r.final_loss_db = loss_db();
+  // Never below its level: nothing to do by its rule; by the shared rule a
+  // success only if the slip left the link within 1 dB (as for the firmware).
+  r.untriggered = trigger_s < 0 && r.final_loss_db <= kToleranceDb;
+  r.triggered = trigger_s >= 0;
+  r.success = r.final_loss_db <= kToleranceDb;
+  r.realign_s = r.success && r.triggered ? std::max(0.0, last_outside_s - trigger_s) : NAN;
   r.sidelobe = r.success && world.truth().pointing_error_deg > world.antenna().first_null_deg();
   r.relay_switches = world.truth().relay_transfers;
   r.hot_switches = world.truth().hot_switches;
@@ -277,9 +292,16 @@ int run_align_bench(const AlignBenchOptions& o) {
     limit.mean_switches = 1.0;
     table.push_back(limit);
     for (const auto& [name, make] : paper) {
+      if (o.baseline_seeds == 0) break;  // the paper's side not asked for
+      // At least kPaperTriggered runs the comparator acted on (more seeds
+      // drawn until then, up to a cap), so its times are not from a handful.
+      constexpr int kPaperTriggered = 10;
+      const int cap = std::max(o.baseline_seeds, 10 * kPaperTriggered);
       std::vector<RunResult> theirs;
-      for (int seed = 1; seed <= o.baseline_seeds; ++seed) {
+      int triggered = 0;
+      for (int seed = 1; seed <= cap && (seed <= o.baseline_seeds || triggered < kPaperTriggered); ++seed) {
         theirs.push_back(run_paper(draw_slip(c, hpbw, seed), seed, o, c.budget_s, make));
+        triggered += theirs.back().triggered ? 1 : 0;
       }
       table.push_back(summarize(c.name, name, theirs));
     }
@@ -287,8 +309,10 @@ int run_align_bench(const AlignBenchOptions& o) {
 
   std::printf("aa-bench align: random slips, RSL noise %.2f dB rms, resolution %.2f dB; realign = trigger until the "
               "pointing loss is within 1 dB and stays\n", o.noise_db_rms, o.resolution_db);
-  std::printf("(untrig: runs with nothing to do: the slip never took the link more than 1 dB off, or, for the paper's\n"
-              " comparator, never below its level; they count as successes and are left out of the times)\n");
+  std::printf("success, both sides: within 1 dB of the peak at the end and staying there (untrig: runs with nothing to do,\n"
+              " the slip left the link within 1 dB; they count as successes and are left out of the times)\n");
+  std::printf("paper_*: a reconstruction of the paper's threshold comparator with its PID variants (the paper reports step\n"
+              " responses of its closed loop (115-150 s, 22 s, 18 s), not a search); at least 10 triggered runs per class\n");
   std::printf("%-8s %-24s %5s %8s %7s %9s %9s %9s %8s %4s %5s %5s %8s\n", "class", "controller", "runs", "success",
               "untrig", "median_s", "p95_s", "loss_dB", "switches", "hot", "side", "stops", "x_oracle");
   for (const Stats& s : table) {
