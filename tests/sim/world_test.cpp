@@ -21,6 +21,13 @@ ScenarioConfig quiet_config(double duration_s) {
   return config;
 }
 
+// A scenario from TOML text, without reading noise.
+ScenarioConfig quiet_scenario(const char* toml) {
+  ScenarioConfig config = parse_scenario(toml, "test");
+  config.rsl.noise_db_rms = 0.0;
+  return config;
+}
+
 void run_until(World& world, double t_s) {
   while (world.time_s() < t_s - 1e-9) world.step();
 }
@@ -79,16 +86,12 @@ TEST(World, SlipOfTwoDegreesLowersRslAsThePatternPredicts) {
 // the RSL drops by the far pattern's loss at the turn, and our own pointing
 // is untouched (the line of sight does not move).
 TEST(World, FarSlipLowersRslByTheFarPatternsLossAndLeavesOurPointing) {
-  ScenarioConfig config = parse_scenario(R"(
+  const ScenarioConfig config = quiet_scenario(R"(
+event = [{ kind = "far_slip", t_s = 1.0, el_deg = 0.8 }]
 [link]
 far_diameter_m = 0.6
 far_taper_p = 2
-[[event]]
-kind = "far_slip"
-t_s = 1.0
-el_deg = 0.8
-)", "test");
-  config.rsl.noise_db_rms = 0.0;
+)");
   World world(config);
   run_until(world, 0.5);
   const PlantTruth before = world.truth();
@@ -120,22 +123,22 @@ TEST(World, FarEndPointingErrorAtStartCostsItsPatternLoss) {
 // The counterfactual of a move: the RSL the link would have with the joints
 // elsewhere, now, is what a world started with the joints there has.
 TEST(World, RslAtJointsIsTheRslOfTheJointsThereUnderTheSameDisturbances) {
-  ScenarioConfig config = quiet_config(3);
-  Event slip;
-  slip.kind = EventKind::slip;
-  slip.t_s = 1.0;
-  slip.az_deg = 1.2;
-  slip.el_deg = -0.5;
-  Event rain;
-  rain.kind = EventKind::rain;
-  rain.t_s = 0.5;
-  rain.rate_mm_h = 30.0;
-  rain.duration_s = 2.0;
-  Event far;
-  far.kind = EventKind::far_slip;
-  far.t_s = 1.5;
-  far.az_deg = 0.3;
-  config.events = {slip, rain, far};
+  const ScenarioConfig config = quiet_scenario(R"(
+[[event]]
+kind = "slip"
+t_s = 1.0
+az_deg = 1.2
+el_deg = -0.5
+[[event]]
+kind = "rain"
+t_s = 0.5
+rate_mm_h = 30.0
+duration_s = 2.0
+[[event]]
+kind = "far_slip"
+t_s = 1.5
+az_deg = 0.3
+)");
   World world(config);
   run_until(world, 2.0);
   EXPECT_DOUBLE_EQ(world.rsl_at_joints_dbm(0.0, 0.0), world.truth().rsl_true_dbm);  // the joints where they are
