@@ -8,10 +8,14 @@
 //            alignment: a sudden drop (a slip) goes straight to peak (or to
 //            acquire when it is too deep for the main lobe); a slow one (rain,
 //            drift) to verify first.
-//   verify   a probe of +-verify_probe on each axis (a hundredth of the
-//            beamwidth, so a fade costs almost no motion): mispointing has the
-//            slope 2 sqrt(k D) the drop D implies near the beam, a fade has
-//            none. Fade: back to monitor, flagged, not chasing it.
+//   verify   probes where the mount points, with motion derived from the beam
+//            and the reading (Derived). After a slow drop, slope probes of
+//            +-HPBW/15 per axis: mispointing has a slope, a fade has none.
+//            After a deep drop no faster than a fade, a restart far below the
+//            reference, or a peak that ended far below it, shape probes at
+//            0, +-d, +-2d: the main beam drops k d^2 and four times that, a
+//            floor or a ripple does not. Fade: back to monitor, flagged, not
+//            chasing it; never a search before the shape says "not here".
 //   peak     per axis (the connected one first, so the relay switches once):
 //            one sweep sampled while moving, a fit of the main beam's known
 //            curvature (PeakFit), a move to the fitted peak. Repeated while the
