@@ -25,6 +25,8 @@ hal::Status AlignmentSupervisor::configure(const Config& config) {
   config_ = config;
   configured_ = true;
   noise_.reset(config.noise_cdb);
+  plan_cdbm_ = rsl_.config().expected_rsl_cdbm;
+  reference_measured_ = false;
   derived_ = derive();
   has_last_good_ = nv_.load(last_good_);
   return hal::Status::ok;
@@ -236,6 +238,7 @@ void AlignmentSupervisor::update_monitor() {
   const StepVerdict verdict = step_detected();
   const bool sudden = verdict.step;
   if (!rsl_.alarm()) ratchet_reference();
+  if (!rsl_.alarm()) beyond_mount_ = false;
   if (fade_) {
     if (!rsl_.alarm()) fade_ = false;  // the level is back: the fade is over
     // During a fade only a sudden further drop, or the periodic re-check
@@ -250,13 +253,8 @@ void AlignmentSupervisor::update_monitor() {
   // Only the beam's shape where the mount points tells; no search before it.
   const bool just_started = level_count_ < kLevels;
   const bool deep = rsl_.drop_cdb() > config_.in_lobe_drop_cdb;
-  const int64_t fastest_fade_cdb = int64_t{config_.max_fade_rate_cdb_per_s} * config_.sudden_drop_ms / 1000;
-  if (deep && sudden && !just_started && verdict.fall_cdb > 2 * fastest_fade_cdb) {
-    ++alignments_;
-    begin_acquire();
-    pending_reason_ = "sudden deep drop, faster than any fade: the beam is lost, searching";
-    return;
-  }
+  sudden_start_ = sudden;
+  trigger_level_cdbm_ = filtered;
   if (deep && (just_started || sudden)) {
     ++alignments_;
     begin_verify(VerifyFor::deep_drop, just_started ? "started far below the reference: probing the beam's shape"
@@ -424,9 +422,8 @@ void AlignmentSupervisor::update_slope_probe() {
         second_pass_ = true;  // the other axis
         probe_stage_ = ProbeStage::start;
       } else {
-        fade_ = true;
-        fade_level_cdbm_ = rsl_.filtered_cdbm();
-        enter(AlignMode::monitor, "both sides alike: a fade, not chasing it");
+        conclude_on_peak(round_start_cdbm_, "both sides alike: on the peak, the reference measured",
+                         "both sides alike: a fade, not chasing it", "both sides alike: on our peak, the loss lies beyond this mount");
       }
       break;
     }
@@ -490,11 +487,10 @@ void AlignmentSupervisor::update_shape_probe() {
         probe_stage_ = ProbeStage::start;
         break;
       }
-      searching_ = false;
-      fade_ = true;
-      fade_level_cdbm_ = rsl_.filtered_cdbm();
-      save_last_good();
-      enter(AlignMode::monitor, "probe: on the main beam's peak: a fade, not chasing it");
+      conclude_on_peak((probe_levels_cdbm_[0] + probe_levels_cdbm_[5]) / 2,
+                       "probe: on the main beam's peak, the reference measured",
+                       "probe: on the main beam's peak: a fade, not chasing it",
+                       "probe: on our own peak after a sudden drop: the loss lies beyond this mount (far end?)");
       break;
   }
 }
@@ -671,10 +667,16 @@ void AlignmentSupervisor::update_peak() {
       const bool at_peak = average >= expected - 30 || (bracketed && average >= fitted_peak_cdbm_ - 30);
       ++peak_round_;
       if (main_beam && (!improved || at_peak || peak_round_ >= config_.max_peak_rounds)) {
-        // The reference is what the peak measures (the plan only seeds it):
-        // an offset or slope error of the reading then hides nothing.
-        rsl_.set_expected(average);
-        finish_alignment("aligned on the main beam");
+        if (average >= expected - rsl_.config().alarm_margin_cdb) {
+          // Back at the reference, or a real gain: the reference is what the
+          // peak measures (the plan only seeds it), so an offset or slope
+          // error of the reading hides nothing.
+          if (rsl_.set_expected(average) == hal::Status::ok) reference_measured_ = true;
+          finish_alignment("aligned on the main beam");
+        } else {
+          conclude_on_peak(average, "aligned on the main beam", "on our peak, below the reference: a fade",
+                           "on our peak after a sudden drop, below the reference: the loss lies beyond this mount");
+        }
       } else if ((peak_round_ >= config_.max_peak_rounds || (!improved && !main_beam)) && !shape_rechecked_) {
         // Far below the reference: a fade on the peak, or not the main beam.
         // Only the beam's shape tells; a search happens only if it is not there.
@@ -707,6 +709,30 @@ void AlignmentSupervisor::save_last_good() {
     last_good_.q_mdeg[1] = q[1];
     has_last_good_ = true;
   }
+}
+
+void AlignmentSupervisor::conclude_on_peak(int32_t level_cdbm, const char* at_reference, const char* fade,
+                                           const char* beyond_reason) {
+  const int32_t reference = rsl_.config().expected_rsl_cdbm;
+  const bool commissioning = !reference_measured_ && level_cdbm >= plan_cdbm_ - config_.plan_tolerance_cdb;
+  if (commissioning || level_cdbm >= reference - rsl_.config().alarm_margin_cdb) {
+    if (rsl_.set_expected(level_cdbm) == hal::Status::ok) reference_measured_ = true;
+    finish_alignment(at_reference);
+    return;
+  }
+  // Beyond this mount only if the alignment gained nothing on a sudden drop:
+  // a slip it corrected leaves, at most, a fade on top.
+  const bool gained = level_cdbm >= trigger_level_cdbm_ + rsl_.config().alarm_margin_cdb;
+  const bool beyond = sudden_start_ && !gained;
+  finish_alignment(beyond ? beyond_reason : fade);
+  fade_ = true;
+  beyond_mount_ = beyond;
+}
+
+hal::Status AlignmentSupervisor::set_reference(int32_t reference_cdbm) {
+  const hal::Status status = rsl_.set_expected(reference_cdbm);
+  if (status == hal::Status::ok) reference_measured_ = true;
+  return status;
 }
 
 void AlignmentSupervisor::finish_alignment(const char* reason) {
@@ -839,7 +865,7 @@ void AlignmentSupervisor::manual() {
 }
 
 AlignmentSupervisor::Status AlignmentSupervisor::status() const {
-  return {mode_, fade_, best_cdbm_, {best_q_mdeg_[0], best_q_mdeg_[1]}, {last_good_.q_mdeg[0], last_good_.q_mdeg[1]},
+  return {mode_, fade_, beyond_mount_, reference_measured_, best_cdbm_, {best_q_mdeg_[0], best_q_mdeg_[1]}, {last_good_.q_mdeg[0], last_good_.q_mdeg[1]},
           has_last_good_, alignments_, search_legs_};
 }
 

@@ -299,7 +299,7 @@ void Firmware::handle(const DecodedCommand& decoded) {
       case CommandKind::abort: align_.abort(); break;
       case CommandKind::hold: align_.hold(); break;
       case CommandKind::set_expected_rsl:
-        accepted = rsl_.set_expected(c.expected_rsl_cdbm) == hal::Status::ok;
+        accepted = align_.set_reference(c.expected_rsl_cdbm) == hal::Status::ok;
         if (!accepted) reason = "expected RSL rejected by the monitor";
         break;
       case CommandKind::set_thresholds:
@@ -423,6 +423,9 @@ void Firmware::telemetry_task() {
   m.mode = static_cast<int8_t>(a.mode);
   m.alarm = rsl_.alarm() ? 1 : 0;
   m.fade = a.fade ? 1 : 0;
+  m.beyond_mount = a.beyond_mount ? 1 : 0;
+  m.reference_measured = a.reference_measured ? 1 : 0;
+  m.noise_cdb = align_.noise_cdb();
   m.rsl_cdbm = rsl_.filtered_cdbm();
   m.rsl_expected_cdbm = rsl_.config().expected_rsl_cdbm;
   m.alarm_margin_cdb = rsl_.config().alarm_margin_cdb;

@@ -46,6 +46,8 @@ void RunSummary::set_alignment(const sil::AlignmentOutcome& a) {
       {"final_loss_vs_best_db", a.final_loss_vs_best_db},
       {"far_end_loss_db", a.far_end_loss_db},
       {"rsl_shortfall_db", a.rsl_shortfall_db},
+      {"beyond_mount_alarm", a.beyond_mount_alarm},
+      {"fade", a.fade},
       {"self_inflicted_outage_s", a.self_inflicted_outage_s},
       {"harmed", a.harmed},
       {"hold_loss_db", a.hold_loss_db},

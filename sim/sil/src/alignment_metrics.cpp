@@ -74,6 +74,8 @@ AlignmentOutcome AlignmentMetrics::finish(const sim::World& world, const Firmwar
   r.final_loss_db = pointing_loss_db(world);
   r.final_loss_vs_best_db = r.final_loss_db;
   r.far_end_loss_db = world.truth().far_loss_db;
+  r.beyond_mount_alarm = fw.alignment().status().beyond_mount;
+  r.fade = fw.alignment().status().fade;
   const double best_rsl_dbm = world.link().rsl_dbm(world.antenna().gain_dbi(0.0), world.truth().rain_rate_mm_h, world.truth().far_loss_db);
   r.rsl_shortfall_db = best_rsl_dbm - world.truth().rsl_true_dbm;
   r.self_inflicted_outage_s = harm_.self_inflicted_outage_s();

@@ -92,6 +92,10 @@ class AlignmentSupervisor {
         fell twice as fast within sudden_drop_ms is a slip: searched at once,
         not probed. */
     int32_t max_fade_rate_cdb_per_s = 500;
+    /** Commissioning: the first level measured on our own peak becomes the
+        reference if it is within this of the plan (the reading's offset, up
+        to +-5 dB, and the plan's own error); further below it is a fade. cdB. */
+    int32_t plan_tolerance_cdb = 600;
     /** While a drop is judged a fade, it is probed again this often, s. */
     uint32_t fade_recheck_s = 300;
     /** Deepest drop peak still starts from; deeper: acquire, cdB. */
@@ -135,6 +139,8 @@ class AlignmentSupervisor {
   struct Status {
     AlignMode mode;
     bool fade;
+    bool beyond_mount;         // on our own peak after a sudden drop: the loss lies beyond this mount
+    bool reference_measured;   // the reference is a level measured on the peak (else the plan)
     int32_t best_cdbm;
     int32_t best_q_mdeg[2];
     int32_t last_good_q_mdeg[2];
@@ -162,6 +168,8 @@ class AlignmentSupervisor {
   void start_align();   // from any mode but fault: align now
   void hold();          // freeze: no automatic alignment
   void abort();         // stop motion and hold
+  // The operator's reference (SET_EXPECTED_RSL): it stands as if measured.
+  hal::Status set_reference(int32_t reference_cdbm);
   void manual();        // the operator moves the mount
 
   Status status() const;
@@ -217,6 +225,10 @@ class AlignmentSupervisor {
   void collect_samples(bool into_fit);
   bool probe_step(int32_t& average_cdbm, uint32_t samples);
   void finish_alignment(const char* reason);
+  // The mount is on its own peak with the level measured there: a new
+  // reference (commissioning, or the link back at it), or a loss that lies
+  // beyond this mount (a fade; after a sudden drop, the far end).
+  void conclude_on_peak(int32_t level_cdbm, const char* at_reference, const char* fade, const char* beyond_reason);
   void record_level(int32_t filtered_cdbm);
   int32_t level_ago(uint32_t ms) const;
   static constexpr uint32_t kMeanLevels = 5;     // levels in a mean: 0.5 s
@@ -257,6 +269,11 @@ class AlignmentSupervisor {
   std::size_t level_count_ = 0;
   bool fade_ = false;
   int32_t fade_level_cdbm_ = 0;
+  bool beyond_mount_ = false;
+  bool sudden_start_ = false;        // the alignment began with a sudden drop
+  int32_t trigger_level_cdbm_ = 0;   // the filtered level when it began
+  bool reference_measured_ = false;
+  int32_t plan_cdbm_ = 0;            // the link plan's RSL, from the RSL monitor at configure()
 
   // Angle history, one entry per tick, for pairing lagged readings with angles.
   static constexpr std::size_t kHistory = 32;

@@ -62,6 +62,8 @@ struct AlignmentOutcome {
   double final_loss_vs_best_db = 0.0;
   double far_end_loss_db = 0.0;
   double rsl_shortfall_db = 0.0;
+  bool beyond_mount_alarm = false;       // the firmware's verdict at the end: on its own peak, the loss lies beyond it
+  bool fade = false;                     // the firmware's verdict at the end: a fade, not chased
   double self_inflicted_outage_s = 0.0;  // see HarmMeter
   double hold_loss_db = 0.0;             // pointing loss at the end with the joints at q_hold
   double q_hold_deg[2] = {0.0, 0.0};
