@@ -24,6 +24,7 @@ function(aa_pytest name file)
   set_tests_properties(py.${name} PROPERTIES ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>" TIMEOUT 300)
 endfunction()
 aa_pytest(cli test_cli.py)
+aa_pytest(key_ranges test_key_ranges.py)
 aa_pytest(open_loop_vs_control test_open_loop_vs_control.py)
 
 # CMSIS-DSP cross-check of the firmware PID (arm_pid_q31/q15/f32 via the cmsisdsp package).

@@ -1,6 +1,7 @@
 #include "aa/fw/alignment.hpp"
 
 #include <algorithm>
+#include <cstdint>
 
 #include "aa/fw/isqrt.hpp"
 
@@ -13,13 +14,23 @@ int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
 
 }  // namespace
 
+ConfigError AlignmentSupervisor::check_config(const Config& c) {
+  return first_error(
+      {check_range("tick_hz", c.tick_hz, 10, 1000), check_range("beamwidth_mdeg", c.beamwidth_mdeg, kMinBeamwidthMdeg, kMaxBeamwidthMdeg),
+       check_range("verify_probe_mdeg[0]", c.verify_probe_mdeg[0], 1, INT32_MAX),
+       check_range("verify_probe_mdeg[1]", c.verify_probe_mdeg[1], 1, INT32_MAX),
+       check_range("peak_sweep_mdeg", c.peak_sweep_mdeg, 1, INT32_MAX),
+       check_range("search_step_mdeg", c.search_step_mdeg, 1, c.beamwidth_mdeg / 2 + 1),
+       check_range("soft_limit_mdeg", c.soft_limit_mdeg, 1, INT32_MAX),
+       // The angle history must reach back over the reading's lag: ms_to_ticks(lag) <= kHistory - 1.
+       check(uint64_t{c.rsl_lag_ms} * c.tick_hz > (kHistory - 1) * 1000, "rsl_lag_ms",
+             "is longer than the firmware's angle history holds, at most", c.rsl_lag_ms,
+             static_cast<int64_t>((kHistory - 1) * 1000 / std::max<uint32_t>(c.tick_hz, 1))),
+       check_range("max_peak_rounds", c.max_peak_rounds, 1, UINT32_MAX), check_range("average_ms", c.average_ms, 1, UINT32_MAX)});
+}
+
 hal::Status AlignmentSupervisor::configure(const Config& config) {
-  const bool ok = config.tick_hz >= 10 && config.tick_hz <= 1000 && config.beamwidth_mdeg >= 100 &&
-                  config.beamwidth_mdeg <= 20000 && config.verify_probe_mdeg[0] > 0 && config.verify_probe_mdeg[1] > 0 && config.peak_sweep_mdeg > 0 &&
-                  config.search_step_mdeg > 0 && config.search_step_mdeg <= config.beamwidth_mdeg / 2 + 1 &&
-                  config.soft_limit_mdeg > 0 && config.rsl_lag_ms * config.tick_hz / 1000 < kHistory &&
-                  config.max_peak_rounds >= 1 && config.average_ms > 0;
-  if (!ok) return hal::Status::out_of_range;
+  if (!check_config(config).ok()) return hal::Status::out_of_range;
   config_ = config;
   configured_ = true;
   has_last_good_ = nv_.load(last_good_);

@@ -9,6 +9,13 @@ Q16_16 abs_q(Q16_16 x) { return x < Q16_16{} ? -x : x; }
 
 int64_t per_tick(int64_t wide, uint32_t tick_hz) { return sat_div_shifted(wide, tick_hz, 0); }
 
+// The PID runs as PI: its derivative is taken from the observer (see the header).
+PidConfig pi_of(PidConfig pid) {
+  pid.derivative_time_us = 0;
+  pid.derivative_filter_time_us = 0;
+  return pid;
+}
+
 }  // namespace
 
 Q16_16 counts_to_deg(int32_t counts, const EncoderScale& scale) {
@@ -19,27 +26,34 @@ Q16_16 counts_to_deg(int32_t counts, const EncoderScale& scale) {
   return Q16_16::from_ratio(numerator, denominator);
 }
 
-hal::Status AxisServo::configure(const ServoConfig& config) {
+ConfigError AxisServo::check_config(const ServoConfig& config) {
   const Q16_16 zero{};
   const auto max_bandwidth = static_cast<int32_t>(config.trajectory.tick_hz / 10);
-  const auto in = [](int32_t v, int32_t lo, int32_t hi) { return v >= lo && v <= hi; };
   // The bounds keep counts_to_deg's 64-bit products in range.
-  if (!in(config.encoder.counts_per_motor_rev, 1, 1 << 24) || !in(config.encoder.gear_motor_teeth, 1, 10000) ||
-      !in(config.encoder.gear_load_teeth, 1, 10000) || config.soft_limit_deg <= zero || config.in_position_deg <= zero ||
-      config.deadband_deg < config.in_position_deg || config.in_position_rate_dps <= zero ||
-      config.observer_bandwidth_rad_s < 1 || config.observer_bandwidth_rad_s > max_bandwidth) {
-    return hal::Status::out_of_range;
-  }
-  // The PID runs as PI: its derivative is taken from the observer (see the header).
-  PidConfig pi = config.pid;
-  pi.derivative_time_us = 0;
-  pi.derivative_filter_time_us = 0;
+  const ConfigError own = first_error(
+      {check_range("encoder.counts_per_motor_rev", config.encoder.counts_per_motor_rev, 1, 1 << 24),
+       check_range("encoder.gear_motor_teeth", config.encoder.gear_motor_teeth, 1, 10000),
+       check_range("encoder.gear_load_teeth", config.encoder.gear_load_teeth, 1, 10000),
+       check(config.soft_limit_deg <= zero, "soft_limit_deg", "must be positive"),
+       check(config.in_position_deg <= zero, "in_position_deg", "must be positive"),
+       check(config.deadband_deg < config.in_position_deg, "deadband_deg", "must not be below in_position_deg"),
+       check(config.in_position_rate_dps <= zero, "in_position_rate_dps", "must be positive"),
+       check_range("observer_bandwidth_rad_s", config.observer_bandwidth_rad_s, 1, max_bandwidth),
+       check(config.pid.derivative_time_us < 0, "pid.derivative_time_us", "must not be negative")});
+  if (!own.ok()) return own;
   Trajectory trajectory;
   Pid pid;
-  if (trajectory.configure(config.trajectory) != hal::Status::ok || pid.configure(pi) != hal::Status::ok ||
-      config.pid.derivative_time_us < 0) {
-    return hal::Status::out_of_range;
-  }
+  return first_error({check(trajectory.configure(config.trajectory) != hal::Status::ok, "trajectory",
+                            "is refused by the trajectory generator (model, voltage or rate)"),
+                      check(pid.configure(pi_of(config.pid)) != hal::Status::ok, "pid", "is refused by the PID (gains or times)")});
+}
+
+hal::Status AxisServo::configure(const ServoConfig& config) {
+  if (!check_config(config).ok()) return hal::Status::out_of_range;
+  Trajectory trajectory;
+  Pid pid;
+  trajectory.configure(config.trajectory);
+  pid.configure(pi_of(config.pid));
   config_ = config;
   trajectory_ = trajectory;
   pid_ = pid;

@@ -1,5 +1,7 @@
 #include "aa/fw/fault_monitor.hpp"
 
+#include <cstdint>
+
 #include "aa/hal/limit_switches.hpp"
 
 namespace aa::fw {
@@ -77,16 +79,34 @@ uint32_t FaultMonitor::ms_to_ticks(uint32_t ms) const {
   return static_cast<uint32_t>((uint64_t{ms} * config_.tick_hz + 999u) / 1000u);
 }
 
-hal::Status FaultMonitor::configure(const Config& c, const AxisLimits (&axes)[hal::kAxisCount]) {
-  bool ok = c.tick_hz >= 100 && c.tick_hz <= 100'000 && c.stall_drive_mv > 0 && c.stall_window_ms >= 1 &&
-            c.stall_window_ms <= 60'000 && c.direction_window_ms >= 2 && c.direction_window_ms <= 60'000 &&
-            c.overtravel_mdeg >= 0 && c.rsl_invalid_ms >= 1 && c.rsl_invalid_ms <= 60'000 && c.rsl_stuck_ms <= kMaxMs &&
-            c.rsl_range_min_cdbm < c.rsl_range_max_cdbm && c.overrun_ticks >= 1 && c.clear_hold_ms <= kMaxMs && c.boot_hold_ms <= kMaxMs;
+ConfigError FaultMonitor::check_config(const Config& c, const AxisLimits (&axes)[hal::kAxisCount]) {
+  const ConfigError own = first_error(
+      {check_range("tick_hz", c.tick_hz, 100, 100'000), check_range("stall_drive_mv", c.stall_drive_mv, 1, INT32_MAX),
+       check_range("stall_window_ms", c.stall_window_ms, 1, 60'000),
+       check_range("direction_window_ms", c.direction_window_ms, 2, 60'000),
+       check_range("overtravel_mdeg", c.overtravel_mdeg, 0, INT32_MAX),
+       check_range("rsl_invalid_ms", c.rsl_invalid_ms, 1, 60'000), check_range("rsl_stuck_ms", c.rsl_stuck_ms, 0, kMaxMs),
+       check(c.rsl_range_min_cdbm >= c.rsl_range_max_cdbm, "rsl_range_min_cdbm", "must be below rsl_range_max_cdbm",
+             c.rsl_range_min_cdbm, c.rsl_range_max_cdbm),
+       check_range("overrun_ticks", c.overrun_ticks, 1, UINT32_MAX), check_range("clear_hold_ms", c.clear_hold_ms, 0, kMaxMs),
+       check_range("boot_hold_ms", c.boot_hold_ms, 0, kMaxMs)});
+  if (!own.ok()) return own;
+  static constexpr const char* kStall[] = {"stall_min_counts[0]", "stall_min_counts[1]"};
+  static constexpr const char* kDirection[] = {"direction_min_counts[0]", "direction_min_counts[1]"};
+  static constexpr const char* kJump[] = {"axes[0].jump_counts_per_tick", "axes[1].jump_counts_per_tick"};
+  static constexpr const char* kSoft[] = {"axes[0].soft_limit_mdeg", "axes[1].soft_limit_mdeg"};
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
-    ok = ok && c.stall_min_counts[i] >= 1 && c.direction_min_counts[i] >= 2 && axes[i].jump_counts_per_tick > 0 &&
-         axes[i].soft_limit_mdeg > 0;
+    const ConfigError axis = first_error({check_range(kStall[i], c.stall_min_counts[i], 1, UINT32_MAX),
+                                          check_range(kDirection[i], c.direction_min_counts[i], 2, UINT32_MAX),
+                                          check_range(kJump[i], axes[i].jump_counts_per_tick, 1, UINT32_MAX),
+                                          check_range(kSoft[i], axes[i].soft_limit_mdeg, 1, INT32_MAX)});
+    if (!axis.ok()) return axis;
   }
-  if (configured_ || !ok) return hal::Status::out_of_range;
+  return {};
+}
+
+hal::Status FaultMonitor::configure(const Config& c, const AxisLimits (&axes)[hal::kAxisCount]) {
+  if (configured_ || !check_config(c, axes).ok()) return hal::Status::out_of_range;
   config_ = c;
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) axes_[i] = axes[i];
   configured_ = true;

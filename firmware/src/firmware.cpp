@@ -45,25 +45,53 @@ Firmware::Firmware(hal::Board& board)
       align_(*this, rsl_, nv_position_),
       scheduler_(*this, kFirmwareTasks, board.cycles) {}
 
-hal::Status Firmware::init(const FirmwareConfig& config) {
-  board_.motor.set_output(hal::DriveMode::coast, 0);
-  board_.brake.set_released(false);
-  if (configured_ || config.supply_v <= Q16_16{}) return hal::Status::out_of_range;
+ConfigError Firmware::check_config(const FirmwareConfig& config) {
+  static constexpr const char* kServo[hal::kAxisCount] = {"servo[0]", "servo[1]"};
+  if (config.supply_v <= Q16_16{}) return in_part("firmware", check(true, "supply_v", "must be positive"));
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
-    if (servos_[i].configure(config.servo[i]) != hal::Status::ok) return hal::Status::out_of_range;
+    const ConfigError e = AxisServo::check_config(config.servo[i]);
+    if (!e.ok()) return in_part(kServo[i], e);
   }
-  if (relay_.init(config.relay) != hal::Status::ok) return hal::Status::out_of_range;
-  if (rsl_.configure(config.rsl) != hal::Status::ok) return hal::Status::out_of_range;
-  nv_position_.set_offset(config.nv_position_offset);
-  if (align_.configure(config.align) != hal::Status::ok) return hal::Status::out_of_range;
   const FaultMonitor::AxisLimits limits[hal::kAxisCount] = {
       fault_limits_for(config.servo[0], config.supply_v, config.faults.tick_hz),
       fault_limits_for(config.servo[1], config.supply_v, config.faults.tick_hz)};
-  if (faults_.configure(config.faults, limits) != hal::Status::ok) return hal::Status::out_of_range;
+  const RslMonitor::Config& rsl = config.rsl;
+  const ConfigError parts[] = {
+      in_part("align", AlignmentSupervisor::check_config(config.align)), in_part("rsl", RslMonitor::check_config(rsl)),
+      in_part("relay", RelaySwitch::check_config(config.relay)),
+      in_part("faults", FaultMonitor::check_config(config.faults, limits)),
+      // The reading clips at the ends of the ODU's range: a plan at or above its top reads as the top,
+      // always; an alarm threshold (expected - margin) at or below its bottom could never be crossed.
+      in_part("faults", check(config.faults.rsl_range_max_cdbm <= rsl.expected_rsl_cdbm, "rsl_range_max_cdbm",
+                              "is at or below the expected RSL", config.faults.rsl_range_max_cdbm, rsl.expected_rsl_cdbm)),
+      in_part("faults", check(config.faults.rsl_range_min_cdbm >= rsl.expected_rsl_cdbm - rsl.alarm_margin_cdb,
+                              "rsl_range_min_cdbm", "is not below the alarm threshold (the expected RSL less the alarm margin)",
+                              config.faults.rsl_range_min_cdbm, rsl.expected_rsl_cdbm - rsl.alarm_margin_cdb))};
+  for (const ConfigError& e : parts) {
+    if (!e.ok()) return e;
+  }
+  return {};
+}
+
+ConfigError Firmware::init(const FirmwareConfig& config) {
+  board_.motor.set_output(hal::DriveMode::coast, 0);
+  board_.brake.set_released(false);
+  if (configured_) return in_part("firmware", check(true, "init", "was already called"));
+  const ConfigError refused = check_config(config);
+  if (!refused.ok()) return refused;
+  for (std::size_t i = 0; i < hal::kAxisCount; ++i) servos_[i].configure(config.servo[i]);
+  relay_.init(config.relay);
+  rsl_.configure(config.rsl);
+  nv_position_.set_offset(config.nv_position_offset);
+  align_.configure(config.align);
+  const FaultMonitor::AxisLimits limits[hal::kAxisCount] = {
+      fault_limits_for(config.servo[0], config.supply_v, config.faults.tick_hz),
+      fault_limits_for(config.servo[1], config.supply_v, config.faults.tick_hz)};
+  faults_.configure(config.faults, limits);
   faults_.boot(board_.watchdog.reset_cause(), board_.clock.ticks());
   config_ = config;
   configured_ = true;
-  return hal::Status::ok;
+  return {};
 }
 
 void Firmware::tick() {

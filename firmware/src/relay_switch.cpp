@@ -53,24 +53,26 @@ constexpr uint32_t count_distance(int32_t a, int32_t b) {
   return d <= static_cast<uint32_t>(std::numeric_limits<int32_t>::max()) ? d : 0u - d;
 }
 
-bool valid(const RelaySwitch::Config& c) {
-  const std::array<uint32_t, 9> durations_ms = {c.ramp_ms,    c.stop_window_ms, c.stop_timeout_ms,
-                                                 c.coast_ms,   c.operate_ms,     c.release_ms,
-                                                 c.bounce_ms,  c.settle_margin_ms, c.min_dwell_ms};
-  if (!std::all_of(durations_ms.begin(), durations_ms.end(), [](uint32_t ms) { return ms <= kMaxDurationMs; })) {
-    return false;
-  }
-  const uint64_t stop_threshold_counts = uint64_t{c.stop_rate_counts_per_s} * c.stop_window_ms / 1000u;
-  return c.tick_hz >= kMinTickHz && c.tick_hz <= kMaxTickHz && c.ramp_ms >= 1 && c.coast_ms >= 1 &&
-         c.operate_ms >= 1 && c.release_ms >= 1 && c.stop_window_ms >= 1 && c.stop_timeout_ms >= c.stop_window_ms &&
-         c.stop_rate_counts_per_s <= kMaxStopRateCountsPerS && stop_threshold_counts >= 1 && c.stable_reads >= 1 &&
-         c.stable_reads <= ms_to_ticks(c.settle_margin_ms, c.tick_hz) + 1u;
-}
-
 }  // namespace
 
+ConfigError RelaySwitch::check_config(const Config& c) {
+  const uint64_t stop_threshold_counts = uint64_t{c.stop_rate_counts_per_s} * c.stop_window_ms / 1000u;
+  return first_error(
+      {check_range("tick_hz", c.tick_hz, kMinTickHz, kMaxTickHz), check_range("ramp_ms", c.ramp_ms, 1, kMaxDurationMs),
+       check_range("stop_window_ms", c.stop_window_ms, 1, kMaxDurationMs),
+       check_range("stop_timeout_ms", c.stop_timeout_ms, c.stop_window_ms, kMaxDurationMs),
+       check_range("coast_ms", c.coast_ms, 1, kMaxDurationMs), check_range("operate_ms", c.operate_ms, 1, kMaxDurationMs),
+       check_range("release_ms", c.release_ms, 1, kMaxDurationMs), check_range("bounce_ms", c.bounce_ms, 0, kMaxDurationMs),
+       check_range("settle_margin_ms", c.settle_margin_ms, 0, kMaxDurationMs),
+       check_range("min_dwell_ms", c.min_dwell_ms, 0, kMaxDurationMs),
+       check_range("stop_rate_counts_per_s", c.stop_rate_counts_per_s, 0, kMaxStopRateCountsPerS),
+       check(stop_threshold_counts < 1, "stop_rate_counts_per_s", "allows less than one count in stop_window_ms, at least",
+             c.stop_rate_counts_per_s, (999 + int64_t{c.stop_window_ms}) / std::max<uint32_t>(c.stop_window_ms, 1)),
+       check_range("stable_reads", c.stable_reads, 1, ms_to_ticks(c.settle_margin_ms, c.tick_hz) + 1u)});
+}
+
 hal::Status RelaySwitch::init(const Config& config) {
-  if (state_ != State::unconfigured || !valid(config)) return hal::Status::out_of_range;
+  if (state_ != State::unconfigured || !check_config(config).ok()) return hal::Status::out_of_range;
   config_ = config;
   const uint32_t hz = config.tick_hz;
   ticks_ = Ticks{

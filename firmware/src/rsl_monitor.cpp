@@ -27,29 +27,42 @@ constexpr int32_t median3(int32_t a, int32_t b, int32_t c) {
 }
 
 // The levels of the alarm against the rest of the config (see Config).
-constexpr bool valid_levels(int32_t expected_cdbm, int32_t margin_cdb, int32_t hysteresis_cdb, uint32_t hold_ms) {
-  if (expected_cdbm < hal::kRslAdcMinCdbm || expected_cdbm > kRslAdcMaxCdbm) return false;
-  if (margin_cdb < 1 || margin_cdb > kMaxMarginCdb) return false;
-  if (hysteresis_cdb < 0 || hysteresis_cdb > margin_cdb) return false;
-  if (hold_ms > kMaxHoldMs) return false;
-  // All bounded above: no overflow.
-  const int32_t threshold = expected_cdbm - margin_cdb;
-  const int32_t clear = threshold + hysteresis_cdb;
-  return threshold > hal::kRslAdcMinCdbm && clear < kRslAdcMaxCdbm;
-}
-
-bool valid_config(const RslMonitor::Config& c) {
-  if (c.tick_hz < kMinTickHz || c.tick_hz > kMaxTickHz) return false;
-  if (c.window_samples < 1 || c.window_samples > RslMonitor::kMaxWindowSamples) return false;
-  if (c.stale_ms < 1 || c.stale_ms > kMaxStaleMs) return false;
-  if (uint64_t{c.stale_ms} * c.tick_hz < 1000u) return false;  // at least one tick period
-  return valid_levels(c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms);
+ConfigError check_levels(int32_t expected_cdbm, int32_t margin_cdb, int32_t hysteresis_cdb, uint32_t hold_ms) {
+  // All bounded first: no overflow below.
+  const ConfigError bounds =
+      first_error({check_range("expected_rsl_cdbm", expected_cdbm, hal::kRslAdcMinCdbm, kRslAdcMaxCdbm),
+                   check_range("alarm_margin_cdb", margin_cdb, 1, kMaxMarginCdb),
+                   check_range("hysteresis_cdb", hysteresis_cdb, 0, margin_cdb),
+                   check_range("hold_ms", hold_ms, 0, kMaxHoldMs)});
+  if (!bounds.ok()) return bounds;
+  // The alarm's threshold (expected - margin) and clear level (+ hysteresis)
+  // strictly inside the ADC's range: the alarm can be both raised and cleared.
+  const int32_t lowest = hal::kRslAdcMinCdbm + margin_cdb + 1;
+  const int32_t highest = kRslAdcMaxCdbm + margin_cdb - hysteresis_cdb - 1;
+  return first_error({check(expected_cdbm < lowest, "expected_rsl_cdbm",
+                            "is below the firmware's minimum for the RSL ADC's range and the alarm margin", expected_cdbm,
+                            lowest),
+                      check(expected_cdbm > highest, "expected_rsl_cdbm",
+                            "is above the firmware's maximum for the RSL ADC's range and the alarm margin", expected_cdbm,
+                            highest)});
 }
 
 }  // namespace
 
+ConfigError RslMonitor::check_config(const Config& c) {
+  // Every check is evaluated (first_error): the divisions guard against a zero rate.
+  const ConfigError own = first_error({check_range("tick_hz", c.tick_hz, kMinTickHz, kMaxTickHz),
+                                       check_range("window_samples", c.window_samples, 1, kMaxWindowSamples),
+                                       check_range("stale_ms", c.stale_ms, 1, kMaxStaleMs),
+                                       // at least one tick period
+                                       check(uint64_t{c.stale_ms} * c.tick_hz < 1000u, "stale_ms",
+                                             "is shorter than one tick of the monitor", c.stale_ms,
+                                             (999 + int64_t{c.tick_hz}) / std::max<uint32_t>(c.tick_hz, 1))});
+  return own.ok() ? check_levels(c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms) : own;
+}
+
 hal::Status RslMonitor::configure(const Config& config) {
-  if (!valid_config(config)) return hal::Status::out_of_range;
+  if (!check_config(config).ok()) return hal::Status::out_of_range;
   const Config accepted = config;  // config may be config_ itself
   *this = RslMonitor{};            // every state back to its initial value
   config_ = accepted;
@@ -58,7 +71,7 @@ hal::Status RslMonitor::configure(const Config& config) {
 }
 
 hal::Status RslMonitor::set_expected(int32_t expected_rsl_cdbm) {
-  if (!valid_levels(expected_rsl_cdbm, config_.alarm_margin_cdb, config_.hysteresis_cdb, config_.hold_ms)) {
+  if (!check_levels(expected_rsl_cdbm, config_.alarm_margin_cdb, config_.hysteresis_cdb, config_.hold_ms).ok()) {
     return hal::Status::out_of_range;
   }
   config_.expected_rsl_cdbm = expected_rsl_cdbm;
@@ -68,7 +81,7 @@ hal::Status RslMonitor::set_expected(int32_t expected_rsl_cdbm) {
 }
 
 hal::Status RslMonitor::set_thresholds(int32_t alarm_margin_cdb, int32_t hysteresis_cdb, uint32_t hold_ms) {
-  if (!valid_levels(config_.expected_rsl_cdbm, alarm_margin_cdb, hysteresis_cdb, hold_ms)) {
+  if (!check_levels(config_.expected_rsl_cdbm, alarm_margin_cdb, hysteresis_cdb, hold_ms).ok()) {
     return hal::Status::out_of_range;
   }
   config_.alarm_margin_cdb = alarm_margin_cdb;

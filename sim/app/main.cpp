@@ -16,6 +16,7 @@
 #include "aa/hal/channels.hpp"
 #include "aa/plant/link_quality.hpp"
 #include "aa/sil/alignment_metrics.hpp"
+#include "aa/sil/config_refusal.hpp"
 #include "aa/sil/firmware_host.hpp"
 #include "aa/sim/fault_schedule.hpp"
 #include "aa/sim/keys.hpp"
@@ -80,7 +81,8 @@ int run(const Options& o) {
   std::optional<aa::sil::FirmwareHost> firmware;
   if (!open_loop.active()) {
     firmware.emplace(world, aa::sil::firmware_config_for(config));
-    if (!firmware->ok()) throw std::runtime_error("the firmware refused the configuration derived from the scenario");
+    // A configuration the firmware cannot serve is a bad scenario: the keys it came from, and why.
+    if (!firmware->ok()) throw aa::sim::ScenarioError(aa::sil::scenario_refusal(firmware->init_error()));
   }
 
   const auto url = o.lcm_url ? o.lcm_url : (o.realtime ? std::optional<std::string>("") : std::nullopt);

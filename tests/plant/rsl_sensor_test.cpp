@@ -133,8 +133,8 @@ TEST(RslSensor, ClipsAtTheDetectorRange) {
   EXPECT_DOUBLE_EQ(low.measured_dbm(), -100.0);
   RslSensorModel high(RslSensorParams{}, 1);
   high.step(kDt, 0.0);
-  EXPECT_DOUBLE_EQ(high.measured_dbm(), -20.0);
-  EXPECT_EQ(high.sample().code, RslSensorModel::adc_code_from_dbm(-20.0));
+  EXPECT_DOUBLE_EQ(high.measured_dbm(), -10.0);
+  EXPECT_EQ(high.sample().code, RslSensorModel::adc_code_from_dbm(-10.0));
 }
 
 TEST(RslSensor, SeqFollowsTheUpdateRate) {
@@ -209,7 +209,7 @@ TEST(RslSensor, RejectsNonPhysicalParams) {
   p.update_hz = 0.0;
   EXPECT_THROW(RslSensorModel(p, 1), std::invalid_argument);
   p = RslSensorParams{};
-  p.min_dbm = -20.0;
+  p.min_dbm = p.max_dbm;
   EXPECT_THROW(RslSensorModel(p, 1), std::invalid_argument);
   p = RslSensorParams{};
   p.noise_db_rms = -0.1;

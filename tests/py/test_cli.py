@@ -36,7 +36,7 @@ def test_bad_override_is_exit_2(aa_sim):
     result = run_sim(aa_sim, "--set", "antenna.diameter_m=-1", "-q")
     assert result.returncode == 2
     assert result.stderr.strip() == (
-        "aa-sim: --set antenna.diameter_m=-1: antenna.diameter_m: -1 is out of range [0.05, 5] m"
+        "aa-sim: --set antenna.diameter_m=-1: antenna.diameter_m: -1 is out of range [0.2, 1.8] m"
     )
 
 

@@ -79,7 +79,7 @@ TEST(Scenario, WrongTypeIsAnError) {
 
 TEST(Scenario, OutOfRangeValuesAreErrors) {
   EXPECT_EQ(error_of("[link]\ndistance_km = -2\n"),
-            "bad.toml:2: link.distance_km: -2 is out of range [0.01, 200] km");
+            "bad.toml:2: link.distance_km: -2 is out of range [0.5, 200] km");
   EXPECT_NE(error_of("[rsl]\nnoise_db_rms = nan\n").find("must be finite"), std::string::npos);
 }
 

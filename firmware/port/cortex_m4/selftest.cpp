@@ -180,7 +180,7 @@ int main() {
   port::cm4::CortexM4Board& board = g_board.emplace();
   fw::Firmware& firmware = g_firmware.emplace(board.hal());
   board.start();
-  expect(firmware.init(fw::default_firmware_config()) == hal::Status::ok, "init(default_firmware_config())");
+  expect(firmware.init(fw::default_firmware_config()).ok(), "init(default_firmware_config())");
 
   constexpr auto kAckChannel = static_cast<std::size_t>(hal::Channel::command_ack);
   constexpr auto kStatusChannel = static_cast<std::size_t>(hal::Channel::servo_status);

@@ -59,6 +59,13 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.faults.rsl_range_min_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.min_dbm * 100.0));
   config.faults.rsl_range_max_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.max_dbm * 100.0));
   if (scenario.rsl.noise_db_rms == 0.0) config.faults.rsl_stuck_ms = 0;
+  // A slow reading (a management interface polled at 1 Hz) is neither stale
+  // nor stuck between its updates: stale after 2.5 periods without one, stuck
+  // after 10 periods on one code (with 0.3 dB noise and 0.1 dB steps, a repeat
+  // has p ~ 0.1: ten in a row ~ 1e-10), never sooner than the defaults.
+  const double period_s = 1.0 / scenario.rsl.update_hz;
+  config.rsl.stale_ms = std::max(config.rsl.stale_ms, ms_ceil(2.5 * period_s));
+  if (config.faults.rsl_stuck_ms > 0) config.faults.rsl_stuck_ms = std::max(config.faults.rsl_stuck_ms, ms_ceil(10.0 * period_s));
   const int32_t soft_limit_mdeg = milli(scenario.mount.soft_limit_deg);
   for (fw::ServoConfig& servo : config.servo) servo.soft_limit_deg = fw::Q16_16::from_ratio(soft_limit_mdeg, 1000);
   config.commands.soft_limit_mdeg = soft_limit_mdeg;
@@ -100,7 +107,7 @@ FirmwareHost::FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, 
       hal_board_(board_.board()),
       config_(config),
       firmware_(std::in_place, hal_board_),
-      init_status_(firmware_->init(config)),
+      init_error_(firmware_->init(config)),
       steps_per_tick_(static_cast<uint64_t>(std::llround(1.0 / (world.step_s() * fw::kTickHz)))),
       scheduled_(world.config().commands) {
   std::stable_sort(scheduled_.begin(), scheduled_.end(),
@@ -121,7 +128,7 @@ void FirmwareHost::restart(hal::ResetCause cause) {
   board_.watchdog().reset(cause);
   firmware_.reset();
   firmware_.emplace(hal_board_);
-  init_status_ = firmware_->init(config_);
+  init_error_ = firmware_->init(config_);
   ++restarts_;
 }
 

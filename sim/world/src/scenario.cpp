@@ -85,8 +85,8 @@ struct KeyBinding {
 template <typename T>
 KeyBinding number(std::string key, T& field, double lo, double hi, std::string unit,
                   std::string meaning) {
-  KeyBinding b{key, unit, meaning + " (" + format_number(lo) + " .. " + format_number(hi) + ")",
-               nullptr, nullptr};
+  const char* kind = std::is_integral_v<T> ? ", integer" : "";
+  KeyBinding b{key, unit, meaning + " (" + format_number(lo) + " .. " + format_number(hi) + kind + ")", nullptr, nullptr};
   b.assign = [&field, key, lo, hi, unit](const toml::node& node, const Where& where) {
     const double value = read_number(node, where, key, lo, hi, unit);
     if constexpr (std::is_integral_v<T>) {
@@ -145,10 +145,10 @@ std::vector<KeyBinding> bindings(ScenarioConfig& c) {
   k.push_back(number("sim.seed", c.sim.seed, 0, 9.0e15, "-", "seed of every random process"));
   k.push_back(number("sim.telemetry_hz", c.sim.telemetry_hz, 0.1, 1000, "Hz", "plant-truth rate on LCM and in the log"));
 
-  k.push_back(number("link.frequency_ghz", c.link.frequency_ghz, 1, 100, "GHz", "carrier frequency"));
-  k.push_back(number("link.distance_km", c.link.distance_km, 0.01, 200, "km", "hop length"));
+  k.push_back(number("link.frequency_ghz", c.link.frequency_ghz, 6, 100, "GHz", "carrier frequency (below 6 GHz a 0.2 m dish is no beam)"));
+  k.push_back(number("link.distance_km", c.link.distance_km, 0.5, 200, "km", "hop length (shorter: the planned RSL overloads the reading)"));
   k.push_back(number("link.tx_power_dbm", c.link.tx_power_dbm, -30, 40, "dBm", "far-end transmit power"));
-  k.push_back(number("link.far_diameter_m", c.link.remote_antenna.diameter_m, 0.05, 5, "m", "far-end dish diameter (on boresight)"));
+  k.push_back(number("link.far_diameter_m", c.link.remote_antenna.diameter_m, 0.2, 1.8, "m", "far-end dish diameter (on boresight)"));
   k.push_back(number("link.far_efficiency", c.link.remote_antenna.efficiency, 0.05, 1, "-", "far-end aperture efficiency"));
   k.push_back(number("link.gas_loss_db_per_km", c.link.gas_loss_db_per_km, 0, 20, "dB/km", "gaseous absorption (ITU-R P.676)"));
   k.push_back(number("link.misc_loss_db", c.link.misc_loss_db, 0, 30, "dB", "radome, connectors, branching"));
@@ -161,18 +161,18 @@ std::vector<KeyBinding> bindings(ScenarioConfig& c) {
   k.push_back(number("link.rain_alpha_v", c.link.rain_v.alpha, 0.1, 2, "-", "ITU-R P.838-3 alpha, vertical"));
   k.push_back(number("link.rx_threshold_dbm", c.link.rx_threshold_dbm, -120, -20, "dBm", "receiver threshold, BER 1e-6"));
 
-  k.push_back(number("antenna.diameter_m", c.link.local_antenna.diameter_m, 0.05, 5, "m", "our dish diameter"));
+  k.push_back(number("antenna.diameter_m", c.link.local_antenna.diameter_m, 0.2, 1.8, "m", "our dish diameter"));
   k.push_back(number("antenna.efficiency", c.link.local_antenna.efficiency, 0.05, 1, "-", "aperture efficiency"));
   k.push_back(number("antenna.taper_p", c.link.local_antenna.taper_p, 0, 3, "-", "illumination (1 - r^2)^p"));
   k.push_back(number("antenna.scatter_floor_dbi", c.link.local_antenna.scatter_floor_dbi, -60, 10, "dBi", "scatter level that fills the nulls"));
 
-  k.push_back(number("rsl.agc_tau_s", c.rsl.agc_tau_s, 0, 10, "s", "AGC detector time constant"));
+  k.push_back(number("rsl.agc_tau_s", c.rsl.agc_tau_s, 0, 2, "s", "AGC detector time constant (its lag + half an update period <= 2.55 s)"));
   k.push_back(number("rsl.noise_db_rms", c.rsl.noise_db_rms, 0, 10, "dB", "reading noise per update"));
   k.push_back(number("rsl.resolution_db", c.rsl.resolution_db, 0.001, 5, "dB", "reading resolution"));
   k.push_back(number("rsl.offset_db", c.rsl.offset_db, -10, 10, "dB", "static error of the reading"));
-  k.push_back(number("rsl.min_dbm", c.rsl.min_dbm, -110, -10, "dBm", "lower end of the detector range"));
-  k.push_back(number("rsl.max_dbm", c.rsl.max_dbm, -110, -10, "dBm", "upper end of the detector range"));
-  k.push_back(number("rsl.update_hz", c.rsl.update_hz, 0.5, 1000, "Hz", "new readings per second"));
+  k.push_back(number("rsl.min_dbm", c.rsl.min_dbm, -110, -60, "dBm", "lower end of the detector range"));
+  k.push_back(number("rsl.max_dbm", c.rsl.max_dbm, -30, -10, "dBm", "upper end of the detector range (above the planned RSL)"));
+  k.push_back(number("rsl.update_hz", c.rsl.update_hz, 1, 1000, "Hz", "new readings per second"));
 
   k.push_back(number("motors.supply_v", c.supply_v, 1, 48, "V", "driver supply (saturation of the drive)"));
   add_motor_keys(k, "motors.h", c.motor_h);
@@ -188,9 +188,9 @@ std::vector<KeyBinding> bindings(ScenarioConfig& c) {
 
   k.push_back(number("mount.q1_init_deg", c.mount.q1_init_deg, -45, 45, "deg", "horizontal joint angle at start"));
   k.push_back(number("mount.q2_init_deg", c.mount.q2_init_deg, -45, 45, "deg", "vertical joint angle at start"));
-  k.push_back(number("mount.limit_switch_deg", c.mount.travel.limit_switch_deg, 1, 90, "deg", "limit switches at +/- this angle"));
-  k.push_back(number("mount.hard_stop_deg", c.mount.travel.hard_stop_deg, 1, 95, "deg", "mechanical stops at +/- this angle"));
-  k.push_back(number("mount.soft_limit_deg", c.mount.soft_limit_deg, 1, 90, "deg", "firmware soft limits at +/- this angle (inside the limit switches)"));
+  k.push_back(number("mount.limit_switch_deg", c.mount.travel.limit_switch_deg, 2, 90, "deg", "limit switches at +/- this angle"));
+  k.push_back(number("mount.hard_stop_deg", c.mount.travel.hard_stop_deg, 3, 95, "deg", "mechanical stops at +/- this angle"));
+  k.push_back(number("mount.soft_limit_deg", c.mount.soft_limit_deg, 1, 89, "deg", "firmware soft limits at +/- this angle (inside the limit switches)"));
   return k;
 }
 

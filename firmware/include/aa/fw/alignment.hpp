@@ -30,6 +30,7 @@
 #include <array>
 #include <cstdint>
 
+#include "aa/fw/config_error.hpp"
 #include "aa/fw/fixed_point.hpp"
 #include "aa/fw/nv_position.hpp"
 #include "aa/fw/peak_fit.hpp"
@@ -128,6 +129,11 @@ class AlignmentSupervisor {
   AlignmentSupervisor(MotionPort& motion, RslMonitor& rsl, NvPosition& nv) : motion_(motion), rsl_(rsl), nv_(nv) {}
 
   hal::Status configure(const Config& config);
+  // The rule config breaks first (field, reason, value, bound), or none.
+  static ConfigError check_config(const Config& config);
+  // The beams served: 0.2 .. 20 deg (a 1.8 m dish at 86 GHz is 0.14 deg: below).
+  static constexpr int32_t kMinBeamwidthMdeg = 200;
+  static constexpr int32_t kMaxBeamwidthMdeg = 20000;
 
   // One tick, after the RSL monitor's update(). Returns true and fills event
   // when the mode changed.
@@ -211,7 +217,9 @@ class AlignmentSupervisor {
   int32_t fade_level_cdbm_ = 0;
 
   // Angle history, one entry per tick, for pairing lagged readings with angles.
-  static constexpr std::size_t kHistory = 32;
+  // Sized for the slowest reading served at 100 Hz: lag = AGC tau + half an
+  // update period = 2 s + 0.5 s (1 Hz) < 256 ticks = 2.56 s; 2 KB of RAM.
+  static constexpr std::size_t kHistory = 256;
   std::array<int32_t, kHistory> angle_history_[2] = {};
   std::size_t history_next_ = 0;
 

@@ -23,6 +23,7 @@
 // Encoder counts are int32 and only ever differenced (wrap-safe).
 #include <cstdint>
 
+#include "aa/fw/config_error.hpp"
 #include "aa/fw/fixed_point.hpp"
 #include "aa/fw/pid.hpp"
 #include "aa/fw/trajectory.hpp"
@@ -78,6 +79,8 @@ struct ServoTerms {
 class AxisServo {
  public:
   hal::Status configure(const ServoConfig& config);
+  // The rule config breaks first (field, reason, value, bound), or none.
+  static ConfigError check_config(const ServoConfig& config);
 
   // Every tick, in this order:
   //   sense(counts)      the encoder's free-running counts: corrects the observer

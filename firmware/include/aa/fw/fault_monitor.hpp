@@ -38,6 +38,7 @@
 #include <cstdint>
 
 #include "aa/fw/axis_servo.hpp"
+#include "aa/fw/config_error.hpp"
 #include "aa/fw/relay_switch.hpp"
 #include "aa/fw/rsl_monitor.hpp"
 #include "aa/hal/relay.hpp"
@@ -149,6 +150,8 @@ class FaultMonitor {
 
   // out_of_range on a nonsense config (nothing changes).
   hal::Status configure(const Config& config, const AxisLimits (&axes)[hal::kAxisCount]);
+  // The rule config (or an axis' limits) breaks first, or none.
+  static ConfigError check_config(const Config& config, const AxisLimits (&axes)[hal::kAxisCount]);
   // Once, at start-up: a brownout or watchdog reset is a fault of its own.
   void boot(hal::ResetCause cause, uint32_t now_ticks);
   // Every servo tick.

@@ -13,6 +13,7 @@
 #include "aa/fw/axis_servo.hpp"
 #include "aa/fw/commands.hpp"
 #include "aa/fw/config.hpp"
+#include "aa/fw/config_error.hpp"
 #include "aa/fw/fault_monitor.hpp"
 #include "aa/fw/nv_position.hpp"
 #include "aa/fw/relay_switch.hpp"
@@ -34,9 +35,12 @@ class Firmware final : public MotionPort {
 
   explicit Firmware(hal::Board& board);
 
-  // Once, before the first tick(). out_of_range on a bad configuration (the
-  // bridge stays in coast and tick() does nothing).
-  hal::Status init(const FirmwareConfig& config);
+  // Once, before the first tick(). On a bad configuration, the first rule it
+  // breaks (part, field, reason, value, bound; ok() when accepted), and the
+  // bridge stays in coast and tick() does nothing.
+  ConfigError init(const FirmwareConfig& config);
+  // What init() would say about config, without touching anything.
+  static ConfigError check_config(const FirmwareConfig& config);
   void tick();
 
   Motion motion() const { return motion_; }

@@ -39,6 +39,7 @@
 // previous one.
 #include <cstdint>
 
+#include "aa/fw/config_error.hpp"
 #include "aa/hal/encoder.hpp"
 #include "aa/hal/motor_driver.hpp"
 #include "aa/hal/relay.hpp"
@@ -120,6 +121,8 @@ class RelaySwitch {
   // coast and the switch becomes ready on q1 once NC is verified. The coil
   // state before a reset is unknown, so the dwell runs from that write.
   hal::Status init(const Config& config);
+  // The rule config breaks first (field, reason, value, bound), or none.
+  static ConfigError check_config(const Config& config);
 
   // Route the driver to axis. The latest request wins: one arriving during a
   // transfer is carried out after it (with the dwell); one back to selected()

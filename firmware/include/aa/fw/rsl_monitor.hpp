@@ -79,6 +79,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "aa/fw/config_error.hpp"
 #include "aa/hal/rsl_adc.hpp"
 #include "aa/hal/status.hpp"
 
@@ -144,6 +145,8 @@ class RslMonitor {
   // on nonsense. On ok, restarts everything: filter, status (stale), alarm
   // (off), counters, average and readings.
   hal::Status configure(const Config& config);
+  // The rule config breaks first (field, reason, value, bound), or none.
+  static ConfigError check_config(const Config& config);
 
   // Run time, validated against the rest of the current config (out_of_range,
   // nothing changed). On ok the alarm keeps its state and the hold timer

@@ -17,7 +17,7 @@ struct RslSensorParams {
   // [dB] static error of the reading; installers see +/-2..4 dB (set by the scenario).
   double offset_db = 0.0;
   double min_dbm = -100.0;  // [dBm] detector range: readings clip at its ends
-  double max_dbm = -20.0;   // [dBm]
+  double max_dbm = -10.0;   // [dBm] (a 1.8 m dish on a 2 km hop at 38.5 GHz plans -18 dBm)
   double update_hz = 100.0;  // [Hz] rate of new readings (each one increments seq)
 };
 

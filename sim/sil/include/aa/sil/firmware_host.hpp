@@ -32,7 +32,9 @@ class FirmwareHost {
   FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks = 0, uint32_t start_cycles = 0);
 
   // false if the firmware refused its configuration (it then never drives).
-  bool ok() const { return init_status_ == hal::Status::ok; }
+  bool ok() const { return init_error_.ok(); }
+  // Why it refused it (ok() when it did not).
+  const fw::ConfigError& init_error() const { return init_error_; }
 
   // Call before every world step: delivers the scenario's commands that are
   // due, carries out its power losses (and brownout faults), its overrun
@@ -64,7 +66,7 @@ class FirmwareHost {
   hal::Board hal_board_;
   fw::FirmwareConfig config_;
   std::optional<fw::Firmware> firmware_;
-  hal::Status init_status_;
+  fw::ConfigError init_error_;
   std::vector<sim::Event> power_losses_;  // sorted by time
   std::size_t next_power_loss_ = 0;
   double power_back_s_ = -1.0;            // >= 0 while the power is off

@@ -1,0 +1,80 @@
+#include "aa/sil/config_refusal.hpp"
+
+#include <cstdio>
+#include <string_view>
+
+namespace aa::sil {
+namespace {
+
+// Where firmware_config_for takes a firmware field from, and how to show it.
+struct FieldSource {
+  std::string_view field;  // "part.field" as the firmware names it
+  const char* keys;        // the scenario key(s) it is derived from
+  const char* name;        // what it is, in the message
+  double per_unit;         // firmware units per shown unit (mdeg per deg: 1000)
+  const char* unit;        // the shown unit
+};
+
+constexpr const char* kPlannedRsl =
+    "link.distance_km, link.tx_power_dbm, link.frequency_ghz, antenna.diameter_m, link.far_diameter_m";
+// The reading's range against the planned RSL (the expected level).
+constexpr const char* kRangeMin =
+    "rsl.min_dbm, link.distance_km, link.tx_power_dbm, link.frequency_ghz, antenna.diameter_m, link.far_diameter_m";
+constexpr const char* kRangeMax =
+    "rsl.max_dbm, link.distance_km, link.tx_power_dbm, link.frequency_ghz, antenna.diameter_m, link.far_diameter_m";
+constexpr const char* kBeam = "antenna.diameter_m, link.frequency_ghz, antenna.taper_p";
+constexpr const char* kMotorH = "motors.h.* (the identified model)";
+constexpr const char* kMotorV = "motors.v.* (the identified model)";
+
+constexpr FieldSource kSources[] = {
+    {"align.beamwidth_mdeg", kBeam, "beamwidth", 1000, "deg"},
+    {"align.peak_sweep_mdeg", kBeam, "peak sweep (0.6 beamwidth)", 1000, "deg"},
+    {"align.search_step_mdeg", kBeam, "search step (half the beamwidth)", 1000, "deg"},
+    {"align.rsl_lag_ms", "rsl.agc_tau_s, rsl.update_hz", "RSL lag (AGC tau + half an update period)", 1000, "s"},
+    {"align.soft_limit_mdeg", "mount.soft_limit_deg", "soft limit", 1000, "deg"},
+    {"rsl.expected_rsl_cdbm", kPlannedRsl, "planned RSL", 100, "dBm"},
+    {"rsl.stale_ms", "rsl.update_hz", "stale-reading time", 1000, "s"},
+    {"faults.rsl_range_min_cdbm", kRangeMin, "bottom of the RSL reading's range", 100, "dBm"},
+    {"faults.rsl_range_max_cdbm", kRangeMax, "top of the RSL reading's range", 100, "dBm"},
+    {"faults.rsl_stuck_ms", "rsl.update_hz", "stuck-reading time", 1000, "s"},
+    {"faults.rsl_invalid_ms", "rsl.update_hz", "invalid-reading time", 1000, "s"},
+    {"relay.operate_ms", "relay.operate_s", "relay operate time", 1000, "s"},
+    {"relay.release_ms", "relay.release_s", "relay release time", 1000, "s"},
+    {"relay.bounce_ms", "relay.bounce_s", "relay bounce time", 1000, "s"},
+    {"firmware.supply_v", "motors.supply_v", "supply", 1, "V"},
+    {"servo[0].encoder.counts_per_motor_rev", "encoders.h_counts_per_rev", "encoder counts per motor turn", 1, "counts"},
+    {"servo[1].encoder.counts_per_motor_rev", "encoders.v_counts_per_rev", "encoder counts per motor turn", 1, "counts"},
+    {"servo[0].encoder.gear_motor_teeth", "motors.h.gear_motor_teeth", "motor gear", 1, "teeth"},
+    {"servo[1].encoder.gear_motor_teeth", "motors.v.gear_motor_teeth", "motor gear", 1, "teeth"},
+    {"servo[0].encoder.gear_load_teeth", "motors.h.gear_load_teeth", "load gear", 1, "teeth"},
+    {"servo[1].encoder.gear_load_teeth", "motors.v.gear_load_teeth", "load gear", 1, "teeth"},
+    {"servo[0].soft_limit_deg", "mount.soft_limit_deg", "soft limit", 1, "deg"},
+    {"servo[1].soft_limit_deg", "mount.soft_limit_deg", "soft limit", 1, "deg"},
+    {"servo[0].trajectory", kMotorH, "horizontal axis model", 1, ""},
+    {"servo[1].trajectory", kMotorV, "vertical axis model", 1, ""},
+    {"servo[0].pid", kMotorH, "horizontal servo gains", 1, ""},
+    {"servo[1].pid", kMotorV, "vertical servo gains", 1, ""},
+};
+
+std::string shown(int64_t value, double per_unit, const char* unit) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.6g", static_cast<double>(value) / per_unit);
+  return std::string(text) + (*unit != '\0' ? std::string(" ") + unit : "");
+}
+
+}  // namespace
+
+std::string scenario_refusal(const fw::ConfigError& error) {
+  const std::string field = std::string(error.part != nullptr ? error.part : "?") + "." + error.field;
+  FieldSource source{field, "the firmware configuration derived from the scenario", nullptr, 1, ""};
+  for (const FieldSource& s : kSources) {
+    if (s.field == field) source = s;
+  }
+  std::string text = std::string(source.keys) + ": " + (source.name != nullptr ? source.name : field.c_str());
+  if (error.numeric) text += " " + shown(error.value, source.per_unit, source.unit);
+  text += std::string(" ") + error.reason;
+  if (error.numeric) text += " " + shown(error.limit, source.per_unit, source.unit);
+  return text;
+}
+
+}  // namespace aa::sil
