@@ -246,7 +246,8 @@ void FaultMonitor::update(const MotionSense& sense, uint32_t now_ticks) {
   expire_transients(now_ticks);
 }
 
-void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, uint32_t now_ticks) {
+void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, int32_t sample_cdbm,
+                              uint32_t now_ticks) {
   if (!configured_) return;
   const bool invalid = status != RslStatus::ok;
   if (invalid && !rsl_invalid_) rsl_invalid_since_ = now_ticks;
@@ -257,8 +258,7 @@ void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_sta
   if (read_status == hal::Status::ok && (!rsl_have_code_ || sample.seq != rsl_last_seq_)) {
     // A reading clipped at an end of the ODU's range holds its code legitimately.
     constexpr int32_t kClipCdb = 5;
-    const int32_t cdbm = rsl_cdbm_from_code(sample.code);
-    const bool clipped = cdbm <= config_.rsl_range_min_cdbm + kClipCdb || cdbm >= config_.rsl_range_max_cdbm - kClipCdb;
+    const bool clipped = sample_cdbm <= config_.rsl_range_min_cdbm + kClipCdb || sample_cdbm >= config_.rsl_range_max_cdbm - kClipCdb;
     if (!rsl_have_code_ || sample.code != rsl_last_code_ || clipped) rsl_code_since_ = now_ticks;
     rsl_have_code_ = true;
     rsl_last_code_ = sample.code;

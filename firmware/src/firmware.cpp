@@ -251,7 +251,7 @@ void Firmware::align_task() {
   hal::RslSample sample{};
   const hal::Status status = board_.rsl.read(sample);
   rsl_.update(sample, status);
-  faults_.update_rsl(sample, status, rsl_.status(), board_.clock.ticks());
+  faults_.update_rsl(sample, status, rsl_.status(), rsl_.latest_cdbm(), board_.clock.ticks());
   AlignmentSupervisor::Event event{};
   if (!align_.update(event)) return;
   send_event(event);

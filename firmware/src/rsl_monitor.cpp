@@ -26,19 +26,36 @@ constexpr int32_t median3(int32_t a, int32_t b, int32_t c) {
   return std::max(std::min(a, b), std::min(std::max(a, b), c));
 }
 
-// The levels of the alarm against the rest of the config (see Config).
-ConfigError check_levels(int32_t expected_cdbm, int32_t margin_cdb, int32_t hysteresis_cdb, uint32_t hold_ms) {
+// The mapping's own ranges (aa/hal/rsl_adc.hpp).
+ConfigError check_mapping(const hal::RslAdcMapping& m) {
+  const int32_t magnitude = m.slope_uv_per_db < 0 ? -m.slope_uv_per_db : m.slope_uv_per_db;
+  return first_error(
+      {check_range("adc.full_scale_uv", m.full_scale_uv, 100'000, 10'000'000), check_range("adc.bits", m.bits, 8, 16),
+       check_range("adc.slope_uv_per_db", m.slope_uv_per_db, -200'000, 200'000),
+       check(magnitude < 1'000, "adc.slope_uv_per_db", "is flatter than the firmware's minimum magnitude", m.slope_uv_per_db, 1'000),
+       check_range("adc.zero_cdbm", m.zero_cdbm, -30'000, 30'000), check_range("adc.attenuator_cdb", m.attenuator_cdb, 0, 3'000),
+       check_range("adc.attenuator_on_cdbm", m.attenuator_on_cdbm, kRslLevelMinCdbm, kRslLevelMaxCdbm),
+       check(m.attenuator_cdb > 0 && m.attenuator_off_cdbm >= m.attenuator_on_cdbm, "adc.attenuator_off_cdbm",
+             "must be below the switch-in level", m.attenuator_off_cdbm, m.attenuator_on_cdbm)});
+}
+
+// The levels of the alarm against the rest of the config (see Config); the
+// mapping passed check_mapping.
+ConfigError check_levels(const hal::RslAdcMapping& adc, int32_t expected_cdbm, int32_t margin_cdb, int32_t hysteresis_cdb,
+                         uint32_t hold_ms) {
+  const int32_t low = RslMonitor::range_low_cdbm(adc);
+  const int32_t high = RslMonitor::range_high_cdbm(adc);
   // All bounded first: no overflow below.
   const ConfigError bounds =
-      first_error({check_range("expected_rsl_cdbm", expected_cdbm, hal::kRslAdcMinCdbm, kRslAdcMaxCdbm),
+      first_error({check_range("expected_rsl_cdbm", expected_cdbm, low, high),
                    check_range("alarm_margin_cdb", margin_cdb, 1, kMaxMarginCdb),
                    check_range("hysteresis_cdb", hysteresis_cdb, 0, margin_cdb),
                    check_range("hold_ms", hold_ms, 0, kMaxHoldMs)});
   if (!bounds.ok()) return bounds;
   // The alarm's threshold (expected - margin) and clear level (+ hysteresis)
   // strictly inside the ADC's range: the alarm can be both raised and cleared.
-  const int32_t lowest = hal::kRslAdcMinCdbm + margin_cdb + 1;
-  const int32_t highest = kRslAdcMaxCdbm + margin_cdb - hysteresis_cdb - 1;
+  const int32_t lowest = low + margin_cdb + 1;
+  const int32_t highest = high + margin_cdb - hysteresis_cdb - 1;
   return first_error({check(expected_cdbm < lowest, "expected_rsl_cdbm",
                             "is below the firmware's minimum for the RSL ADC's range and the alarm margin", expected_cdbm,
                             lowest),
@@ -58,7 +75,17 @@ ConfigError RslMonitor::check_config(const Config& c) {
                                        check(uint64_t{c.stale_ms} * c.tick_hz < 1000u, "stale_ms",
                                              "is shorter than one tick of the monitor", c.stale_ms,
                                              (999 + int64_t{c.tick_hz}) / std::max<uint32_t>(c.tick_hz, 1))});
-  return own.ok() ? check_levels(c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms) : own;
+  if (!own.ok()) return own;
+  const ConfigError mapping = check_mapping(c.adc);
+  return mapping.ok() ? check_levels(c.adc, c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms) : mapping;
+}
+
+int32_t RslMonitor::range_low_cdbm(const hal::RslAdcMapping& m) {
+  return std::min(port_cdbm_from_code(0, m), port_cdbm_from_code(m.code_max(), m));
+}
+
+int32_t RslMonitor::range_high_cdbm(const hal::RslAdcMapping& m) {
+  return std::max(port_cdbm_from_code(0, m), port_cdbm_from_code(m.code_max(), m)) + m.attenuator_cdb;
 }
 
 hal::Status RslMonitor::configure(const Config& config) {
@@ -71,7 +98,7 @@ hal::Status RslMonitor::configure(const Config& config) {
 }
 
 hal::Status RslMonitor::set_expected(int32_t expected_rsl_cdbm) {
-  if (!check_levels(expected_rsl_cdbm, config_.alarm_margin_cdb, config_.hysteresis_cdb, config_.hold_ms).ok()) {
+  if (!check_levels(config_.adc, expected_rsl_cdbm, config_.alarm_margin_cdb, config_.hysteresis_cdb, config_.hold_ms).ok()) {
     return hal::Status::out_of_range;
   }
   config_.expected_rsl_cdbm = expected_rsl_cdbm;
@@ -81,7 +108,7 @@ hal::Status RslMonitor::set_expected(int32_t expected_rsl_cdbm) {
 }
 
 hal::Status RslMonitor::set_thresholds(int32_t alarm_margin_cdb, int32_t hysteresis_cdb, uint32_t hold_ms) {
-  if (!check_levels(config_.expected_rsl_cdbm, alarm_margin_cdb, hysteresis_cdb, hold_ms).ok()) {
+  if (!check_levels(config_.adc, config_.expected_rsl_cdbm, alarm_margin_cdb, hysteresis_cdb, hold_ms).ok()) {
     return hal::Status::out_of_range;
   }
   config_.alarm_margin_cdb = alarm_margin_cdb;
@@ -97,7 +124,7 @@ void RslMonitor::update(const hal::RslSample& sample, hal::Status read_status) {
   bool read_failed = false;
   bool is_new = false;
   if (read_status == hal::Status::ok) {
-    if (sample.code > hal::kRslAdcCodeMax) {
+    if (sample.code > config_.adc.code_max()) {
       read_failed = true;  // not a code the ADC can produce
     } else {
       is_new = have_seq_ ? sample.seq != last_seq_ : sample.seq != 0;
@@ -112,10 +139,14 @@ void RslMonitor::update(const hal::RslSample& sample, hal::Status read_status) {
     have_seq_ = true;
     last_seq_ = sample.seq;
     age_ticks_ = 0;
-    const RslStatus sample_status = sample.code == 0                     ? RslStatus::rail_low
-                                    : sample.code == hal::kRslAdcCodeMax ? RslStatus::rail_high
-                                                                         : RslStatus::ok;
-    take(sample.seq, rsl_cdbm_from_code(sample.code), sample_status);
+    // The rail at code 0 is the bottom of the range for a rising slope, the top for an inverted one.
+    const bool rising = config_.adc.slope_uv_per_db > 0;
+    const bool at_zero = sample.code == 0;
+    const bool at_max = sample.code == config_.adc.code_max();
+    const RslStatus sample_status = !at_zero && !at_max       ? RslStatus::ok
+                                    : at_zero == rising       ? RslStatus::rail_low
+                                                              : RslStatus::rail_high;
+    take(sample.seq, level_from_port(port_cdbm_from_code(sample.code, config_.adc)), sample_status);
   } else if (have_filtered_) {
     age_ticks_ = sat_inc(age_ticks_);
   }
@@ -133,6 +164,33 @@ void RslMonitor::update(const hal::RslSample& sample, hal::Status read_status) {
   }
 
   if (!stale_) evaluate_alarm();
+}
+
+// The level: the port's plus the attenuator's step while it is in (the rules in the header).
+int32_t RslMonitor::level_from_port(int32_t port_cdbm) {
+  const hal::RslAdcMapping& m = config_.adc;
+  const int32_t step = m.attenuator_cdb;
+  if (step == 0) return port_cdbm;
+  const int32_t tolerance = step / 3;
+  const auto near = [tolerance](int32_t a, int32_t b) { return a - b <= tolerance && b - a <= tolerance; };
+  const auto distance = [](int32_t a, int32_t b) { return a > b ? a - b : b - a; };
+  if (port_cdbm > m.attenuator_on_cdbm + tolerance) {
+    attenuator_in_ = true;
+  } else if (port_cdbm < m.attenuator_off_cdbm - step - tolerance) {
+    attenuator_in_ = false;
+  } else if (sample_count_ == 0) {
+    const int32_t expected = config_.expected_rsl_cdbm;
+    attenuator_in_ = distance(port_cdbm + step, expected) < distance(port_cdbm, expected);
+  } else {
+    // Against the filtered level: a sixteenth of the reading's noise power.
+    const int32_t before = have_filtered_ ? filtered_cdbm_ : latest_cdbm_;
+    if (!attenuator_in_) {
+      attenuator_in_ = before >= m.attenuator_on_cdbm - tolerance && near(port_cdbm, before - step);
+    } else {
+      attenuator_in_ = !(before <= m.attenuator_off_cdbm + tolerance && near(port_cdbm, before));
+    }
+  }
+  return attenuator_in_ ? port_cdbm + step : port_cdbm;
 }
 
 void RslMonitor::restart_filter() {

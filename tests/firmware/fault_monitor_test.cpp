@@ -47,7 +47,7 @@ class Rig {
     return n + 1;
   }
   void rsl(uint16_t code, uint32_t seq, RslStatus status = RslStatus::ok, uint32_t ticks = 10) {
-    monitor.update_rsl({code, seq}, hal::Status::ok, status, now);
+    monitor.update_rsl({code, seq}, hal::Status::ok, status, aa::fw::rsl_cdbm_from_code(code), now);
     for (uint32_t i = 0; i < ticks; ++i) tick();
   }
 

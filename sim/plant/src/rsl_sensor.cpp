@@ -16,8 +16,11 @@ constexpr double kPeriodTolerance = 1e-9;
 
 RslSensorModel::RslSensorModel(const RslSensorParams& params, uint64_t seed)
     : params_(params), rng_(seed), measured_dbm_(params.min_dbm) {
+  const RslPortParams& port = params.port;
   if (!(params.update_hz > 0.0) || params.agc_tau_s < 0.0 || params.noise_db_rms < 0.0 ||
-      params.resolution_db < 0.0 || !(params.min_dbm < params.max_dbm)) {
+      params.resolution_db < 0.0 || !(params.min_dbm < params.max_dbm) || port.slope_mv_per_db == 0.0 ||
+      !(port.adc_full_scale_v > 0.0) || port.adc_bits < 8 || port.adc_bits > 16 || port.attenuator_db < 0.0 ||
+      (port.attenuator_db > 0.0 && !(port.attenuator_off_dbm < port.attenuator_on_dbm))) {
     throw std::invalid_argument("RslSensorModel: params out of range");
   }
   period_s_ = 1.0 / params.update_hz;
@@ -44,6 +47,12 @@ void RslSensorModel::step(double dt_s, double rsl_true_dbm) {
 }
 
 void RslSensorModel::new_reading() {
+  // The ODU switches its attenuator on its own level, with hysteresis.
+  const RslPortParams& port = params_.port;
+  if (port.attenuator_db > 0.0) {
+    if (detector_dbm_ > port.attenuator_on_dbm) attenuator_in_ = true;
+    if (detector_dbm_ < port.attenuator_off_dbm) attenuator_in_ = false;
+  }
   double reading = detector_dbm_ + params_.offset_db;
   if (params_.noise_db_rms > 0.0) reading += params_.noise_db_rms * unit_noise_(rng_);
   if (params_.resolution_db > 0.0) {
@@ -53,16 +62,19 @@ void RslSensorModel::new_reading() {
   ++seq_;
 }
 
-uint16_t RslSensorModel::adc_code_from_dbm(double rsl_dbm) {
-  const double code = std::round((rsl_dbm * 100.0 - aa::hal::kRslAdcMinCdbm) *
-                                 aa::hal::kRslAdcCodeMax / aa::hal::kRslAdcSpanCdbm);
-  return static_cast<uint16_t>(std::clamp(code, 0.0, static_cast<double>(aa::hal::kRslAdcCodeMax)));
+uint16_t RslSensorModel::adc_code_from_dbm(double port_dbm, const RslPortParams& port) {
+  // V = slope_true x (level - mid) + full scale / 2, mid = the nominal level at mid-scale.
+  const double half_v = 0.5 * port.adc_full_scale_v;
+  const double mid_dbm = port.zero_dbm + half_v * 1000.0 / port.slope_mv_per_db;
+  const double slope_v_per_db = port.slope_mv_per_db * (1.0 + port.slope_error_pct / 100.0) / 1000.0;
+  const double volts = half_v + slope_v_per_db * (port_dbm - mid_dbm);
+  const double code = std::round(volts / port.adc_full_scale_v * port.code_max());
+  return static_cast<uint16_t>(std::clamp(code, 0.0, static_cast<double>(port.code_max())));
 }
 
-double RslSensorModel::dbm_from_adc_code(uint16_t code) {
-  return (aa::hal::kRslAdcMinCdbm +
-          static_cast<double>(code) * aa::hal::kRslAdcSpanCdbm / aa::hal::kRslAdcCodeMax) /
-         100.0;
+double RslSensorModel::dbm_from_adc_code(uint16_t code, const RslPortParams& port) {
+  const double volts = static_cast<double>(code) * port.adc_full_scale_v / port.code_max();
+  return port.zero_dbm + volts * 1000.0 / port.slope_mv_per_db;
 }
 
 }  // namespace aa::plant

@@ -15,8 +15,10 @@ struct FieldSource {
   const char* unit;        // the shown unit
 };
 
+// The planned RSL against the levels the ADC's span covers.
 constexpr const char* kPlannedRsl =
-    "link.distance_km, link.tx_power_dbm, link.frequency_ghz, antenna.diameter_m, link.far_diameter_m";
+    "link.distance_km, link.tx_power_dbm, link.frequency_ghz, antenna.diameter_m, link.far_diameter_m, "
+    "rsl.adc_slope_mv_per_db, rsl.adc_zero_dbm, rsl.adc_full_scale_v";
 // The reading's range against the planned RSL (the expected level).
 constexpr const char* kRangeMin =
     "rsl.min_dbm, link.distance_km, link.tx_power_dbm, link.frequency_ghz, antenna.diameter_m, link.far_diameter_m";
@@ -34,6 +36,13 @@ constexpr FieldSource kSources[] = {
     {"align.soft_limit_mdeg", "mount.soft_limit_deg", "soft limit", 1000, "deg"},
     {"rsl.expected_rsl_cdbm", kPlannedRsl, "planned RSL", 100, "dBm"},
     {"rsl.stale_ms", "rsl.update_hz", "stale-reading time", 1000, "s"},
+    {"rsl.adc.full_scale_uv", "rsl.adc_full_scale_v", "ADC full scale", 1e6, "V"},
+    {"rsl.adc.bits", "rsl.adc_bits", "ADC resolution", 1, "bit"},
+    {"rsl.adc.slope_uv_per_db", "rsl.adc_slope_mv_per_db", "test-port slope", 1000, "mV/dB"},
+    {"rsl.adc.zero_cdbm", "rsl.adc_zero_dbm", "test port's 0 V level", 100, "dBm"},
+    {"rsl.adc.attenuator_cdb", "rsl.attenuator_db", "attenuator step", 100, "dB"},
+    {"rsl.adc.attenuator_on_cdbm", "rsl.attenuator_on_dbm", "attenuator switch-in level", 100, "dBm"},
+    {"rsl.adc.attenuator_off_cdbm", "rsl.attenuator_off_dbm, rsl.attenuator_on_dbm", "attenuator switch-out level", 100, "dBm"},
     {"faults.rsl_range_min_cdbm", kRangeMin, "bottom of the RSL reading's range", 100, "dBm"},
     {"faults.rsl_range_max_cdbm", kRangeMax, "top of the RSL reading's range", 100, "dBm"},
     {"faults.rsl_stuck_ms", "rsl.update_hz", "stuck-reading time", 1000, "s"},

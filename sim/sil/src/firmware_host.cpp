@@ -56,6 +56,16 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.relay.bounce_ms = ms_ceil(scenario.relay.bounce_s);
   // The ODU's reading from its datasheet: its range, and whether it has noise
   // at all (without, a stuck reading cannot be told from a steady link).
+  // The test port's nominal mapping: the firmware knows the data sheet's
+  // slope, not the unit's true one (rsl.slope_error_pct).
+  const plant::RslPortParams& port = scenario.rsl.port;
+  config.rsl.adc.full_scale_uv = static_cast<uint32_t>(std::lround(port.adc_full_scale_v * 1e6));
+  config.rsl.adc.bits = static_cast<uint8_t>(port.adc_bits);
+  config.rsl.adc.slope_uv_per_db = static_cast<int32_t>(std::lround(port.slope_mv_per_db * 1000.0));
+  config.rsl.adc.zero_cdbm = static_cast<int32_t>(std::lround(port.zero_dbm * 100.0));
+  config.rsl.adc.attenuator_cdb = static_cast<int32_t>(std::lround(port.attenuator_db * 100.0));
+  config.rsl.adc.attenuator_on_cdbm = static_cast<int32_t>(std::lround(port.attenuator_on_dbm * 100.0));
+  config.rsl.adc.attenuator_off_cdbm = static_cast<int32_t>(std::lround(port.attenuator_off_dbm * 100.0));
   config.faults.rsl_range_min_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.min_dbm * 100.0));
   config.faults.rsl_range_max_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.max_dbm * 100.0));
   if (scenario.rsl.noise_db_rms == 0.0) config.faults.rsl_stuck_ms = 0;

@@ -98,6 +98,22 @@ KeyBinding number(std::string key, T& field, double lo, double hi, std::string u
   return b;
 }
 
+// A number of either sign whose magnitude lies in [min_magnitude, max_magnitude].
+KeyBinding signed_number(std::string key, double& field, double min_magnitude, double max_magnitude, std::string unit,
+                         std::string meaning) {
+  KeyBinding b = number(key, field, -max_magnitude, max_magnitude, unit, meaning);
+  b.meaning = meaning + " (" + format_number(-max_magnitude) + " .. " + format_number(max_magnitude) + ", |x| >= " +
+              format_number(min_magnitude) + ")";
+  b.assign = [&field, key, min_magnitude, max_magnitude, unit](const toml::node& node, const Where& where) {
+    const double value = read_number(node, where, key, -max_magnitude, max_magnitude, unit);
+    if (std::abs(value) < min_magnitude) {
+      fail(where, key, format_number(value) + " is smaller in magnitude than " + format_number(min_magnitude) + " " + unit);
+    }
+    field = value;
+  };
+  return b;
+}
+
 template <typename E>
 KeyBinding choice(std::string key, E& field, std::vector<std::pair<std::string, E>> names,
                   std::string meaning) {
@@ -173,6 +189,17 @@ std::vector<KeyBinding> bindings(ScenarioConfig& c) {
   k.push_back(number("rsl.min_dbm", c.rsl.min_dbm, -110, -60, "dBm", "lower end of the detector range"));
   k.push_back(number("rsl.max_dbm", c.rsl.max_dbm, -30, -10, "dBm", "upper end of the detector range (above the planned RSL)"));
   k.push_back(number("rsl.update_hz", c.rsl.update_hz, 1, 1000, "Hz", "new readings per second"));
+  // The ODU's test port and the ADC (aa/hal/rsl_adc.hpp): the firmware is configured with the nominal mapping.
+  plant::RslPortParams& port = c.rsl.port;
+  k.push_back(number("rsl.adc_full_scale_v", port.adc_full_scale_v, 0.5, 10, "V", "ADC input at its top code"));
+  k.push_back(number("rsl.adc_bits", port.adc_bits, 8, 16, "bit", "ADC resolution"));
+  k.push_back(signed_number("rsl.adc_slope_mv_per_db", port.slope_mv_per_db, 1, 200, "mV/dB",
+                            "test-port slope (negative: inverted); the planned RSL must fall inside the ADC's span"));
+  k.push_back(number("rsl.adc_zero_dbm", port.zero_dbm, -300, 300, "dBm", "level at which the test port reads 0 V"));
+  k.push_back(number("rsl.attenuator_db", port.attenuator_db, 0, 30, "dB", "ODU attenuator step in front of the detector (0: none)"));
+  k.push_back(number("rsl.attenuator_on_dbm", port.attenuator_on_dbm, -99, 0, "dBm", "the attenuator switches in above this level"));
+  k.push_back(number("rsl.attenuator_off_dbm", port.attenuator_off_dbm, -100, -1, "dBm", "and out below this one (< on)"));
+  k.push_back(number("rsl.slope_error_pct", port.slope_error_pct, -10, 10, "%", "true slope against the nominal (the firmware's), about mid-scale"));
 
   k.push_back(number("motors.supply_v", c.supply_v, 1, 48, "V", "driver supply (saturation of the drive)"));
   add_motor_keys(k, "motors.h", c.motor_h);
@@ -555,6 +582,10 @@ void validate(const ScenarioConfig& config) {
     fail({config.source}, "mount.hard_stop_deg", "must be beyond mount.limit_switch_deg");
   }
   if (config.rsl.min_dbm >= config.rsl.max_dbm) fail({config.source}, "rsl.min_dbm", "must be below rsl.max_dbm");
+  const plant::RslPortParams& port = config.rsl.port;
+  if (port.attenuator_db > 0 && port.attenuator_off_dbm >= port.attenuator_on_dbm) {
+    fail({config.source}, "rsl.attenuator_off_dbm", "must be below rsl.attenuator_on_dbm (hysteresis)");
+  }
   if (config.mount.soft_limit_deg >= config.mount.travel.limit_switch_deg) {
     fail({config.source}, "mount.soft_limit_deg", "must be inside mount.limit_switch_deg");
   }

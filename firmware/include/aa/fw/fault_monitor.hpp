@@ -156,8 +156,10 @@ class FaultMonitor {
   void boot(hal::ResetCause cause, uint32_t now_ticks);
   // Every servo tick.
   void update(const MotionSense& sense, uint32_t now_ticks);
-  // Every RSL task run, after RslMonitor::update with the same read.
-  void update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, uint32_t now_ticks);
+  // Every RSL task run, after RslMonitor::update with the same read: its
+  // status and its latest level (the sample's, under the configured mapping).
+  void update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, int32_t sample_cdbm,
+                  uint32_t now_ticks);
 
   // CLEAR_FAULT: clears the latched faults. nullptr when done, else why not
   // (nothing latched, or a cause that can be seen at rest persists:

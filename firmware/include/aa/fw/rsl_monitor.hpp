@@ -10,10 +10,34 @@
 //   const hal::Status read = board.rsl.read(sample);
 //   monitor.update(sample, read);
 //
-// Conversion (rsl_cdbm_from_code): the HAL mapping rounded to the nearest
-// centi-dB, rsl = kRslAdcMinCdbm + round(code * kRslAdcSpanCdbm / kRslAdcCodeMax).
-// 4095 is odd, so there are no ties: |error| < 0.5 cdB against the exact
-// mapping. Code 0 -> -11000, 1 -> -10998, 2048 -> -5999, 4095 -> -1000 cdBm.
+// Conversion (port_cdbm_from_code): the configured nominal mapping
+// (Config::adc, aa/hal/rsl_adc.hpp) inverted in integers, rounded to the
+// nearest centi-dB (ties away from zero):
+//   port [cdBm] = zero_cdbm + round(code * full_scale_uv * 100 / (slope_uv_per_db * code_max))
+// int64 throughout: |code * full_scale_uv * 100| <= 65535 * 1e7 * 100 < 2^46 and
+// |slope * code_max| <= 2e5 * 65535 < 2^34, so nothing overflows; the result is
+// saturated to kRslLevelMinCdbm .. kRslLevelMaxCdbm (-200 .. +50 dBm), which
+// keeps the filter's int32 running sum in range (64 * 20000 < 2^31). |error| <=
+// 0.5 cdB against the exact mapping. The default mapping (rsl_cdbm_from_code):
+// code 0 -> -11000, 1 -> -10998, 2048 -> -5999, 4095 -> -1000 cdBm (4095 is
+// odd: no ties).
+//
+// Attenuator (Config::adc.attenuator_cdb > 0): the level is the port's plus
+// the step while the attenuator is in. The monitor cannot see the switch; it
+// tracks it from what the physics allows, per new sample (p its port level,
+// L_prev the filtered level before it, tolerance step / 3 for the reading's
+// noise: 3.3 dB, over 3 sigma of a 1 dB rms reading):
+//   1. p > on + tolerance: in (with it out the port never reads above on);
+//      p < off - step - tolerance: out (with it in, never below off - step).
+//   2. A jump by the step at a switch level: out, L_prev >= on - tolerance and
+//      p within the tolerance of L_prev - step: it switched in; in, L_prev <=
+//      off + tolerance and p within the tolerance of L_prev: it switched out.
+//   3. The first sample between those bounds: the state whose level lies
+//      nearer the expected RSL. Otherwise the state stands.
+// So a switch never reaches the filter as a step. A real change of the link
+// by the step in one sample, at the switch level and in the switch's
+// direction, cannot be told from it (the level stays off by the step until
+// rule 1 applies).
 //
 // New samples: a sample is new when its seq differs from the last one taken
 // (wrap-safe). The first sample is taken unless its seq is 0: both ports count
@@ -38,11 +62,12 @@
 //
 // Status, precedence from the top (valid() == (status() == ok)):
 //   read_error  the read of this update failed (io_error, or a code above
-//               kRslAdcCodeMax); the sample is ignored. no_data is no error:
-//               it is a read without a new conversion.
+//               the mapping's code_max); the sample is ignored. no_data is no
+//               error: it is a read without a new conversion.
 //   stale       no new sample for more than stale_ms (or none yet).
-//   rail_low    the latest sample is code 0: the level is at or below -110 dBm.
-//   rail_high   the latest sample is code 4095: at or above -10 dBm.
+//   rail_low    the latest sample is the rail at the bottom of the range (code
+//               0, or code_max for an inverted slope; default: <= -110 dBm).
+//   rail_high   the latest sample is the other rail (default: code 4095, >= -10 dBm).
 //   ok
 // Rail samples enter the filter and the average with the rail value: a bound
 // on the true level, so a lost link (rail_low) still raises the alarm.
@@ -85,22 +110,33 @@
 
 namespace aa::fw {
 
-inline constexpr int32_t kRslAdcMaxCdbm = hal::kRslAdcMinCdbm + hal::kRslAdcSpanCdbm;  // -1000
+inline constexpr int32_t kRslAdcMaxCdbm = hal::kRslAdcMinCdbm + hal::kRslAdcSpanCdbm;  // -1000, default mapping
+inline constexpr int32_t kRslLevelMinCdbm = -20'000;  // saturation of a converted level
+inline constexpr int32_t kRslLevelMaxCdbm = 5'000;
 
-// The HAL mapping rounded to nearest (see above); codes above
-// kRslAdcCodeMax read as kRslAdcCodeMax.
-constexpr int32_t rsl_cdbm_from_code(uint16_t code) {
-  const uint32_t c = code > hal::kRslAdcCodeMax ? uint32_t{hal::kRslAdcCodeMax} : uint32_t{code};
-  const uint32_t span = static_cast<uint32_t>(hal::kRslAdcSpanCdbm);
-  const uint32_t offset = (c * span + hal::kRslAdcCodeMax / 2u) / hal::kRslAdcCodeMax;  // <= 10000
-  return hal::kRslAdcMinCdbm + static_cast<int32_t>(offset);
+// The port level of code under mapping m, cdBm (see above); codes above
+// code_max read as code_max. m must pass RslMonitor::check_config (a zero
+// slope reads as the zero level).
+constexpr int32_t port_cdbm_from_code(uint16_t code, const hal::RslAdcMapping& m) {
+  const int64_t c = code > m.code_max() ? int64_t{m.code_max()} : int64_t{code};
+  const int64_t num = c * m.full_scale_uv * 100;
+  const int64_t den = int64_t{m.slope_uv_per_db} * m.code_max();
+  if (den == 0) return m.zero_cdbm;
+  const int64_t half = (den < 0 ? -den : den) / 2;
+  // round(num / den), ties away from zero (num >= 0).
+  const int64_t q = den > 0 ? (num + half) / den : -((num + half) / -den);
+  const int64_t level = m.zero_cdbm + q;
+  return static_cast<int32_t>(level < kRslLevelMinCdbm ? kRslLevelMinCdbm : level > kRslLevelMaxCdbm ? kRslLevelMaxCdbm : level);
 }
+
+// The default mapping (hal::RslAdcMapping{}: code 0 .. 4095 over -110 .. -10 dBm).
+constexpr int32_t rsl_cdbm_from_code(uint16_t code) { return port_cdbm_from_code(code, hal::RslAdcMapping{}); }
 
 enum class RslStatus : uint8_t {
   ok,          // fresh, in range, read fine
   stale,       // no new sample for more than stale_ms (or none yet)
-  rail_low,    // latest sample at code 0: level <= -110 dBm
-  rail_high,   // latest sample at code 4095: level >= -10 dBm
+  rail_low,    // latest sample at the rail of the range's bottom (default: code 0, <= -110 dBm)
+  rail_high,   // latest sample at the rail of its top (default: code 4095, >= -10 dBm)
   read_error,  // this update's read failed
 };
 
@@ -119,9 +155,14 @@ class RslMonitor {
   struct Config {
     /** Rate of update() calls, Hz; 1 .. 100000 (the supervisor's rate). */
     uint32_t tick_hz = 100;
+    /** The RSL ADC's nominal mapping (aa/hal/rsl_adc.hpp): the test port's
+        slope and zero, the ADC's full scale and bits, the attenuator. Ranges
+        per field there; with an attenuator, off < on. */
+    hal::RslAdcMapping adc{};
     /** The link plan's calculated RSL at alignment, cdBm; the alarm refers to it.
-        threshold and clear level (below) must lie strictly inside the ADC range
-        (-11000, -1000), so that the alarm can be both raised and cleared. */
+        threshold and clear level (below) must lie strictly inside the range the
+        mapping covers (range_low_cdbm() .. range_high_cdbm(); default
+        (-11000, -1000)), so that the alarm can be both raised and cleared. */
     int32_t expected_rsl_cdbm = -4000;
     /** Alarm when filtered < expected - margin, cdB; 1 .. 10000 (default 3 dB). */
     int32_t alarm_margin_cdb = 300;
@@ -170,6 +211,12 @@ class RslMonitor {
   int32_t threshold_cdbm() const { return config_.expected_rsl_cdbm - config_.alarm_margin_cdb; }
   int32_t clear_cdbm() const { return threshold_cdbm() + config_.hysteresis_cdb; }
   const Config& config() const { return config_; }
+  // The levels the ADC covers under the mapping: its two rails, the top one
+  // raised by the attenuator's step when there is one (cdBm).
+  static int32_t range_low_cdbm(const hal::RslAdcMapping& m);
+  static int32_t range_high_cdbm(const hal::RslAdcMapping& m);
+  // The attenuator is believed in (see above); false without one.
+  bool attenuator_in() const { return attenuator_in_; }
 
   // New samples taken since configure() (saturating).
   uint32_t sample_count() const { return sample_count_; }
@@ -193,6 +240,7 @@ class RslMonitor {
  private:
   void restart_filter();
   void take(uint32_t seq, int32_t cdbm, RslStatus sample_status);
+  int32_t level_from_port(int32_t port_cdbm);
   void evaluate_alarm();
 
   // hold_ms in ticks, rounded up (hold_ms is a minimum); <= 6e7.
@@ -216,9 +264,10 @@ class RslMonitor {
   std::array<int32_t, kMaxWindowSamples> window_{};
   std::size_t window_next_ = 0;
   std::size_t window_fill_ = 0;
-  int32_t window_sum_ = 0;  // |.| <= 64 * 11000
+  int32_t window_sum_ = 0;  // |.| <= 64 * 20000 (levels saturate at kRslLevelMinCdbm)
 
   int32_t latest_cdbm_ = hal::kRslAdcMinCdbm;
+  bool attenuator_in_ = false;
   int32_t filtered_cdbm_ = hal::kRslAdcMinCdbm;
   bool have_filtered_ = false;
   RslStatus status_ = RslStatus::stale;
