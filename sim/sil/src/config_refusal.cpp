@@ -25,8 +25,6 @@ constexpr const char* kRangeMin =
 constexpr const char* kRangeMax =
     "rsl.max_dbm, link.distance_km, link.tx_power_dbm, link.frequency_ghz, antenna.diameter_m, link.far_diameter_m";
 constexpr const char* kBeam = "antenna.diameter_m, link.frequency_ghz, antenna.taper_p";
-constexpr const char* kMotorH = "motors.h.* (the identified model)";
-constexpr const char* kMotorV = "motors.v.* (the identified model)";
 
 constexpr FieldSource kSources[] = {
     {"align.beamwidth_mdeg", kBeam, "beamwidth", 1000, "deg"},
@@ -51,18 +49,13 @@ constexpr FieldSource kSources[] = {
     {"relay.release_ms", "relay.release_s", "relay release time", 1000, "s"},
     {"relay.bounce_ms", "relay.bounce_s", "relay bounce time", 1000, "s"},
     {"firmware.supply_v", "motors.supply_v", "supply", 1, "V"},
-    {"servo[0].encoder.counts_per_motor_rev", "encoders.h_counts_per_rev", "encoder counts per motor turn", 1, "counts"},
-    {"servo[1].encoder.counts_per_motor_rev", "encoders.v_counts_per_rev", "encoder counts per motor turn", 1, "counts"},
-    {"servo[0].encoder.gear_motor_teeth", "motors.h.gear_motor_teeth", "motor gear", 1, "teeth"},
-    {"servo[1].encoder.gear_motor_teeth", "motors.v.gear_motor_teeth", "motor gear", 1, "teeth"},
-    {"servo[0].encoder.gear_load_teeth", "motors.h.gear_load_teeth", "load gear", 1, "teeth"},
-    {"servo[1].encoder.gear_load_teeth", "motors.v.gear_load_teeth", "load gear", 1, "teeth"},
-    {"servo[0].soft_limit_deg", "mount.soft_limit_deg", "soft limit", 1, "deg"},
-    {"servo[1].soft_limit_deg", "mount.soft_limit_deg", "soft limit", 1, "deg"},
-    {"servo[0].trajectory", kMotorH, "horizontal axis model", 1, ""},
-    {"servo[1].trajectory", kMotorV, "vertical axis model", 1, ""},
-    {"servo[0].pid", kMotorH, "horizontal servo gains", 1, ""},
-    {"servo[1].pid", kMotorV, "vertical servo gains", 1, ""},
+    // Either axis: {axis} is h or v.
+    {"servo[*].encoder.counts_per_motor_rev", "encoders.{axis}_counts_per_rev", "encoder counts per motor turn", 1, "counts"},
+    {"servo[*].encoder.gear_motor_teeth", "motors.{axis}.gear_motor_teeth", "motor gear", 1, "teeth"},
+    {"servo[*].encoder.gear_load_teeth", "motors.{axis}.gear_load_teeth", "load gear", 1, "teeth"},
+    {"servo[*].soft_limit_deg", "mount.soft_limit_deg", "soft limit", 1, "deg"},
+    {"servo[*].trajectory", "motors.{axis}.* (the identified model)", "axis model", 1, ""},
+    {"servo[*].pid", "motors.{axis}.* (the identified model)", "servo gains", 1, ""},
 };
 
 std::string shown(int64_t value, double per_unit, const char* unit) {
@@ -74,12 +67,18 @@ std::string shown(int64_t value, double per_unit, const char* unit) {
 }  // namespace
 
 std::string scenario_refusal(const fw::ConfigError& error) {
-  const std::string field = std::string(error.part != nullptr ? error.part : "?") + "." + error.field;
+  const std::string part = error.part != nullptr ? error.part : "?";
+  const std::string field = part + "." + error.field;
+  // servo[0] is the horizontal axis (keys .h), servo[1] the vertical one (.v).
+  const bool servo = part == "servo[0]" || part == "servo[1]";
+  const std::string lookup = servo ? std::string("servo[*].") + error.field : field;
   FieldSource source{field, "the firmware configuration derived from the scenario", nullptr, 1, ""};
   for (const FieldSource& s : kSources) {
-    if (s.field == field) source = s;
+    if (s.field == lookup) source = s;
   }
-  std::string text = std::string(source.keys) + ": " + (source.name != nullptr ? source.name : field.c_str());
+  std::string keys = source.keys;
+  if (const auto at = keys.find("{axis}"); at != std::string::npos) keys.replace(at, 6, part == "servo[0]" ? "h" : "v");
+  std::string text = keys + ": " + (source.name != nullptr ? source.name : field.c_str());
   if (error.numeric) text += " " + shown(error.value, source.per_unit, source.unit);
   text += std::string(" ") + error.reason;
   if (error.numeric) text += " " + shown(error.limit, source.per_unit, source.unit);
