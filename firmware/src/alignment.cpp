@@ -25,7 +25,7 @@ ConfigError AlignmentSupervisor::check_config(const Config& c) {
        // The angle history must reach back over the reading's lag: ms_to_ticks(lag) <= kHistory - 1.
        check(uint64_t{c.rsl_lag_ms} * c.tick_hz > (kHistory - 1) * 1000, "rsl_lag_ms",
              "is longer than the firmware's angle history holds, at most", c.rsl_lag_ms,
-             static_cast<int64_t>((kHistory - 1) * 1000 / std::max<uint32_t>(c.tick_hz, 1))),
+             static_cast<uint32_t>((kHistory - 1) * 1000 / std::max<uint32_t>(c.tick_hz, 1))),
        check_range("max_peak_rounds", c.max_peak_rounds, 1, UINT32_MAX), check_range("average_ms", c.average_ms, 1, UINT32_MAX)});
 }
 

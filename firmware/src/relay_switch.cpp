@@ -67,7 +67,7 @@ ConfigError RelaySwitch::check_config(const Config& c) {
        check_range("min_dwell_ms", c.min_dwell_ms, 0, kMaxDurationMs),
        check_range("stop_rate_counts_per_s", c.stop_rate_counts_per_s, 0, kMaxStopRateCountsPerS),
        check(stop_threshold_counts < 1, "stop_rate_counts_per_s", "allows less than one count in stop_window_ms, at least",
-             c.stop_rate_counts_per_s, (999 + int64_t{c.stop_window_ms}) / std::max<uint32_t>(c.stop_window_ms, 1)),
+             c.stop_rate_counts_per_s, (999u + c.stop_window_ms) / std::max<uint32_t>(c.stop_window_ms, 1)),
        check_range("stable_reads", c.stable_reads, 1, ms_to_ticks(c.settle_margin_ms, c.tick_hz) + 1u)});
 }
 

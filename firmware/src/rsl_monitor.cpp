@@ -74,7 +74,7 @@ ConfigError RslMonitor::check_config(const Config& c) {
                                        // at least one tick period
                                        check(uint64_t{c.stale_ms} * c.tick_hz < 1000u, "stale_ms",
                                              "is shorter than one tick of the monitor", c.stale_ms,
-                                             (999 + int64_t{c.tick_hz}) / std::max<uint32_t>(c.tick_hz, 1))});
+                                             (999u + c.tick_hz) / std::max<uint32_t>(c.tick_hz, 1))});
   if (!own.ok()) return own;
   const ConfigError mapping = check_mapping(c.adc);
   return mapping.ok() ? check_levels(c.adc, c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms) : mapping;

@@ -4,6 +4,7 @@
 // knows where each field came from and says so in its own terms.
 #include <cstdint>
 #include <initializer_list>
+#include <type_traits>
 
 namespace aa::fw {
 
@@ -11,23 +12,38 @@ struct ConfigError {
   const char* part = nullptr;    // the FirmwareConfig member ("align", "rsl"); set by Firmware::init
   const char* field = nullptr;   // the refused field of that part ("beamwidth_mdeg"); nullptr: accepted
   const char* reason = nullptr;  // reads after the value: "is below the firmware's minimum"
-  int64_t value = 0;             // the field's value, in the field's unit
-  int64_t limit = 0;             // the bound it broke, in the same unit
+  int32_t value = 0;             // the field's value, in the field's unit (saturated to int32)
+  int32_t limit = 0;             // the bound it broke, in the same unit (saturated to int32)
   bool numeric = true;           // value and limit mean something (else the reason stands alone)
 
   constexpr bool ok() const { return field == nullptr; }
 };
 
-// lo <= value <= hi, or the error naming the bound.
-constexpr ConfigError check_range(const char* field, int64_t value, int64_t lo, int64_t hi) {
-  if (value < lo) return {nullptr, field, "is below the firmware's minimum", value, lo};
-  if (value > hi) return {nullptr, field, "is above the firmware's maximum", value, hi};
+// A value or bound as reported, saturated to int32. Everything here stays in
+// 32 bits: the Cortex-M4 build would move 64-bit arguments through VFP
+// registers, and the firmware has no floating point.
+template <typename T>
+constexpr int32_t reported(T x) {
+  static_assert(sizeof(T) <= 4, "fields and bounds are 32-bit");
+  if constexpr (std::is_unsigned_v<T> && sizeof(T) == 4) {
+    return x > static_cast<T>(INT32_MAX) ? INT32_MAX : static_cast<int32_t>(x);
+  } else {
+    return static_cast<int32_t>(x);
+  }
+}
+
+// lo <= value <= hi (compared in the field's type), or the error naming the bound.
+template <typename T>
+constexpr ConfigError check_range(const char* field, T value, std::type_identity_t<T> lo, std::type_identity_t<T> hi) {
+  if (value < lo) return {nullptr, field, "is below the firmware's minimum", reported(value), reported(lo)};
+  if (value > hi) return {nullptr, field, "is above the firmware's maximum", reported(value), reported(hi)};
   return {};
 }
 
 // The error when refused (reason and limit as given), else none.
-constexpr ConfigError check(bool refused, const char* field, const char* reason, int64_t value, int64_t limit) {
-  return refused ? ConfigError{nullptr, field, reason, value, limit} : ConfigError{};
+template <typename V, typename L>
+constexpr ConfigError check(bool refused, const char* field, const char* reason, V value, L limit) {
+  return refused ? ConfigError{nullptr, field, reason, reported(value), reported(limit)} : ConfigError{};
 }
 
 // Refused for a reason that names no bound.
