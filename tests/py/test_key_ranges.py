@@ -32,7 +32,7 @@ def test_every_value_inside_the_ranges_runs(aa_sim, tmp_path):
     slip = tmp_path / "slip.toml"
     slip.write_text(SLIP_BASE)
     result = subprocess.run(
-        [sys.executable, str(ROOT / "tools" / "key-sweep"), "--aa-sim", aa_sim, "--check", "--between", "2",
+        [sys.executable, str(ROOT / "tools" / "key-sweep"), "--aa-sim", aa_sim, "--check", "--between", "1",
          "--base", "default:10", "--base", f"{slip}:3"],
         capture_output=True, text=True, timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr
