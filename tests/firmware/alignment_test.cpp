@@ -240,7 +240,10 @@ TEST(Alignment, ALostBeamIsFoundBySearching) {
   rig.peak_mdeg[0] = -4200;  // 4.2 deg: far outside the beam (the parabola stands for its main lobe)
   rig.peak_mdeg[1] = 1500;
   rig.run_s(200);
-  EXPECT_EQ(rig.events.front(), "monitor>acquire");
+  // Deep and sudden: the shape probe finds no main beam where the mount points, then the search.
+  ASSERT_GE(rig.events.size(), 2u);
+  EXPECT_EQ(rig.events[0], "monitor>verify");
+  EXPECT_EQ(rig.events[1], "verify>acquire");
   EXPECT_NE(std::find(rig.events.begin(), rig.events.end(), "acquire>peak"), rig.events.end());
   EXPECT_EQ(rig.supervisor.mode(), AlignMode::monitor);
   EXPECT_GT(rig.rsl_dbm(), kExpectedDbm - 0.2);

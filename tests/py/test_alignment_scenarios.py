@@ -107,8 +107,10 @@ def test_power_loss_during_search_resumes_from_nv_and_realigns(aa_sim, tmp_path)
     s, events, _, stdout = run_scenario(aa_sim, tmp_path, "power_loss")
     why = f"\n{figures(s, 'outcome', 'realign_time_s', 'final_loss_db', 'searches', 'hard_stop_contacts')}\n{timeline(events)}"
     assert "power loss for 3.0 s" in stdout
-    # Before the power loss: the slip (8, -3) deg loses the beam and the firmware searches.
-    assert events and events[0][1:3] == ("monitor", "acquire") and 20.0 < events[0][0] < 25.0, why
+    # Before the power loss: the slip (8, -3) deg loses the beam; the shape probe finds no
+    # main beam where the mount points, and the firmware searches.
+    assert [e[1:3] for e in events[:2]] == [("monitor", "verify"), ("verify", "acquire")], why
+    assert 20.0 < events[0][0] < 25.0 and events[1][0] < 33.0, why
     # After the restart at 33 s it reports the brownout and holds the brake for 0.5 s (a fault
     # that clears itself), then comes up watching and sees the link still down. A restart far
     # below the reference may be a deep fade as well as a lost beam: it probes the beam's shape

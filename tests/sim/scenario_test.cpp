@@ -39,9 +39,8 @@ TEST(Scenario, FarEndKeysAndFarSlip) {
   ASSERT_EQ(config.events.size(), 1u);
   EXPECT_EQ(config.events[0].kind, EventKind::far_slip);
   EXPECT_DOUBLE_EQ(config.events[0].az_deg, 1.5);
-  // A far dish with no main lobe at the frequency names its key.
-  EXPECT_EQ(error_of("[link]\nfrequency_ghz = 1\nfar_diameter_m = 0.05\n"),
-            "bad.toml: link.far_diameter_m: 0.05 m is too small a dish for link.frequency_ghz = 1 (no main lobe in front of it)");
+  // A far dish outside the served sizes names its key and the range.
+  EXPECT_EQ(error_of("[link]\nfar_diameter_m = 0.05\n"), "bad.toml:2: link.far_diameter_m: 0.05 is out of range [0.2, 1.8] m");
 }
 
 TEST(Scenario, TablesSetTheirFields) {
@@ -96,7 +95,7 @@ TEST(Scenario, WrongTypeIsAnError) {
 
 TEST(Scenario, OutOfRangeValuesAreErrors) {
   EXPECT_EQ(error_of("[link]\ndistance_km = -2\n"),
-            "bad.toml:2: link.distance_km: -2 is out of range [0.01, 200] km");
+            "bad.toml:2: link.distance_km: -2 is out of range [0.5, 200] km");
   EXPECT_NE(error_of("[rsl]\nnoise_db_rms = nan\n").find("must be finite"), std::string::npos);
 }
 

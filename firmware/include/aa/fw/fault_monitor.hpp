@@ -38,6 +38,7 @@
 #include <cstdint>
 
 #include "aa/fw/axis_servo.hpp"
+#include "aa/fw/config_error.hpp"
 #include "aa/fw/relay_switch.hpp"
 #include "aa/fw/rsl_monitor.hpp"
 #include "aa/hal/relay.hpp"
@@ -149,12 +150,16 @@ class FaultMonitor {
 
   // out_of_range on a nonsense config (nothing changes).
   hal::Status configure(const Config& config, const AxisLimits (&axes)[hal::kAxisCount]);
+  // The rule config (or an axis' limits) breaks first, or none.
+  static ConfigError check_config(const Config& config, const AxisLimits (&axes)[hal::kAxisCount]);
   // Once, at start-up: a brownout or watchdog reset is a fault of its own.
   void boot(hal::ResetCause cause, uint32_t now_ticks);
   // Every servo tick.
   void update(const MotionSense& sense, uint32_t now_ticks);
-  // Every RSL task run, after RslMonitor::update with the same read.
-  void update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, uint32_t now_ticks);
+  // Every RSL task run, after RslMonitor::update with the same read: its
+  // status and its latest level (the sample's, under the configured mapping).
+  void update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, int32_t sample_cdbm,
+                  uint32_t now_ticks);
 
   // CLEAR_FAULT: clears the latched faults. nullptr when done, else why not
   // (nothing latched, or a cause that can be seen at rest persists:
