@@ -70,9 +70,13 @@ AlignmentSupervisor::Derived AlignmentSupervisor::derive() const {
   // 1.22 sigma_L / 2d; for 3 rms below the needed slope each level's mean
   // needs sigma_L <= 379 473 / HPBW x 2 HPBW / 15 000 / 3.67 = 13.8 cdB,
   // whatever the beamwidth.
-  d.slope_probe_mdeg = static_cast<int32_t>(std::max<int64_t>(hpbw / 15, 2));
+  // A noisier reading than 0.3 dB gets a wider probe, up to 4 x (HPBW / 3.75,
+  // 0.85 dB at the sides): the readings needed fall with its square, so a
+  // 1.5 dB reading at a few Hz probes in seconds rather than minutes.
+  const int64_t widen = std::clamp<int64_t>(sigma / 30, 1, 4);
+  d.slope_probe_mdeg = static_cast<int32_t>(std::max<int64_t>(hpbw * widen / 15, 2));
   d.slope_needed_cdb_per_deg = static_cast<int32_t>(379473 / hpbw);
-  d.slope_probe_samples = samples_for(sigma, 13);
+  d.slope_probe_samples = samples_for(sigma, 13 * widen);
   // Shape probe: the offset where the main beam loses shape_drop (1 dB, or two
   // resolution steps of a coarse reading): d = HPBW sqrt(drop / 12 dB). The
   // drop (centre mean - sides mean) has the rms sigma_L; sigma_L <= drop / 10
@@ -182,7 +186,9 @@ bool AlignmentSupervisor::probe_step(int32_t& average_cdbm, uint32_t samples) {
   ++step_ticks_;
   switch (step_) {
     case Step::moving:
-      if (!motion_.moving()) {
+      // Settling into its window (within 0.01 deg) is as good as there: the
+      // dwell's own settle time covers the rest.
+      if (!motion_.moving() || motion_.settling()) {
         step_ = Step::settling;
         step_ticks_ = 0;
       }
@@ -246,7 +252,7 @@ void AlignmentSupervisor::update_monitor() {
   }
   const StepVerdict verdict = step_detected();
   const bool sudden = verdict.step;
-  if (!rsl_.alarm()) ratchet_reference();
+  ratchet_reference();
   if (!rsl_.alarm()) beyond_mount_ = false;
   if (fade_) {
     if (!rsl_.alarm()) fade_ = false;  // the level is back: the fade is over
@@ -263,6 +269,7 @@ void AlignmentSupervisor::update_monitor() {
   const bool just_started = level_count_ < kLevels;
   const bool deep = rsl_.drop_cdb() > config_.in_lobe_drop_cdb;
   sudden_start_ = sudden;
+  started_far_below_ = just_started && deep;
   trigger_level_cdbm_ = filtered;
   if (deep && (just_started || sudden)) {
     ++alignments_;
@@ -285,20 +292,29 @@ void AlignmentSupervisor::update_monitor() {
 void AlignmentSupervisor::ratchet_reference() {
   // Mispointing only ever lowers the level: a link steadily above the
   // reference means the reference is low (a plan below the real link, a
-  // reading with a positive offset, a peak measured in rain). After 5 s above
-  // it by 3 rms of the filtered level (at least 0.5 dB), the lowest level of
-  // that time becomes the reference.
-  const int32_t filtered = rsl_.filtered_cdbm();
-  const int32_t window = static_cast<int32_t>(isqrt(rsl_.config().window_samples));
-  const int32_t margin = std::max<int32_t>(50, 3 * noise_.rms_cdb() / std::max<int32_t>(window, 1));
-  if (motion_.moving() || filtered < rsl_.config().expected_rsl_cdbm + margin) {
+  // reading with a positive offset, a peak measured in rain). Over windows of
+  // 5 s with the mount still, the mean level against the reference: above it
+  // by 3 rms of that mean (sigma / sqrt(readings), at least 0.5 dB), the mean
+  // becomes the reference.
+  if (motion_.moving() || rsl_.alarm()) {
     above_reference_ticks_ = 0;
     return;
   }
-  above_reference_min_cdbm_ = above_reference_ticks_ == 0 ? filtered : std::min(above_reference_min_cdbm_, filtered);
+  if (above_reference_ticks_ == 0) {
+    above_reference_sum_cdbm_ = 0;
+    above_reference_first_sample_ = rsl_.sample_count();
+  }
+  above_reference_sum_cdbm_ += rsl_.filtered_cdbm();
   if (++above_reference_ticks_ < 5 * config_.tick_hz) return;
-  rsl_.set_expected(above_reference_min_cdbm_);
+  const int64_t mean = above_reference_sum_cdbm_ / above_reference_ticks_;
+  const int64_t readings = std::max<int64_t>(1, rsl_.sample_count() - above_reference_first_sample_);
+  const int64_t margin = std::max<int64_t>(50, 3 * noise_.rms_cdb() / static_cast<int64_t>(std::max<uint64_t>(isqrt(static_cast<uint64_t>(readings)), 1)));
   above_reference_ticks_ = 0;
+  if (mean > rsl_.config().expected_rsl_cdbm + margin && rsl_.set_expected(static_cast<int32_t>(mean)) == hal::Status::ok) {
+    reference_measured_ = true;
+  } else if (mean >= rsl_.config().expected_rsl_cdbm - margin) {
+    reference_measured_ = true;  // the link sits at the reference: it is confirmed
+  }
 }
 
 void AlignmentSupervisor::record_level(int32_t filtered_cdbm) {
@@ -431,7 +447,7 @@ void AlignmentSupervisor::update_slope_probe() {
         second_pass_ = true;  // the other axis
         probe_stage_ = ProbeStage::start;
       } else {
-        conclude_on_peak(round_start_cdbm_, "both sides alike: on the peak, the reference measured",
+        conclude_on_peak(round_start_cdbm_, true, "both sides alike: on the peak, the reference measured",
                          "both sides alike: a fade, not chasing it", "both sides alike: on our peak, the loss lies beyond this mount");
       }
       break;
@@ -480,6 +496,14 @@ void AlignmentSupervisor::update_shape_probe() {
       enter(AlignMode::monitor, "the level moved during the probe: looking again once it settles");
       break;
     case Shape::not_main_beam:
+      if (!sudden_start_ && !started_far_below_ && !searching_) {
+        // A slow drop is a fade or a drift; a drift never left the main beam
+        // unnoticed (the alarm is 0.8 dB). No blind search on a slow drop.
+        conclude_on_peak(rsl_.filtered_cdbm(), false, "probe: no main-beam shape, the drop came slowly",
+                         "probe: no main-beam shape, but the drop came slowly: a fade, no blind search",
+                         "probe: no main-beam shape, but the drop came slowly: a fade, no blind search");
+        break;
+      }
       begin_acquire(searching_);
       pending_reason_ = verify_for_ == VerifyFor::peak_end ? "probe: a sidelobe, not the main beam: searching"
                                                            : "probe: not on the main beam: searching";
@@ -496,7 +520,7 @@ void AlignmentSupervisor::update_shape_probe() {
         probe_stage_ = ProbeStage::start;
         break;
       }
-      conclude_on_peak((probe_levels_cdbm_[0] + probe_levels_cdbm_[5]) / 2,
+      conclude_on_peak((probe_levels_cdbm_[0] + probe_levels_cdbm_[5]) / 2, true,
                        "probe: on the main beam's peak, the reference measured",
                        "probe: on the main beam's peak: a fade, not chasing it",
                        "probe: on our own peak after a sudden drop: the loss lies beyond this mount (far end?)");
@@ -546,7 +570,11 @@ void AlignmentSupervisor::begin_sweep(hal::Axis axis, int32_t from_mdeg, int32_t
   fit_.reset(curvature_cdb_per_deg2());
   fit_lowest_cdbm_ = sweep_best_cdbm_ = -20000;
   sweep_best_x_mdeg_ = 0;
-  go_axis(to_mdeg, derived_.sweep_rate_mdeg_s);  // slow enough for the fit's readings
+  // Slow enough for the fit's readings: per beamwidth (derived_), and at
+  // least kSweepReadings over this sweep, whatever its width.
+  const int64_t span_mdeg = abs32(to_mdeg - from_mdeg);
+  const int64_t per_sweep = std::max<int64_t>(1, int64_t{config_.rsl_update_hz} * span_mdeg / kSweepReadings);
+  go_axis(to_mdeg, static_cast<int32_t>(std::min<int64_t>(derived_.sweep_rate_mdeg_s, per_sweep)));
 }
 
 int32_t AlignmentSupervisor::offset_for_drop_mdeg(int32_t drop_cdb) const {
@@ -561,7 +589,9 @@ AlignmentSupervisor::SweepTrend AlignmentSupervisor::sweep_trend() {
   // The filtered level trails the beam by the sensor lag and the filter:
   // until then it still tells how the last move ended, not this sweep.
   // (The supervisor runs once per reading, so the window is that many ticks.)
-  if (++sweep_ticks_ <= ms_to_ticks(config_.rsl_lag_ms) + rsl_.config().window_samples) {
+  // The filter spans window_samples readings: that many update periods.
+  const uint32_t filter_ticks = rsl_.config().window_samples * config_.tick_hz / config_.rsl_update_hz;
+  if (++sweep_ticks_ <= ms_to_ticks(config_.rsl_lag_ms) + filter_ticks) {
     sweep_start_cdbm_ = sweep_max_cdbm_ = level;
     return SweepTrend::undecided;
   }
@@ -675,6 +705,17 @@ void AlignmentSupervisor::update_peak() {
       const bool bracketed = !peak_beyond_[0] && !peak_beyond_[1] && peak_round_ >= 1;
       const bool at_peak = average >= expected - 30 || (bracketed && average >= fitted_peak_cdbm_ - 30);
       ++peak_round_;
+      const bool worse = average < round_start_cdbm_ - kRiseCdb;
+      if (worse && peak_round_ < config_.max_peak_rounds && best_cdbm_ > average + kRiseCdb) {
+        // The round lost level (noise led a fit astray): back to where the best
+        // reading was, and peak again from there. A peak never ends below its start.
+        go(best_q_mdeg_[0], best_q_mdeg_[1]);
+        round_start_cdbm_ = best_cdbm_ - kFallCdb;  // the best was one reading: judge the next round against less
+        axis_ = motion_.connected_axis();
+        second_axis_ = false;
+        stage_ = 5;
+        break;
+      }
       if (main_beam && (!improved || at_peak || peak_round_ >= config_.max_peak_rounds)) {
         if (average >= expected - rsl_.config().alarm_margin_cdb) {
           // Back at the reference, or a real gain: the reference is what the
@@ -683,7 +724,7 @@ void AlignmentSupervisor::update_peak() {
           if (rsl_.set_expected(average) == hal::Status::ok) reference_measured_ = true;
           finish_alignment("aligned on the main beam");
         } else {
-          conclude_on_peak(average, "aligned on the main beam", "on our peak, below the reference: a fade",
+          conclude_on_peak(average, false, "aligned on the main beam", "on our peak, below the reference: a fade",
                            "on our peak after a sudden drop, below the reference: the loss lies beyond this mount");
         }
       } else if ((peak_round_ >= config_.max_peak_rounds || (!improved && !main_beam)) && !shape_rechecked_) {
@@ -706,6 +747,11 @@ void AlignmentSupervisor::update_peak() {
       }
       break;
     }
+    case 5:  // back at the best position of a round that lost level
+      collect_samples(false);
+      if (motion_.moving()) return;
+      stage_ = 0;
+      break;
     default:
       break;
   }
@@ -720,10 +766,12 @@ void AlignmentSupervisor::save_last_good() {
   }
 }
 
-void AlignmentSupervisor::conclude_on_peak(int32_t level_cdbm, const char* at_reference, const char* fade,
+void AlignmentSupervisor::conclude_on_peak(int32_t level_cdbm, bool probed, const char* at_reference, const char* fade,
                                            const char* beyond_reason) {
   const int32_t reference = rsl_.config().expected_rsl_cdbm;
-  const bool commissioning = !reference_measured_ && level_cdbm >= plan_cdbm_ - config_.plan_tolerance_cdb;
+  // Commissioning takes a level below the plan only from a probe that showed
+  // the mount on its peak; a peak round that merely gained nothing is no proof.
+  const bool commissioning = probed && !reference_measured_ && level_cdbm >= plan_cdbm_ - config_.plan_tolerance_cdb;
   if (commissioning || level_cdbm >= reference - rsl_.config().alarm_margin_cdb) {
     if (rsl_.set_expected(level_cdbm) == hal::Status::ok) reference_measured_ = true;
     finish_alignment(at_reference);

@@ -61,7 +61,13 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   // any noise, 20 equal readings in a row do not happen).
   const double period_ms = 1000.0 / scenario.rsl.update_hz;
   config.rsl.stale_ms = std::max<uint32_t>(100, static_cast<uint32_t>(std::ceil(2.5 * period_ms)));
-  config.rsl.window_samples = static_cast<uint32_t>(std::clamp(std::lround(0.16 * scenario.rsl.update_hz), 1L, 16L));
+  // The filter: at most 0.16 s of readings (16 at 100 Hz), but enough that
+  // the filtered noise is a quarter of the alarm margin, (4 sigma / margin)^2
+  // readings, or the alarm flickers on noise alone; at most 64.
+  const double margin_db = config.rsl.alarm_margin_cdb / 100.0;
+  const double quiet_samples = std::pow(4.0 * scenario.rsl.noise_db_rms / margin_db, 2.0);
+  config.rsl.window_samples = static_cast<uint32_t>(
+      std::clamp(std::lround(std::max(0.16 * scenario.rsl.update_hz, quiet_samples)), 1L, 64L));
   config.faults.rsl_invalid_ms = std::max<uint32_t>(config.faults.rsl_invalid_ms,
                                                     config.rsl.stale_ms + static_cast<uint32_t>(std::ceil(2.0 * period_ms)));
   config.faults.rsl_stuck_ms = std::max<uint32_t>(config.faults.rsl_stuck_ms, static_cast<uint32_t>(std::ceil(20.0 * period_ms)));

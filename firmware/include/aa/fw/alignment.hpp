@@ -220,6 +220,7 @@ class AlignmentSupervisor {
   int32_t offset_for_drop_mdeg(int32_t drop_cdb) const;
   static constexpr int32_t kNothingToGainCdb = 50;   // a drop this small: within 0.2 beamwidth of the peak (0.39 deg)
   static constexpr int32_t kSweepMarginMdeg = 300;   // a first sweep reaches this far past the offset the drop implies
+  static constexpr int64_t kSweepReadings = 12;    // a sweep's fit needs 8 readings in its span: 12 over the sweep
   static constexpr int32_t kMinSweepMdeg = 450;      // enough span for the fit (a third of it) above the noise
   static constexpr uint32_t kMaxAxisSweeps = 3;      // per axis and round, while the peak lies beyond reach
   static constexpr int32_t kRiseCdb = 30;            // a sweep that rose this much found the uphill side
@@ -234,7 +235,10 @@ class AlignmentSupervisor {
   // The mount is on its own peak with the level measured there: a new
   // reference (commissioning, or the link back at it), or a loss that lies
   // beyond this mount (a fade; after a sudden drop, the far end).
-  void conclude_on_peak(int32_t level_cdbm, const char* at_reference, const char* fade, const char* beyond_reason);
+  // probed: a probe showed the mount on its peak (only then may commissioning
+  // take a level below the plan).
+  void conclude_on_peak(int32_t level_cdbm, bool probed, const char* at_reference, const char* fade,
+                        const char* beyond_reason);
   void record_level(int32_t filtered_cdbm);
   int32_t level_ago(uint32_t ms) const;
   static constexpr uint32_t kMeanLevels = 5;     // levels in a mean: 0.5 s
@@ -277,6 +281,7 @@ class AlignmentSupervisor {
   int32_t fade_level_cdbm_ = 0;
   bool beyond_mount_ = false;
   bool sudden_start_ = false;        // the alignment began with a sudden drop
+  bool started_far_below_ = false;   // or just after a start, far below the reference
   int32_t trigger_level_cdbm_ = 0;   // the filtered level when it began
   bool reference_measured_ = false;
   int32_t plan_cdbm_ = 0;            // the link plan's RSL, from the RSL monitor at configure()
@@ -297,8 +302,9 @@ class AlignmentSupervisor {
   bool shape_rechecked_ = false;                // peak_end: one more peak after a mispointed verdict
   // The reference follows the level up: a link steadily above it (the plan was
   // low, or the rain that lowered the measured reference has gone).
-  uint32_t above_reference_ticks_ = 0;
-  int32_t above_reference_min_cdbm_ = 0;
+  uint32_t above_reference_ticks_ = 0;       // into the current 5 s window
+  int64_t above_reference_sum_cdbm_ = 0;     // of the filtered level over it (|.| < 2^31 x 11000)
+  uint32_t above_reference_first_sample_ = 0;  // the monitor's sample count when it began
 
   // A probe or sweep in progress.
   Step step_ = Step::done;
