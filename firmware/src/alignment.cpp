@@ -155,7 +155,7 @@ void AlignmentSupervisor::collect_samples(bool into_fit) {
     if (into_fit) add_to_fit(lagged_angle(axis_) - origin_mdeg_, reading.cdbm);
     const bool near_rejected = has_rejected_ && abs32(q1 - rejected_q_mdeg_[0]) < config_.beamwidth_mdeg &&
                                abs32(q2 - rejected_q_mdeg_[1]) < config_.beamwidth_mdeg;
-    if (mode_ == AlignMode::acquire && stage_ == 3 && !detected_ && !near_rejected &&
+    if (mode_ == AlignMode::acquire && acquire_stage_ == AcquireStage::sweeping && !detected_ && !near_rejected &&
         reading.cdbm >= rsl_.config().expected_rsl_cdbm - config_.detect_margin_cdb) {
       detected_ = true;
       detect_q_mdeg_[0] = q1;
@@ -219,6 +219,7 @@ bool AlignmentSupervisor::update(Event& event) {
   const int32_t expected = rsl_.config().expected_rsl_cdbm;
   if (rsl_.valid() && rsl_.filtered_cdbm() >= expected - 100) near_expected_tick_ = ticks_;
   record_level(rsl_.filtered_cdbm());
+  if (rsl_.latest_cdbm() >= link_up_threshold_cdbm_ + kLinkUpGuardCdb) link_up_tick_ = ticks_;
   if (motion_.fault() && mode_ != AlignMode::fault) enter(AlignMode::fault, "motion layer in fault: no automatic alignment");
 
   switch (mode_) {
@@ -458,15 +459,17 @@ void AlignmentSupervisor::update_slope_probe() {
 }
 
 void AlignmentSupervisor::update_shape_probe() {
-  // Per axis six averaged readings at 0, +d, -2d, +2d, -d, 0 (the order puts
-  // each pair's mean at the same time, so a level changing linearly in time
-  // cancels). On the main beam the sides drop k d^2 and k (2d)^2: shape_drop
-  // and four times it. A flat floor drops neither; a sidelobe or a scatter
-  // ripple (lobes about lambda / D apart, a little under one HPBW) drops at
-  // d but not four times as much at 2d.
-  static constexpr int32_t kOffsets[6] = {0, 1, -2, 2, -1, 0};  // in units of d
-  static constexpr ProbeStage kNext[6] = {ProbeStage::plus,     ProbeStage::minus_far, ProbeStage::plus_far,
-                                          ProbeStage::minus,    ProbeStage::back,      ProbeStage::judge};
+  // Per axis six averaged readings at 0, +d, -d, +2d, -2d, 0, each mean's
+  // time known, so the drift of the level over the probe (the two centre
+  // readings) is taken out of every comparison. On the main beam the sides
+  // drop k d^2 and k (2d)^2: shape_drop and four times it. A flat floor drops
+  // neither; a sidelobe or a scatter ripple (lobes about lambda / D apart, a
+  // little under one HPBW) drops at d but not four times as much at 2d. The
+  // +-d pair alone already rules out a floor or a narrow lobe: then the probe
+  // ends there, without going out to 2d (off the beam, that may be a null).
+  static constexpr int32_t kOffsets[6] = {0, 1, -1, 2, -2, 0};  // in units of d
+  static constexpr ProbeStage kNext[6] = {ProbeStage::plus,     ProbeStage::minus, ProbeStage::plus_far,
+                                          ProbeStage::minus_far, ProbeStage::back,  ProbeStage::judge};
   const int32_t probe = derived_.shape_probe_mdeg;
   const uint32_t samples = derived_.shape_probe_samples;
   int32_t average = 0;
@@ -482,16 +485,25 @@ void AlignmentSupervisor::update_shape_probe() {
     if (!probe_step(average, samples)) return;
     const std::size_t i = probe_stage_ == ProbeStage::centre     ? 0
                           : probe_stage_ == ProbeStage::plus      ? 1
-                          : probe_stage_ == ProbeStage::minus_far ? 2
+                          : probe_stage_ == ProbeStage::minus     ? 2
                           : probe_stage_ == ProbeStage::plus_far  ? 3
-                          : probe_stage_ == ProbeStage::minus     ? 4
+                          : probe_stage_ == ProbeStage::minus_far ? 4
                                                                   : 5;
     probe_levels_cdbm_[i] = average;
     probe_stage_ = kNext[i];
+    if (i == 2 && near_drop_rules_out_main_beam()) {
+      go_axis(origin_mdeg_);
+      probe_stage_ = ProbeStage::judge;
+      probe_cut_short_ = true;
+      return;
+    }
     if (i < 5) go_axis(origin_mdeg_ + kOffsets[i + 1] * probe);
     return;
   }
-  switch (judge_shape()) {
+  if (probe_cut_short_ && motion_.moving()) return;  // back at the centre first
+  const Shape shape = probe_cut_short_ ? Shape::not_main_beam : judge_shape();
+  probe_cut_short_ = false;
+  switch (shape) {
     case Shape::level_moved:
       enter(AlignMode::monitor, "the level moved during the probe: looking again once it settles");
       break;
@@ -510,7 +522,7 @@ void AlignmentSupervisor::update_shape_probe() {
       break;
     case Shape::mispointed:
       if (verify_for_ == VerifyFor::peak_end) shape_rechecked_ = true;
-      sweep_direction_[idx(axis_)] = probe_levels_cdbm_[3] >= probe_levels_cdbm_[2] ? 1 : -1;
+      sweep_direction_[idx(axis_)] = probe_levels_cdbm_[3] >= probe_levels_cdbm_[4] ? 1 : -1;
       begin_peak();
       pending_reason_ = "probe: on the main beam, mispointed: peaking";
       break;
@@ -528,25 +540,37 @@ void AlignmentSupervisor::update_shape_probe() {
   }
 }
 
+bool AlignmentSupervisor::near_drop_rules_out_main_beam() const {
+  // Centre at t0, sides at t1 and t2: a level falling fast would bias this
+  // half-probe, so it only ever rules out (wide bands), never rules in.
+  const int32_t* r = probe_levels_cdbm_;
+  const int64_t near_drop = int64_t{r[0]} - (int64_t{r[1]} + r[2]) / 2;
+  const int64_t expected = derived_.shape_drop_cdb;
+  return near_drop < -expected || near_drop > 4 * expected;
+}
+
 AlignmentSupervisor::Shape AlignmentSupervisor::judge_shape() const {
+  // Dwell i at time i (0 .. 5): the centre's mean at 2.5, the +-d pair's at
+  // 1.5, the +-2d pair's at 3.5; with the drift tau per dwell from the two
+  // centre readings, each drop is corrected by its pair's time offset.
   const int32_t* r = probe_levels_cdbm_;
   const int64_t expected = derived_.shape_drop_cdb;
   // The level's own change over the probe (five dwells): more than the drop
   // being measured and the comparison means nothing.
   const int64_t drift = int64_t{r[5]} - r[0];
   if (drift > expected || drift < -expected) return Shape::level_moved;
-  const int64_t centre = int64_t{r[0]} + r[5];
-  const int64_t near_drop = (centre - r[1] - r[4]) / 2;  // at +-d
-  const int64_t far_drop = (centre - r[2] - r[3]) / 2;   // at +-2d
+  const int64_t centre2 = int64_t{r[0]} + r[5];
+  const int64_t near_drop = (centre2 - r[1] - r[2]) / 2 - drift / 5;  // at +-d
+  const int64_t far_drop = (centre2 - r[3] - r[4]) / 2 + drift / 5;   // at +-2d
   // Each drop's rms is that of one level's mean, expected / 10: the bands are
   // 5 rms wide or more. The main beam's far drop is four times its near one
   // (a parabola); a ripple's is not.
   if (near_drop < expected / 2 || near_drop > 2 * expected) return Shape::not_main_beam;
   if (far_drop < 5 * expected / 2 || far_drop > 6 * expected) return Shape::not_main_beam;
   if (far_drop < 3 * near_drop || far_drop > 6 * near_drop) return Shape::not_main_beam;
-  // Least-squares slope over x = -2d, -d, d, 2d: (2 (R2d+ - R2d-) + (Rd+ - Rd-)) / 10d,
-  // with the trend's share (drift / 5 per dwell) taken out.
-  const int64_t slope = (2 * (int64_t{r[3]} - r[2]) + (int64_t{r[1]} - r[4]) + drift / 5) * 1000 /
+  // Least-squares slope over x = -2d, -d, d, 2d: (2 (R2d+ - R2d-) + (Rd+ - Rd-)) / 10d;
+  // each pair's later reading is one dwell later, so 3 tau is added back.
+  const int64_t slope = (2 * (int64_t{r[3]} - r[4]) + (int64_t{r[1]} - r[2]) + 3 * drift / 5) * 1000 /
                         (10 * int64_t{derived_.shape_probe_mdeg});
   const int64_t needed = derived_.slope_needed_cdb_per_deg;
   return slope >= needed || slope <= -needed ? Shape::mispointed : Shape::on_peak;
@@ -803,6 +827,8 @@ void AlignmentSupervisor::finish_alignment(const char* reason) {
 
 void AlignmentSupervisor::begin_acquire(bool resume) {
   enter(AlignMode::acquire, "searching");
+  acquire_stage_ = AcquireStage::next_row;
+  other_end_pending_ = false;
   detected_ = false;
   searching_ = true;
   if (resume) return;  // the rows, the pass, the budget and the best go on
@@ -812,9 +838,26 @@ void AlignmentSupervisor::begin_acquire(bool resume) {
   row_ = 0;
   search_pass_ = 0;
   search_legs_ = 0;
+  // The receiver threshold in the reading's own terms: the reference less the
+  // plan's clear-sky margin (an offset of the reading cancels).
+  link_up_threshold_cdbm_ = rsl_.config().expected_rsl_cdbm - config_.fade_margin_cdb;
+  link_up_search_ = config_.fade_margin_cdb > 0 && rsl_.filtered_cdbm() >= link_up_threshold_cdbm_ + kLinkUpGuardCdb;
+  link_up_tick_ = ticks_;
+  leg_cut_ = false;
   has_rejected_ = false;
   acquire_start_tick_ = ticks_;
   best_cdbm_ = -20000;
+}
+
+uint32_t AlignmentSupervisor::link_down_for_ms() const {
+  // The raw reading (the filter would add its delay to the outage) near the threshold.
+  return ticks_ - link_up_tick_ > 0 ? (ticks_ - link_up_tick_) * 1000u / config_.tick_hz : 0u;
+}
+
+int32_t AlignmentSupervisor::row_rate_mdeg_s() const {
+  // With the link up, a row's end may lie where it is down: the row runs no
+  // faster than the axis can brake from within kLinkUpBrakeMs there.
+  return guarded() ? motion_.rate_to_stop_within_mdeg_s(hal::Axis::q1, kLinkUpBrakeMs) : 0;
 }
 
 void AlignmentSupervisor::update_acquire() {
@@ -829,8 +872,10 @@ void AlignmentSupervisor::update_acquire() {
     enter(AlignMode::parked, "search budget spent: parked at the best position found");
     return;
   }
-  switch (stage_) {
-    case 0: {  // next row: rows at 0, +h, -h, +2h, ... from the centre
+  const int32_t low = std::max(center_mdeg_[0] - radius, -limit);
+  const int32_t high = std::min(center_mdeg_[0] + radius, limit);
+  switch (acquire_stage_) {
+    case AcquireStage::next_row: {  // rows at 0, +h, -h, +2h, ... from the centre
       const int32_t ring = (row_ + 1) / 2;
       const int32_t offset = ring * config_.search_step_mdeg * (row_ % 2 == 1 ? 1 : -1);
       if (ring * config_.search_step_mdeg > radius) {
@@ -845,39 +890,56 @@ void AlignmentSupervisor::update_acquire() {
       const int32_t el = center_mdeg_[1] + offset;
       ++row_;
       if (el > limit || el < -limit) return;  // outside the travel: next row
-      go(motion_.angle_mdeg(hal::Axis::q1), el);
-      stage_ = 1;
+      // A search that began with the link up changes rows where the level was
+      // best (the fast axis goes back first), not out at a row's end where
+      // the link is down: the slow row change is where an outage would last.
+      go(guarded() ? best_q_mdeg_[0] : motion_.angle_mdeg(hal::Axis::q1), el);
+      acquire_stage_ = AcquireStage::to_row;
       break;
     }
-    case 1: {  // on the row: sweep to its far end
+    case AcquireStage::to_row: {  // on the row: sweep to its far end (both ends, from the middle)
       if (motion_.moving()) return;
-      const int32_t low = std::max(center_mdeg_[0] - radius, -limit);
-      const int32_t high = std::min(center_mdeg_[0] + radius, limit);
       const int32_t az = motion_.angle_mdeg(hal::Axis::q1);
-      go(az - low > high - az ? low : high, motion_.angle_mdeg(hal::Axis::q2));
+      const bool far_is_low = az - low > high - az;
+      go(guarded() ? (far_is_low ? high : low) : (far_is_low ? low : high), motion_.angle_mdeg(hal::Axis::q2),
+         row_rate_mdeg_s());
+      other_end_pending_ = guarded();
       ++search_legs_;
-      stage_ = 3;
+      acquire_stage_ = AcquireStage::sweeping;
       break;
     }
-    case 3:  // sweeping; collect_samples() flags a detection
+    case AcquireStage::sweeping:  // collect_samples() flags a detection
       if (detected_) {
         motion_.stop_motion();
-        stage_ = 4;
+        acquire_stage_ = AcquireStage::braking;
+      } else if (guarded() && !leg_cut_ && motion_.moving() && !motion_.settling() &&
+                 link_down_for_ms() > kLinkUpCrossingMs) {
+        // The near field of a search that began with the link up crosses a
+        // null (narrow: tens of ms at row speed) but turns back from a region
+        // where the link stays down.
+        motion_.stop_motion();
+        leg_cut_ = true;
+      } else if ((!motion_.moving() || motion_.settling()) && other_end_pending_) {
+        // Reversed as soon as the row's end is reached: no dwell out there.
+        other_end_pending_ = false;
+        leg_cut_ = false;
+        const int32_t az = motion_.angle_mdeg(hal::Axis::q1);
+        go(az - low > high - az ? low : high, motion_.angle_mdeg(hal::Axis::q2), row_rate_mdeg_s());
+        ++search_legs_;
       } else if (!motion_.moving()) {
-        stage_ = 0;
+        leg_cut_ = false;
+        acquire_stage_ = AcquireStage::next_row;
       }
       break;
-    case 4:  // braked: back to where the beam was seen
+    case AcquireStage::braking:  // braked: back to where the beam was seen
       if (motion_.moving()) return;
       go(detect_q_mdeg_[0], detect_q_mdeg_[1]);
-      stage_ = 5;
+      acquire_stage_ = AcquireStage::to_detection;
       break;
-    case 5:
+    case AcquireStage::to_detection:
       if (motion_.moving()) return;
       begin_peak();
       pending_reason_ = "main beam found: peaking";
-      break;
-    default:
       break;
   }
 }

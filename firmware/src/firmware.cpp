@@ -245,6 +245,14 @@ bool Firmware::settling() const {
          servos_[hal::index(legs_[leg_index_].axis)].state() == ServoState::settling;
 }
 
+int32_t Firmware::rate_to_stop_within_mdeg_s(hal::Axis axis, uint32_t time_ms) const {
+  // Braking at u_max decelerates by at least b u_max (the damping only helps):
+  // v = b u_max t. Q16.16 deg/s^2 x V x ms -> mdeg/s, saturated.
+  const TrajectoryConfig& t = servos_[hal::index(axis)].config().trajectory;
+  const int64_t decel_q16 = sat_mul_wide<16>(int64_t{t.model.gain_dps2_per_v.raw()}, t.u_max_v.raw());
+  return sat_i32(rshift_round(decel_q16 * time_ms, 16));
+}
+
 int32_t Firmware::angle_mdeg(hal::Axis axis) const { return to_milli(servos_[hal::index(axis)].angle_deg()); }
 
 void Firmware::align_task() {

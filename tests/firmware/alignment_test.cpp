@@ -36,6 +36,9 @@ class FakeMotion final : public MotionPort {
   bool moving() const override { return std::abs(q[0] - target[0]) > 0.5 || std::abs(q[1] - target[1]) > 0.5; }
   int32_t angle_mdeg(hal::Axis axis) const override { return static_cast<int32_t>(std::lround(q[hal::index(axis)])); }
   hal::Axis connected_axis() const override { return connected; }
+  int32_t rate_to_stop_within_mdeg_s(hal::Axis, uint32_t time_ms) const override {
+    return static_cast<int32_t>(time_ms * 10);  // 10 deg/s^2, near the real horizontal axis
+  }
   bool fault() const override { return fault_flag; }
 
   // One 10 ms tick: 3 deg/s horizontal, 1.5 deg/s vertical (about what short

@@ -45,6 +45,8 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   const plant::LinkBudget link(scenario.link);
   const plant::AntennaPattern antenna(scenario.link.local_antenna, link.frequency_hz());
   config.rsl.expected_rsl_cdbm = static_cast<int32_t>(std::lround(link.nominal_rsl_dbm() * 100.0));
+  config.align.fade_margin_cdb =
+      std::max(0, static_cast<int32_t>(std::lround((link.nominal_rsl_dbm() - scenario.link.rx_threshold_dbm) * 100.0)));
   config.align.beamwidth_mdeg = static_cast<int32_t>(std::lround(antenna.hpbw_deg() * 1000.0));
   config.align.rsl_lag_ms = static_cast<uint32_t>(std::lround(1000.0 * (scenario.rsl.agc_tau_s + 0.5 / scenario.rsl.update_hz)));
   // The reading as the ODU's data sheet gives it: the supervisor derives its

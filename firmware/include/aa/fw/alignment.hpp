@@ -59,6 +59,9 @@ class MotionPort {
   virtual bool settling() const = 0;
   virtual int32_t angle_mdeg(hal::Axis axis) const = 0;
   virtual hal::Axis connected_axis() const = 0;
+  // The highest rate from which the axis stops within time_ms (its model
+  // braking at full drive), mdeg/s.
+  virtual int32_t rate_to_stop_within_mdeg_s(hal::Axis axis, uint32_t time_ms) const = 0;
   virtual bool fault() const = 0;
 
  protected:
@@ -97,6 +100,10 @@ class AlignmentSupervisor {
         reference if it is within this of the plan (the reading's offset, up
         to +-5 dB, and the plan's own error); further below it is a fade. cdB. */
     int32_t plan_tolerance_cdb = 600;
+    /** The link plan's clear-sky margin, cdB: the planned RSL less the
+        receiver threshold (BER 1e-6). With the measured reference it places the
+        threshold in the reading's own terms; 0: unknown (no outage guard). */
+    int32_t fade_margin_cdb = 0;
     /** While a drop is judged a fade, it is probed again this often, s. */
     uint32_t fade_recheck_s = 300;
     /** Deepest drop peak still starts from; deeper: acquire, cdB. */
@@ -194,6 +201,7 @@ class AlignmentSupervisor {
   enum class ProbeStage : uint8_t { start, centre, plus, minus, plus_again, minus_far, plus_far, back, judge };
   // What a shape probe found on one axis.
   enum class Shape : uint8_t { on_peak, mispointed, not_main_beam, level_moved };
+  enum class AcquireStage : uint8_t { next_row, to_row, sweeping, braking, to_detection };
 
   void enter(AlignMode mode, const char* reason);
   void update_monitor();
@@ -202,6 +210,7 @@ class AlignmentSupervisor {
   void update_slope_probe();
   void update_shape_probe();
   Shape judge_shape() const;
+  bool near_drop_rules_out_main_beam() const;
   void ratchet_reference();
   Derived derive() const;
   void update_peak();
@@ -298,7 +307,8 @@ class AlignmentSupervisor {
   VerifyFor verify_for_ = VerifyFor::slow_drop;
   ProbeStage probe_stage_ = ProbeStage::start;
   bool second_pass_ = false;                    // verify is probing its second axis
-  int32_t probe_levels_cdbm_[6] = {};  // shape probe, in order: 0, +d, -2d, +2d, -d, 0
+  int32_t probe_levels_cdbm_[6] = {};  // shape probe, in order: 0, +d, -d, +2d, -2d, 0
+  bool probe_cut_short_ = false;       // the +-d pair already ruled out the main beam
   bool shape_rechecked_ = false;                // peak_end: one more peak after a mispointed verdict
   // The reference follows the level up: a link steadily above it (the plan was
   // low, or the rain that lowered the measured reference has gone).
@@ -334,6 +344,20 @@ class AlignmentSupervisor {
   int32_t fitted_peak_cdbm_ = 0;
 
   // Search.
+  AcquireStage acquire_stage_ = AcquireStage::next_row;
+  bool link_up_search_ = false;     // the link was up when it began: rows change where the level was best
+  bool other_end_pending_ = false;  // this row still sweeps its other half
+  bool leg_cut_ = false;            // this leg turned back where the link would go down
+  int32_t link_up_threshold_cdbm_ = 0;  // the receiver threshold in the reading's terms
+  uint32_t link_up_tick_ = 0;           // last tick the raw reading was above it (plus the guard)
+  static constexpr uint32_t kLinkUpCrossingMs = 100;  // a null is crossed in less at row speed; a dead region is not
+  uint32_t link_down_for_ms() const;
+  static constexpr int32_t kLinkUpGuardCdb = 300;  // "up": 3 dB above the threshold (the reading's accuracy)
+  static constexpr uint32_t kLinkUpBrakeMs = 300;  // a row's end costs at most this much outage to brake
+  int32_t row_rate_mdeg_s() const;
+  // The near field of a search that began with the link up keeps it up; the
+  // whole radius after it (the beam was not within reach) runs unguarded.
+  bool guarded() const { return link_up_search_ && search_pass_ == 0; }
   int32_t center_mdeg_[2] = {0, 0};
   int32_t row_ = 0;
   int search_pass_ = 0;          // 0: the near field, 1: the whole radius

@@ -66,6 +66,7 @@ class Firmware final : public MotionPort {
   bool settling() const override;
   int32_t angle_mdeg(hal::Axis axis) const override;
   hal::Axis connected_axis() const override { return relay_.target(); }
+  int32_t rate_to_stop_within_mdeg_s(hal::Axis axis, uint32_t time_ms) const override;
   // Any active fault stops the automatic alignment (docs/faults.md).
   bool fault() const override { return faults_.active() != 0; }
 
