@@ -29,6 +29,12 @@ ConfigError AlignmentSupervisor::check_config(const Config& c) {
        check_range("noise_cdb", c.noise_cdb, 0, 1000), check_range("resolution_cdb", c.resolution_cdb, 0, 500)});
 }
 
+const char* align_mode_name(int8_t mode) {
+  static constexpr const char* kNames[kAlignModeCount] = {"monitor", "verify", "peak",  "acquire",
+                                                          "hold",    "manual", "fault", "parked"};
+  return mode >= 0 && mode < kAlignModeCount ? kNames[mode] : "?";
+}
+
 hal::Status AlignmentSupervisor::configure(const Config& config) {
   if (!check_config(config).ok()) return hal::Status::out_of_range;
   config_ = config;
@@ -844,6 +850,7 @@ void AlignmentSupervisor::begin_acquire(bool resume) {
   link_up_search_ = config_.fade_margin_cdb > 0 && rsl_.filtered_cdbm() >= link_up_threshold_cdbm_ + kLinkUpGuardCdb;
   link_up_tick_ = ticks_;
   leg_cut_ = false;
+  dead_rows_ = 0;
   has_rejected_ = false;
   acquire_start_tick_ = ticks_;
   best_cdbm_ = -20000;
@@ -855,9 +862,13 @@ uint32_t AlignmentSupervisor::link_down_for_ms() const {
 }
 
 int32_t AlignmentSupervisor::row_rate_mdeg_s() const {
-  // With the link up, a row's end may lie where it is down: the row runs no
-  // faster than the axis can brake from within kLinkUpBrakeMs there.
-  return guarded() ? motion_.rate_to_stop_within_mdeg_s(hal::Axis::q1, kLinkUpBrakeMs) : 0;
+  // A row must see the main beam: three readings while it crosses one HPBW,
+  // so at most f x HPBW / 3 (the fastest useful scan). With the link up, a
+  // row's end may lie where it is down: no faster than the axis can brake
+  // from within kLinkUpBrakeMs there.
+  const int64_t seeing = int64_t{config_.rsl_update_hz} * config_.beamwidth_mdeg / 3;
+  const int64_t braking = guarded() ? motion_.rate_to_stop_within_mdeg_s(hal::Axis::q1, kLinkUpBrakeMs) : seeing;
+  return static_cast<int32_t>(std::clamp<int64_t>(std::min(seeing, braking), 1, 1000000));
 }
 
 void AlignmentSupervisor::update_acquire() {
@@ -878,6 +889,15 @@ void AlignmentSupervisor::update_acquire() {
     case AcquireStage::next_row: {  // rows at 0, +h, -h, +2h, ... from the centre
       const int32_t ring = (row_ + 1) / 2;
       const int32_t offset = ring * config_.search_step_mdeg * (row_ % 2 == 1 ? 1 : -1);
+      // Two guarded rows in a row whose start had the link down (a ring on
+      // both sides): the region where the link stays up is covered, and the
+      // beam is not in it. The whole radius follows, unguarded: finding the
+      // beam is worth the outage its crossing costs.
+      if (guarded() && dead_rows_ >= 2) {
+        search_pass_ = 1;
+        row_ = 0;
+        return;
+      }
       if (ring * config_.search_step_mdeg > radius) {
         if (search_pass_ == 0 && config_.search_near_mdeg < config_.search_radius_mdeg) {
           search_pass_ = 1;  // the near field is clear: the whole radius
@@ -899,6 +919,17 @@ void AlignmentSupervisor::update_acquire() {
     }
     case AcquireStage::to_row: {  // on the row: sweep to its far end (both ends, from the middle)
       if (motion_.moving()) return;
+      if (guarded()) {
+        // The row change itself took the link down: not a row to sweep.
+        if (step_ticks_++ < ms_to_ticks(derived_.settle_ms)) return;  // the reading catches up first
+        step_ticks_ = 0;
+        if (rsl_.latest_cdbm() < link_up_threshold_cdbm_ + kLinkUpGuardCdb) {
+          ++dead_rows_;
+          acquire_stage_ = AcquireStage::next_row;
+          return;
+        }
+        dead_rows_ = 0;
+      }
       const int32_t az = motion_.angle_mdeg(hal::Axis::q1);
       const bool far_is_low = az - low > high - az;
       go(guarded() ? (far_is_low ? high : low) : (far_is_low ? low : high), motion_.angle_mdeg(hal::Axis::q2),

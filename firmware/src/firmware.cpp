@@ -11,6 +11,17 @@
 #include "aamsg_fault_status_t.h"
 #include "aamsg_servo_status_t.h"
 
+// The supervisor's modes are the telemetry's MODE_* numbers.
+static_assert(static_cast<int>(aa::fw::AlignMode::monitor) == AAMSG_ALIGN_STATUS_T_MODE_MONITOR);
+static_assert(static_cast<int>(aa::fw::AlignMode::verify) == AAMSG_ALIGN_STATUS_T_MODE_VERIFY);
+static_assert(static_cast<int>(aa::fw::AlignMode::peak) == AAMSG_ALIGN_STATUS_T_MODE_PEAK);
+static_assert(static_cast<int>(aa::fw::AlignMode::acquire) == AAMSG_ALIGN_STATUS_T_MODE_ACQUIRE);
+static_assert(static_cast<int>(aa::fw::AlignMode::hold) == AAMSG_ALIGN_STATUS_T_MODE_HOLD);
+static_assert(static_cast<int>(aa::fw::AlignMode::manual) == AAMSG_ALIGN_STATUS_T_MODE_MANUAL);
+static_assert(static_cast<int>(aa::fw::AlignMode::fault) == AAMSG_ALIGN_STATUS_T_MODE_FAULT);
+static_assert(static_cast<int>(aa::fw::AlignMode::parked) == AAMSG_ALIGN_STATUS_T_MODE_PARKED);
+static_assert(aa::fw::kAlignModeCount == AAMSG_ALIGN_STATUS_T_MODE_PARKED + 1);
+
 namespace aa::fw {
 namespace {
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "aa/fw/alignment.hpp"
 #include "aa/hal/channels.hpp"
 #include "aamsg/align_event_t.hpp"
 #include "aamsg/command_ack_t.hpp"
@@ -99,12 +100,10 @@ void Timeline::observe_frame(double t_s, const hal_sim::Frame& frame) {
                  ack.result == aamsg::command_ack_t::RESULT_ACCEPTED ? "accepted" : "REJECTED",
                  ack.reason.empty() ? "" : ": ", ack.reason.c_str());
   } else if (frame.channel == static_cast<uint8_t>(hal::Channel::align_event)) {
-    static const char* const kModes[] = {"monitor", "verify", "peak", "acquire", "hold", "manual", "fault", "parked"};
-    const auto mode_name = [](int8_t m) { return m >= 0 && m < 8 ? kModes[m] : "?"; };
     aamsg::align_event_t e;
     if (e.decode(frame.bytes.data(), 0, len) < 0) return;
-    std::fprintf(out_, "%9.3f s  align: %s -> %s: %s   [RSL %.1f dBm, q %.3f %.3f deg]\n", t_s, mode_name(e.from_mode),
-                 mode_name(e.to_mode), e.reason.c_str(), e.rsl_cdbm / 100.0, e.q_mdeg[0] / 1000.0, e.q_mdeg[1] / 1000.0);
+    std::fprintf(out_, "%9.3f s  align: %s -> %s: %s   [RSL %.1f dBm, q %.3f %.3f deg]\n", t_s, fw::align_mode_name(e.from_mode),
+                 fw::align_mode_name(e.to_mode), e.reason.c_str(), e.rsl_cdbm / 100.0, e.q_mdeg[0] / 1000.0, e.q_mdeg[1] / 1000.0);
   } else if (frame.channel == static_cast<uint8_t>(hal::Channel::fault_event)) {
     aamsg::fault_event_t e;
     if (e.decode(frame.bytes.data(), 0, len) < 0) return;

@@ -324,20 +324,6 @@ struct Result {
   std::string error;  // a crash (exception): the bench exits 1
 };
 
-const char* mode_name(fw::AlignMode m) {
-  switch (m) {
-    case fw::AlignMode::monitor: return "monitor";
-    case fw::AlignMode::verify: return "verify";
-    case fw::AlignMode::peak: return "peak";
-    case fw::AlignMode::acquire: return "acquire";
-    case fw::AlignMode::hold: return "hold";
-    case fw::AlignMode::manual: return "manual";
-    case fw::AlignMode::fault: return "fault";
-    case fw::AlignMode::parked: return "parked";
-  }
-  return "?";
-}
-
 // The slowest axis's top speed at the firmware's drive limit (0.9 supply):
 // K u / a on the motor, times the gear ratio, deg/s.
 double slowest_axis_dps(const sim::ScenarioConfig& config) {
@@ -388,7 +374,7 @@ Result run_one(const Draw& d, double axis_dps) {
   r.sidelobe = a.sidelobe_lock;
   r.searched = a.searches > 0;
   r.early = a.early_triggers > 0;
-  r.ended_in = mode_name(host.firmware().alignment().mode());
+  r.ended_in = fw::align_mode_name(host.firmware().alignment().mode());
   if (a.trigger_time_s) r.detection_s = *a.trigger_time_s - kDisturbAtS;
   if (a.realign_time_s) r.realign_s = *a.realign_time_s;
   r.service_s = r.detection_s + r.realign_s;

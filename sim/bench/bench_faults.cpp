@@ -309,11 +309,6 @@ double percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(std::lround(p * static_cast<double>(v.size() - 1)))];
 }
 
-const char* align_mode_name(int8_t m) {
-  static const char* const kModes[] = {"monitor", "verify", "peak", "acquire", "hold", "manual", "fault", "parked"};
-  return m >= 0 && m < 8 ? kModes[m] : "?";
-}
-
 // The figures of a set of runs (a kind, or one mode of it).
 struct Tally {
   std::string name;
@@ -362,7 +357,7 @@ nlohmann::ordered_json run_json(const Spec& spec, Outcome outcome, const Result&
       {"outcome", outcome == Outcome::ran ? "ran" : outcome == Outcome::hung ? "hung" : "crashed"}};
   if (outcome == Outcome::ran) {
     j.update({{"injected_s", r.inject_s}, {"phase_reached", r.phase_reached},
-              {"mode_at_injection", align_mode_name(r.mode_at_inject)},
+              {"mode_at_injection", fw::align_mode_name(r.mode_at_inject)},
               {"exercised", r.exercised}, {"detected", r.detected}, {"latency_s", r.latency_s}, {"bound_s", bound},
               {"safe", r.safe}, {"raised_mask", r.raised_mask}, {"hard_stop_contacts", r.hard_stops},
               {"hot_switches", r.hot_switches}, {"end_s", r.end_s}});

@@ -83,11 +83,6 @@ std::vector<sim::Event> draw_events(double duration_s, uint64_t seed, double hpb
   return events;
 }
 
-const char* mode_name(fw::AlignMode m) {
-  static const char* const names[] = {"monitor", "verify", "peak", "acquire", "hold", "manual", "fault", "parked"};
-  return names[static_cast<int>(m)];
-}
-
 // One excursion of the supervisor out of monitor, until it is back or settled elsewhere.
 // (Fixed size: the bench's own records must not grow the heap it measures.)
 struct Episode {
@@ -124,7 +119,7 @@ const char* outcome_of(const Episode& e, fw::AlignMode ended_in, bool power_lost
   if (power_lost) return "power_loss";
   if (ended_in == fw::AlignMode::parked) return "parked";
   if (ended_in == fw::AlignMode::fault) return "fault";
-  if (ended_in != fw::AlignMode::monitor) return mode_name(ended_in);
+  if (ended_in != fw::AlignMode::monitor) return fw::align_mode_name(ended_in);
   if (saw(e, fw::AlignMode::peak)) return "aligned";
   return "fade";  // verify found both sides alike, or the level moved
 }
@@ -132,7 +127,7 @@ const char* outcome_of(const Episode& e, fw::AlignMode ended_in, bool power_lost
 std::string modes_of(const Episode& e) {
   std::string out;
   for (int m = 0; m < 8; ++m) {
-    if (saw(e, static_cast<fw::AlignMode>(m))) out += (out.empty() ? "" : ",") + std::string(mode_name(static_cast<fw::AlignMode>(m)));
+    if (saw(e, static_cast<fw::AlignMode>(m))) out += (out.empty() ? "" : ",") + std::string(fw::align_mode_name(static_cast<fw::AlignMode>(m)));
   }
   return out;
 }
@@ -321,7 +316,7 @@ int run_soak_bench(const SoakBenchOptions& o) {
   std::printf("growth from hour %.1f to the end: heap %ld B, RSS %ld kB\n", half.hour, heap_growth, rss_growth / 1024);
   std::printf("at the end: pointing error %.3f deg, RSL %.1f dBm (plan %.1f dBm), supervisor in %s\n",
               truth.pointing_error_deg, truth.rsl_true_dbm, world.link().nominal_rsl_dbm(),
-              mode_name(host.firmware().alignment().mode()));
+              fw::align_mode_name(host.firmware().alignment().mode()));
   bool all_ok = true;
   for (const Check& c : checks) {
     std::printf("  [%s] %s\n", c.ok ? "ok" : "FAIL", c.what.c_str());

@@ -111,10 +111,7 @@ class Rig {
     }
   }
 
-  static const char* mode_name(AlignMode m) {
-    static const char* const names[] = {"monitor", "verify", "peak", "acquire", "hold", "manual", "fault", "parked"};
-    return names[static_cast<int>(m)];
-  }
+  static const char* mode_name(AlignMode m) { return align_mode_name(m); }
 
   FakeMotion motion;
   FakeNv nv;

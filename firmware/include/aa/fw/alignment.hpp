@@ -70,7 +70,14 @@ class MotionPort {
   ~MotionPort() = default;
 };
 
+// The values are align_status_t's MODE_* (static_assert in firmware.cpp).
 enum class AlignMode : int8_t { monitor = 0, verify = 1, peak = 2, acquire = 3, hold = 4, manual = 5, fault = 6, parked = 7 };
+inline constexpr int8_t kAlignModeCount = 8;
+
+// The one table of mode names, for telemetry decoders, logs and benches; a
+// number outside the modes (a corrupt record) is "?".
+const char* align_mode_name(int8_t mode);
+inline const char* align_mode_name(AlignMode mode) { return align_mode_name(static_cast<int8_t>(mode)); }
 
 class AlignmentSupervisor {
  public:
@@ -352,6 +359,7 @@ class AlignmentSupervisor {
   uint32_t link_up_tick_ = 0;           // last tick the raw reading was above it (plus the guard)
   static constexpr uint32_t kLinkUpCrossingMs = 100;  // a null is crossed in less at row speed; a dead region is not
   uint32_t link_down_for_ms() const;
+  uint32_t dead_rows_ = 0;              // consecutive guarded rows that never saw the link up
   static constexpr int32_t kLinkUpGuardCdb = 300;  // "up": 3 dB above the threshold (the reading's accuracy)
   static constexpr uint32_t kLinkUpBrakeMs = 300;  // a row's end costs at most this much outage to brake
   int32_t row_rate_mdeg_s() const;
