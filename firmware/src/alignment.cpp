@@ -91,8 +91,10 @@ AlignmentSupervisor::Derived AlignmentSupervisor::derive() const {
   d.shape_drop_cdb = std::max<int32_t>(100, 2 * config_.resolution_cdb);
   d.shape_probe_mdeg = static_cast<int32_t>(isqrt(static_cast<uint64_t>(hpbw * hpbw * d.shape_drop_cdb / 1200)));
   d.shape_probe_samples = samples_for(sigma, d.shape_drop_cdb / 10);
-  // A peak round is judged on a mean good to 0.1 dB (its gain threshold is 0.3 dB).
-  d.level_samples = samples_for(sigma, 10);
+  // A peak round is judged on a mean good to 0.15 dB: its gain threshold,
+  // 0.3 dB, is then 2 rms; finer costs a slow, noisy reading minutes a round
+  // (1.5 dB at 5 Hz: 100 readings, 20 s, at 0.15 dB).
+  d.level_samples = samples_for(sigma, 15);
   // Sweep speed: the known-curvature fit over a span of one HPBW with M
   // readings places the peak with an expected loss sigma^2 / (4 M) [dB];
   // for 0.02 dB, M >= sigma^2 / 800 [cdB^2], and at least 10 readings per
