@@ -30,10 +30,7 @@ def test_in_lobe_slip_0p6m_23ghz_at_10hz_is_peaked(aa_sim, tmp_path, record_prop
     assert not s["harmed"], why
     assert s["outcome"] == "realigned", why
     assert s["searches"] == 0, why  # in the main lobe: a peak-up, no search
-    # Issue 9 asks at most 0.2 dB (median over the envelope) and 0.5 dB (95th
-    # percentile). Today's firmware ends this run 0.29 dB off at a 10 Hz reading:
-    # the 0.5 dB bound is asserted, the 0.2 dB goal is open (see README).
-    assert s["final_loss_db"] <= 0.5, why
+    assert s["final_loss_db"] <= 0.2, why  # issue 9, section 4
     assert s["hot_switches"] == 0, why
 
 
@@ -65,13 +62,12 @@ def test_fast_rain_cell_is_no_search_and_no_harm(aa_sim, tmp_path, record_proper
     assert s["hot_switches"] == 0, why
 
 
-def test_rain_step_records_what_the_supervisor_does(aa_sim, tmp_path, record_property):
+def test_a_rain_step_is_probed_and_not_searched(aa_sim, tmp_path, record_property):
     s, why = run_envelope(aa_sim, tmp_path, record_property, "envelope_rain_step")
-    # FIRMWARE GAP (issue 9, section 3), to tighten when the supervisor tells a
-    # step fade from a lost beam: today the 30 dB step starts a blind search
-    # that takes the link down for 46 s (outcome "harmed", searches 1), so
-    #     assert not s["harmed"]        and     assert s["searches"] == 0
-    # fail. What holds today: the search comes back to the peak, switching cold.
+    # A 30 dB step of rain looks like a lost beam by its level alone; the shape
+    # probe finds the mount on its own peak, so there is no search and no harm.
+    assert not s["harmed"], why
+    assert s["searches"] == 0, why
+    assert s["self_inflicted_outage_s"] == 0.0, why
     assert s["final_loss_db"] < 0.1, why
     assert s["hot_switches"] == 0, why
-    assert s["outcome"] in ("realigned", "harmed"), why
