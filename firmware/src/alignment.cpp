@@ -44,6 +44,13 @@ hal::Status AlignmentSupervisor::configure(const Config& config) {
   reference_measured_ = false;
   derived_ = derive();
   has_last_good_ = nv_.load(last_good_);
+  StepDetector::Config step{};
+  step.update_hz = config.rsl_update_hz;
+  step.agc_tau_ms = config.agc_tau_ms;
+  step.min_drop_cdb = rsl_.config().alarm_margin_cdb;
+  step.max_fade_rate_cdb_per_s = std::clamp<int32_t>(config.max_fade_rate_cdb_per_s, 1, 100000);
+  step.noise_cdb = reading_sigma_cdb();
+  if (!step_detector_.configure(step)) return hal::Status::out_of_range;  // within check_config()'s ranges it takes them
   return hal::Status::ok;
 }
 
@@ -66,7 +73,7 @@ AlignmentSupervisor::Derived AlignmentSupervisor::derive() const {
   // The noise the averages must beat: the online estimate, but never below
   // the quantisation's rms (res / sqrt 12 ~ res / 3.5, which averaging of a
   // noise-free reading does not reduce) nor 0.05 dB.
-  const int64_t sigma = std::max<int64_t>({noise_.rms_cdb(), config_.resolution_cdb * 2 / 7, 5});
+  const int64_t sigma = reading_sigma_cdb();
   // A first-order AGC settles to 5 % in 3 tau; the next fresh reading is up to one update later.
   d.settle_ms = 3 * config_.agc_tau_ms + (1000 + config_.rsl_update_hz - 1) / config_.rsl_update_hz;
   // Slope probe (verify after a slow drop): +-d, d = HPBW / 15, costs at most
@@ -104,6 +111,10 @@ AlignmentSupervisor::Derived AlignmentSupervisor::derive() const {
   return d;
 }
 
+int32_t AlignmentSupervisor::reading_sigma_cdb() const {
+  return std::max<int32_t>({noise_.rms_cdb(), config_.resolution_cdb * 2 / 7, 5});
+}
+
 int32_t AlignmentSupervisor::curvature_cdb_per_deg2() const {
   // Near the peak the loss is 12 (theta / HPBW)^2 dB: 1200 cdB / HPBW^2.
   const int64_t hpbw = config_.beamwidth_mdeg;
@@ -117,6 +128,11 @@ void AlignmentSupervisor::enter(AlignMode mode, const char* reason) {
   mode_ticks_ = 0;
   derived_ = derive();  // the noise estimate as it is now, for this mode's dwells and sweeps
   if (mode == AlignMode::monitor) shape_rechecked_ = false;
+  // Its history is of the mount still in monitor; its thresholds follow the
+  // noise as estimated now (an estimate updated on every reading would count
+  // the step it is to call as noise).
+  step_detector_.restart();
+  if (mode == AlignMode::monitor) step_detector_.set_noise(reading_sigma_cdb());
   stage_ = 0;
   step_ = Step::done;
 }
@@ -156,7 +172,13 @@ void AlignmentSupervisor::collect_samples(bool into_fit) {
   RslReading reading;
   while (rsl_.pop_reading(reading)) {
     noise_.add(reading, !motion_.moving());
-    if (reading.status != RslStatus::ok) continue;
+    const bool consecutive = reading.seq == last_seq_ + 1;
+    last_seq_ = reading.seq;
+    if (reading.status != RslStatus::ok) {
+      step_detector_.restart();
+      continue;
+    }
+    if (mode_ == AlignMode::monitor) step_detector_.add(reading.cdbm, consecutive && !motion_.moving());
     const int32_t q1 = lagged_angle(hal::Axis::q1);
     const int32_t q2 = lagged_angle(hal::Axis::q2);
     if (mode_ == AlignMode::peak || mode_ == AlignMode::acquire) note_best(reading.cdbm, q1, q2);
@@ -260,7 +282,9 @@ void AlignmentSupervisor::update_monitor() {
     save_last_good();
   }
   const StepVerdict verdict = step_detected();
-  const bool sudden = verdict.step;
+  // A step the fast path called starts the alignment without the alarm's hold.
+  const bool fast = fast_step_detected();
+  const bool sudden = verdict.step || fast;
   ratchet_reference();
   if (!rsl_.alarm()) beyond_mount_ = false;
   if (fade_) {
@@ -268,8 +292,8 @@ void AlignmentSupervisor::update_monitor() {
     // During a fade only a sudden further drop, or the periodic re-check
     // (a slow drift hides as a fade), is looked at again.
     const bool recheck = mode_ticks_ >= config_.fade_recheck_s * config_.tick_hz;
-    if (!(rsl_.alarm() && (sudden || recheck))) return;
-  } else if (!rsl_.alarm()) {
+    if (!fast && !(rsl_.alarm() && (sudden || recheck))) return;
+  } else if (!rsl_.alarm() && !fast) {
     return;
   }
   // Far below the reference just after a start (a power loss mid-move), or
@@ -345,6 +369,18 @@ int32_t AlignmentSupervisor::level_mean_around(uint32_t centre_ms) const {
   int64_t sum = 0;
   for (uint32_t i = 0; i < kMeanLevels; ++i) sum += level_ago(oldest_ms - i * every_ms);
   return static_cast<int32_t>(sum / kMeanLevels);
+}
+
+bool AlignmentSupervisor::fast_step_detected() const {
+  const StepDetector::Verdict& v = step_detector_.verdict();
+  if (!v.step) return false;
+  // The filtered level before the fall: a level period older than the fall
+  // (the filter trails it). Now it must be the alarm margin below that, and
+  // have come down to the step's level within half the margin: a deep drop
+  // is judged deep (probed before any search) on the level it fell to.
+  const int32_t before = level_ago(v.ago_ms + level_every_ms());
+  const int32_t margin = rsl_.config().alarm_margin_cdb;
+  return rsl_.filtered_cdbm() <= before - std::max(margin, v.drop_cdb - margin / 2);
 }
 
 AlignmentSupervisor::StepVerdict AlignmentSupervisor::step_detected() const {

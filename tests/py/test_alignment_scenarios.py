@@ -162,8 +162,8 @@ def test_slip_realigns_on_the_main_beam(aa_sim, tmp_path, name):
     assert s["sidelobe_lock"] is False, why
     assert s["hot_switches"] == 0
     assert s["hard_stop_contacts"] == 0
-    # The RSL alarm needs 2 s below the threshold: the trigger comes 2 .. 3 s after the slip at 15 s.
-    assert 17.0 <= s["trigger_time_s"] < 18.0, why
+    # The step detector calls the slip at 15 s within 0.5 s (issue 9), without the RSL alarm's 2 s hold.
+    assert 15.0 < s["trigger_time_s"] <= 15.5, why
     assert s["realign_time_s"] < max_realign_s, why
     assert s["searches"] == searches, why
     assert s["alignments"] == 1, "realigned once and then left alone" + why

@@ -40,6 +40,7 @@
 #include "aa/fw/peak_fit.hpp"
 #include "aa/fw/rsl_monitor.hpp"
 #include "aa/fw/rsl_noise.hpp"
+#include "aa/fw/step_detector.hpp"
 #include "aa/hal/status.hpp"
 
 namespace aa::fw {
@@ -268,6 +269,11 @@ class AlignmentSupervisor {
     int32_t fall_cdb;
   };
   StepVerdict step_detected() const;
+  // The fast path: the StepDetector called a step on the raw readings and the
+  // filtered level is the alarm margin below the level before it fell.
+  bool fast_step_detected() const;
+  // The noise the averages must beat: the online estimate, floored (derive()).
+  int32_t reading_sigma_cdb() const;
   void save_last_good();
   static constexpr uint32_t kCommissionS = 10;  // at plan this long with nothing stored: store it
   static constexpr int32_t kSettledFallCdb = 50;  // a level falling less than 0.5 dB in 2 s has settled
@@ -310,6 +316,10 @@ class AlignmentSupervisor {
   std::size_t history_next_ = 0;
 
   RslNoise noise_;
+  // Fed every raw reading in monitor with the mount still; restarted on any
+  // other mode, a move or a missed or railed reading.
+  StepDetector step_detector_;
+  uint32_t last_seq_ = 0;
   Derived derived_{};
   VerifyFor verify_for_ = VerifyFor::slow_drop;
   ProbeStage probe_stage_ = ProbeStage::start;
