@@ -7,6 +7,7 @@
 #include <exception>
 #include <string>
 
+#include "aa/sil/config_refusal.hpp"
 #include "aa/sil/firmware_host.hpp"
 #include "aa/sim/scenario.hpp"
 #include "aa/sim/world.hpp"
@@ -33,7 +34,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   // reaches libFuzzer as an uncaught exception: a finding.
   aa::sim::World world(config);
   aa::sil::FirmwareHost host(world, aa::sil::firmware_config_for(config));
-  if (!host.ok()) __builtin_trap();  // aa-sim would refuse a scenario that passed validate()
+  if (!host.ok()) {
+    // A configuration the firmware cannot serve (a plan below the reading's
+    // range, say) is refused as aa-sim refuses it: one line naming the
+    // scenario keys and the reason.
+    const std::string refusal = aa::sil::scenario_refusal(host.init_error());
+    if (refusal.find('.') == std::string::npos || refusal.find(':') == std::string::npos ||
+        refusal.find('\n') != std::string::npos) {
+      __builtin_trap();
+    }
+    return 0;
+  }
   for (int i = 0; i < kSteps; ++i) {
     host.before_step();
     world.step();
