@@ -286,12 +286,15 @@ void AlignmentSupervisor::update_monitor() {
   const bool fast = fast_step_detected();
   const bool sudden = verdict.step || fast;
   ratchet_reference();
-  if (!rsl_.alarm()) beyond_mount_ = false;
+  if (!rsl_.alarm()) {
+    beyond_mount_ = false;
+    futile_tries_ = 0;  // the link is back: the next drop is news
+  }
   if (fade_) {
     if (!rsl_.alarm()) fade_ = false;  // the level is back: the fade is over
     // During a fade only a sudden further drop, or the periodic re-check
     // (a slow drift hides as a fade), is looked at again.
-    const bool recheck = mode_ticks_ >= config_.fade_recheck_s * config_.tick_hz;
+    const bool recheck = mode_ticks_ >= backed_off_ticks(config_.fade_recheck_s);
     if (!fast && !(rsl_.alarm() && (sudden || recheck))) return;
   } else if (!rsl_.alarm() && !fast) {
     return;
@@ -849,9 +852,11 @@ void AlignmentSupervisor::conclude_on_peak(int32_t level_cdbm, bool probed, cons
   // a slip it corrected leaves, at most, a fade on top.
   const bool gained = level_cdbm >= trigger_level_cdbm_ + rsl_.config().alarm_margin_cdb;
   const bool beyond = sudden_start_ && !gained;
+  const uint32_t tries = futile_tries_;
   finish_alignment(beyond ? beyond_reason : fade);
   fade_ = true;
   beyond_mount_ = beyond;
+  futile_tries_ = sat_inc(tries);  // the same loss again: look again later, not sooner
 }
 
 hal::Status AlignmentSupervisor::set_reference(int32_t reference_cdbm) {
@@ -862,6 +867,7 @@ hal::Status AlignmentSupervisor::set_reference(int32_t reference_cdbm) {
 
 void AlignmentSupervisor::finish_alignment(const char* reason) {
   searching_ = false;
+  futile_tries_ = 0;
   save_last_good();
   // Still below the alarm level (rain): only a further drop starts again.
   fade_ = rsl_.alarm();
@@ -918,6 +924,7 @@ void AlignmentSupervisor::update_acquire() {
                                            : config_.search_radius_mdeg;
   if (ticks_ - acquire_start_tick_ > config_.search_budget_s * config_.tick_hz) {
     motion_.stop_motion();
+    futile_tries_ = sat_inc(futile_tries_);
     enter(AlignMode::parked, "search budget spent: parked at the best position found");
     return;
   }
@@ -942,6 +949,7 @@ void AlignmentSupervisor::update_acquire() {
           row_ = 0;
           return;
         }
+        futile_tries_ = sat_inc(futile_tries_);
         enter(AlignMode::parked, "search area covered: parked at the best position found");
         return;
       }
@@ -1013,12 +1021,22 @@ void AlignmentSupervisor::update_acquire() {
   }
 }
 
+uint32_t AlignmentSupervisor::backed_off_ticks(uint32_t base_s) const {
+  // A loss this end cannot fix (a fade, a beam out of reach) is looked at
+  // again after base_s, then twice, four times ... as long (at most 64 x or
+  // a day): a futile probe or search does not repeat every few minutes, and
+  // the relay's operations stay bounded (a probe costs two, a search dozens).
+  const uint32_t doublings = std::min<uint32_t>(futile_tries_ > 0 ? futile_tries_ - 1 : 0, kMaxBackoffDoublings);
+  const uint64_t seconds = std::min<uint64_t>(uint64_t{base_s} << doublings, 86400);
+  return static_cast<uint32_t>(seconds * config_.tick_hz);
+}
+
 void AlignmentSupervisor::update_parked() {
   collect_samples(false);
   if (mode_ticks_ == 1) go(best_q_mdeg_[0], best_q_mdeg_[1]);
   if (rsl_.valid() && !rsl_.alarm()) {
     enter(AlignMode::monitor, "RSL back within the margin");
-  } else if (mode_ticks_ >= config_.retry_after_s * config_.tick_hz) {
+  } else if (mode_ticks_ >= backed_off_ticks(config_.retry_after_s)) {
     ++alignments_;
     begin_acquire();
     pending_reason_ = "retry after giving up";

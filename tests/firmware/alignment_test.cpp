@@ -267,6 +267,22 @@ TEST(Alignment, ASlowFadeIsProbedAndNotChased) {
   EXPECT_NEAR(rig.motion.q[1], 0, 5);
 }
 
+// A fade this end cannot fix is re-checked after 5, 10, 20, 40 ... min, not
+// every 5 min: 2 h of it cost 5 probes (each two relay operations), not 24.
+TEST(Alignment, AFadeThatStaysIsRecheckedLessAndLessOften) {
+  Rig rig;
+  rig.run_s(15);
+  for (int i = 0; i < 100; ++i) {  // 10 dB over 10 s, then it stays
+    rig.fade_db += 0.1;
+    rig.run_s(0.1);
+  }
+  rig.run_s(2 * 3600);
+  const auto probes = std::count(rig.events.begin(), rig.events.end(), "monitor>verify");
+  EXPECT_EQ(probes, 5);  // at the fade, then after 5 + 10 + 20 + 40 min (75 min; the next is due at 155)
+  EXPECT_TRUE(rig.supervisor.status().fade);
+  EXPECT_EQ(std::count(rig.events.begin(), rig.events.end(), "monitor>acquire"), 0);
+}
+
 TEST(Alignment, HoldStopsAutomaticAlignmentAndStartAlignResumesIt) {
   Rig rig;
   rig.run_s(15);

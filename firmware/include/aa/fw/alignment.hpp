@@ -305,6 +305,9 @@ class AlignmentSupervisor {
   bool sudden_start_ = false;        // the alignment began with a sudden drop
   bool started_far_below_ = false;   // or just after a start, far below the reference
   int32_t trigger_level_cdbm_ = 0;   // the filtered level when it began
+  uint32_t futile_tries_ = 0;        // alignments in a row that ended in the same loss (or parked)
+  static constexpr uint32_t kMaxBackoffDoublings = 6;
+  uint32_t backed_off_ticks(uint32_t base_s) const;
   bool reference_measured_ = false;
   int32_t plan_cdbm_ = 0;            // the link plan's RSL, from the RSL monitor at configure()
 
