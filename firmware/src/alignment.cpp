@@ -281,10 +281,9 @@ void AlignmentSupervisor::update_monitor() {
       mode_ticks_ >= config_.tick_hz * kCommissionS) {
     save_last_good();
   }
-  const StepVerdict verdict = step_detected();
   // A step the fast path called starts the alignment without the alarm's hold.
   const bool fast = fast_step_detected();
-  const bool sudden = verdict.step || fast;
+  const bool sudden = step_detected() || fast;
   ratchet_reference();
   if (!rsl_.alarm()) {
     beyond_mount_ = false;
@@ -386,13 +385,13 @@ bool AlignmentSupervisor::fast_step_detected() const {
   return rsl_.filtered_cdbm() <= before - std::max(margin, v.drop_cdb - margin / 2);
 }
 
-AlignmentSupervisor::StepVerdict AlignmentSupervisor::step_detected() const {
+bool AlignmentSupervisor::step_detected() const {
   // A slip: the level fell by the margin within sudden_drop_ms, more than its
   // trend before (rain building) explains, and has stayed on that trend for
   // the alarm's hold time. The end of a rain ramp is a bend, not a step, and
   // an accelerating fade falls faster after than before.
   const uint32_t hold_ms = rsl_.config().hold_ms;
-  if (level_count_ < kLevels || hold_ms < 1000) return {false, 0};
+  if (level_count_ < kLevels || hold_ms < 1000) return false;
   // Each level is a mean over 0.5 s: a trend from two single filtered levels
   // is noisy enough (0.1 dB/s at 0.3 dB rms) to hide a 2 dB slip once
   // extrapolated. The windows by their centres, in ms ago: the slip came at
@@ -428,8 +427,7 @@ AlignmentSupervisor::StepVerdict AlignmentSupervisor::step_detected() const {
     sudden_fall = std::max<int64_t>(sudden_fall, int64_t{level_ago(newer_ms + config_.sudden_drop_ms)} - level_ago(newer_ms));
   }
   sudden_fall -= trend * config_.sudden_drop_ms / span_before_ms;
-  const bool is_step = step >= margin && sudden_fall >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
-  return {is_step, static_cast<int32_t>(std::clamp<int64_t>(sudden_fall, 0, 100000))};
+  return step >= margin && sudden_fall >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
 }
 
 void AlignmentSupervisor::begin_verify(VerifyFor why, const char* reason) {

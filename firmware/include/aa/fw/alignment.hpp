@@ -4,29 +4,34 @@
 // its own encoders, then stops. Runs at a fixed rate (Config::tick_hz).
 //
 // Modes (each transition is published as an align_event_t):
-//   monitor  watching; the RSL monitor's alarm (a sustained drop) starts an
-//            alignment: a sudden drop (a slip) goes straight to peak (or to
-//            acquire when it is too deep for the main lobe); a slow one (rain,
-//            drift) to verify first.
+//   monitor  watching; a step (StepDetector, or the RSL monitor's alarm with
+//            a trend-corrected step) or a sustained drop below the measured
+//            reference starts an alignment: a sudden drop of up to
+//            in_lobe_drop goes straight to peak, a deeper one to verify's
+//            shape probe, a slow one (rain, drift) to verify's slope probe.
 //   verify   probes where the mount points, with motion derived from the beam
 //            and the reading (Derived). After a slow drop, slope probes of
 //            +-HPBW/15 per axis: mispointing has a slope, a fade has none.
-//            After a deep drop no faster than a fade, a restart far below the
+//            After a sudden deep drop (a slip, a rain step or the far end), a restart far below the
 //            reference, or a peak that ended far below it, shape probes at
 //            0, +-d, +-2d: the main beam drops k d^2 and four times that, a
 //            floor or a ripple does not. Fade: back to monitor, flagged, not
 //            chasing it; never a search before the shape says "not here".
 //   peak     per axis (the connected one first, so the relay switches once):
-//            one sweep sampled while moving, a fit of the main beam's known
-//            curvature (PeakFit), a move to the fitted peak. Repeated while the
-//            RSL still improves. A fitted peak far below the expected RSL is a
-//            sidelobe: acquire.
+//            one sweep sampled while moving (at least 12 readings), a fit of
+//            the main beam's known curvature (PeakFit), a move to the fitted
+//            peak. Repeated while the RSL still improves. A peak that ends far
+//            below the reference goes to verify's shape probe (a fade on the
+//            peak, or a sidelobe: acquire).
 //   acquire  raster search around the last good position: rows along the
-//            fast horizontal axis, half a beamwidth apart, in order of their
-//            distance; any reading near the expected RSL stops it and hands
-//            over to peak. Bounded by the soft limits and a time budget.
-//   parked   the budget ran out: parked at the best position found, alarm
-//            raised; a new acquisition after retry_after_s.
+//            fast horizontal axis, half a beamwidth apart, no faster than the
+//            reading can see the beam, in order of their distance; a search
+//            that began with the link up keeps its near field where the link
+//            stays up. Any reading near the reference stops it and hands over
+//            to peak. Bounded by the soft limits and a time budget.
+//   parked   the search found nothing: parked at the best position found,
+//            alarm raised; a new acquisition after retry_after_s, backed off
+//            (x2 each time the same loss remains).
 //   hold     the operator froze automatic alignment (HOLD or ABORT).
 //   manual   the operator moved the mount (GOTO, JOG): no automatic action
 //            until START_ALIGN.
@@ -100,9 +105,8 @@ class AlignmentSupervisor {
     /** A drop by the alarm margin within this time is a slip (rain builds slower), ms. */
     uint32_t sudden_drop_ms = 500;
     /** The fastest fade the path can produce, cdB/s (ITU-R P.1623: a few dB/s
-        in convective cells; 5 dB/s bounds the envelope). A deep drop that
-        fell twice as fast within sudden_drop_ms is a slip: searched at once,
-        not probed. */
+        in convective cells; 5 dB/s bounds the envelope). The step detector
+        calls no step whose fall this rate explains. */
     int32_t max_fade_rate_cdb_per_s = 500;
     /** Commissioning: the first level measured on our own peak becomes the
         reference if it is within this of the plan (the reading's offset, up
@@ -263,12 +267,7 @@ class AlignmentSupervisor {
   static constexpr int64_t kTrendDeadbandCdb = 20;  // a trend under 0.2 dB/s is none
   int32_t level_mean_around(uint32_t centre_ms) const;
   uint32_t level_every_ms() const { return kLevelEveryTicks * 1000 / config_.tick_hz; }
-  // A step, and the largest fall within sudden_drop_ms beyond the trend, cdB.
-  struct StepVerdict {
-    bool step;
-    int32_t fall_cdb;
-  };
-  StepVerdict step_detected() const;
+  bool step_detected() const;
   // The fast path: the StepDetector called a step on the raw readings and the
   // filtered level is the alarm margin below the level before it fell.
   bool fast_step_detected() const;
