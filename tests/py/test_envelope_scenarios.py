@@ -7,6 +7,8 @@ are judged from the plant's truth in the summary JSON and recorded with the test
 import json
 import os
 
+import pytest
+
 from conftest import run_sim
 
 SCENARIOS = os.path.join(os.path.dirname(__file__), "..", "..", "scenarios")
@@ -53,21 +55,14 @@ def test_far_slip_leaves_the_mount_on_its_own_peak(aa_sim, tmp_path, record_prop
     assert s["hot_switches"] == 0, why
 
 
-def test_fast_rain_cell_is_no_search_and_no_harm(aa_sim, tmp_path, record_property):
-    s, why = run_envelope(aa_sim, tmp_path, record_property, "envelope_rain_fast")
+# A rain cell at 5 dB/s, and the same 30 dB as a step, which looks like a lost
+# beam by its level alone: the shape probe finds the mount on its own peak, so
+# there is no search and no harm.
+@pytest.mark.parametrize("name", ["envelope_rain_fast", "envelope_rain_step"])
+def test_rain_is_probed_and_not_searched(aa_sim, tmp_path, record_property, name):
+    s, why = run_envelope(aa_sim, tmp_path, record_property, name)
     assert not s["harmed"], why
     assert s["self_inflicted_outage_s"] == 0.0, why
     assert s["searches"] == 0, why
-    assert s["final_loss_db"] < 0.1, why
-    assert s["hot_switches"] == 0, why
-
-
-def test_a_rain_step_is_probed_and_not_searched(aa_sim, tmp_path, record_property):
-    s, why = run_envelope(aa_sim, tmp_path, record_property, "envelope_rain_step")
-    # A 30 dB step of rain looks like a lost beam by its level alone; the shape
-    # probe finds the mount on its own peak, so there is no search and no harm.
-    assert not s["harmed"], why
-    assert s["searches"] == 0, why
-    assert s["self_inflicted_outage_s"] == 0.0, why
     assert s["final_loss_db"] < 0.1, why
     assert s["hot_switches"] == 0, why
