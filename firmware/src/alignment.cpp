@@ -869,7 +869,6 @@ void AlignmentSupervisor::finish_alignment(const char* reason) {
   save_last_good();
   // Still below the alarm level (rain): only a further drop starts again.
   fade_ = rsl_.alarm();
-  fade_level_cdbm_ = rsl_.filtered_cdbm();
   enter(AlignMode::monitor, reason);
 }
 

@@ -299,7 +299,6 @@ class AlignmentSupervisor {
   std::size_t level_next_ = 0;
   std::size_t level_count_ = 0;
   bool fade_ = false;
-  int32_t fade_level_cdbm_ = 0;
   bool beyond_mount_ = false;
   bool sudden_start_ = false;        // the alignment began with a sudden drop
   bool started_far_below_ = false;   // or just after a start, far below the reference
