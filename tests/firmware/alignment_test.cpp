@@ -1,6 +1,8 @@
 // The alignment supervisor alone: a fake motion layer and a noiseless beam.
 #include "aa/fw/alignment.hpp"
 
+#include "align_fakes.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,74 +21,10 @@ constexpr double kExpectedDbm = -33.5;
 // on each axis (6 d per axis) with d = HPBW / 15, plus 5 % for rounding.
 constexpr double kSlopeProbesTravelMdeg = 2 * 6 * kHpbwDeg * 1000.0 / 15 * 1.05;
 
-// Joints that move at a finite rate towards their targets, one at a time.
-class FakeMotion final : public MotionPort {
- public:
-  bool move_to(const int32_t (&target_mdeg)[2], int32_t /*max_rate_mdeg_s*/) override {
-    if (fault_flag) return false;
-    target[0] = target_mdeg[0];
-    target[1] = target_mdeg[1];
-    return true;
-  }
-  void stop_motion() override {
-    target[0] = static_cast<int32_t>(std::lround(q[0]));
-    target[1] = static_cast<int32_t>(std::lround(q[1]));
-  }
-  bool settling() const override { return false; }
-  bool moving() const override { return std::abs(q[0] - target[0]) > 0.5 || std::abs(q[1] - target[1]) > 0.5; }
-  int32_t angle_mdeg(hal::Axis axis) const override { return static_cast<int32_t>(std::lround(q[hal::index(axis)])); }
-  hal::Axis connected_axis() const override { return connected; }
-  int32_t rate_to_stop_within_mdeg_s(hal::Axis, uint32_t time_ms) const override {
-    return static_cast<int32_t>(time_ms * 10);  // 10 deg/s^2, near the real horizontal axis
-  }
-  bool fault() const override { return fault_flag; }
-
-  // One 10 ms tick: 3 deg/s horizontal, 1.5 deg/s vertical (about what short
-  // moves average on the real axes), the first axis
-  // not at its target first.
-  void step() {
-    const double rate_mdeg[2] = {30.0, 15.0};
-    for (int a = 0; a < 2; ++a) {
-      const int other = 1 - a;
-      if (std::abs(q[a] - target[a]) <= 0.5) continue;
-      if (std::abs(q[other] - target[other]) > 0.5 && connected != static_cast<hal::Axis>(a)) continue;
-      connected = static_cast<hal::Axis>(a);
-      const double step = std::clamp(target[a] - q[a], -rate_mdeg[a], rate_mdeg[a]);
-      q[a] += step;
-      travel_mdeg += std::abs(step);
-      break;
-    }
-  }
-
-  double q[2] = {0.0, 0.0};
-  int32_t target[2] = {0, 0};
-  hal::Axis connected = hal::Axis::q1;
-  bool fault_flag = false;
-  double travel_mdeg = 0.0;
-};
-
-class FakeNv final : public hal::NvStorage {
- public:
-  std::size_t size_bytes() const override { return bytes.size(); }
-  hal::Status read(std::size_t offset, uint8_t* dst, std::size_t len) override {
-    std::copy_n(bytes.begin() + static_cast<std::ptrdiff_t>(offset), len, dst);
-    return hal::Status::ok;
-  }
-  hal::Status write(std::size_t offset, const uint8_t* src, std::size_t len) override {
-    std::copy_n(src, len, bytes.begin() + static_cast<std::ptrdiff_t>(offset));
-    return hal::Status::ok;
-  }
-  std::vector<uint8_t> bytes = std::vector<uint8_t>(64, 0xFF);
-};
-
 class Rig {
  public:
   Rig() : nv_store(nv), supervisor(motion, rsl, nv_store) {
-    RslMonitor::Config rc;
-    rc.expected_rsl_cdbm = static_cast<int32_t>(kExpectedDbm * 100);
-    rc.alarm_margin_cdb = 80;
-    rc.hysteresis_cdb = 30;
-    EXPECT_EQ(rsl.configure(rc), hal::Status::ok);
+    EXPECT_EQ(rsl.configure(fake_rsl_config(kExpectedDbm, 80, 30)), hal::Status::ok);
     AlignmentSupervisor::Config ac;
     ac.rsl_lag_ms = 0;  // the fake beam has no AGC lag
     EXPECT_EQ(supervisor.configure(ac), hal::Status::ok);
@@ -103,8 +41,7 @@ class Rig {
     for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
       motion.step();
       const double dbm = rsl_dbm() + noise_db_rms * gauss(rng);
-      const double code = (dbm * 100.0 - hal::kRslAdcMinCdbm) * hal::kRslAdcCodeMax / hal::kRslAdcSpanCdbm;
-      rsl.update({static_cast<uint16_t>(std::lround(std::clamp(code, 0.0, 4095.0))), ++seq}, hal::Status::ok);
+      feed_rsl(rsl, dbm, ++seq);
       AlignmentSupervisor::Event e{};
       if (supervisor.update(e)) events.push_back(std::string(mode_name(e.from)) + ">" + mode_name(e.to));
       t_s += 0.01;

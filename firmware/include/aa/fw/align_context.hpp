@@ -1,0 +1,160 @@
+#pragma once
+// What the alignment modes share: the motion layer, RSL monitor and NV store
+// they act through, the configuration and the parameters derived from it, the
+// histories every tick records (angles, levels, the link-up watch), and what one
+// alignment hands to the next (the best position, the reference, the cause of
+// the alignment, the back-off). Each mode keeps its own sub-states
+// (align_modes.hpp); anything two modes read lives here.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "aa/fw/align_types.hpp"
+#include "aa/fw/fixed_point.hpp"
+#include "aa/fw/nv_position.hpp"
+#include "aa/fw/rsl_monitor.hpp"
+#include "aa/fw/rsl_noise.hpp"
+
+namespace aa::fw {
+
+// One raw reading, paired with the joint angles of when the beam made it.
+struct AlignSample {
+  bool ok;            // a valid reading (not missed, not railed)
+  bool consecutive;   // no reading was lost before it
+  int32_t cdbm;
+  int32_t q_mdeg[2];  // the angles one RSL lag ago
+};
+
+// The filtered level every kEveryTicks ticks, the last kLevels of them: how the
+// level got where it is (the slow step rule and the settle check look back).
+class LevelHistory {
+ public:
+  static constexpr uint32_t kEveryTicks = 10;
+  static constexpr std::size_t kLevels = 64;  // 6.4 s at 100 Hz: the step rule looks back 4.5 s
+
+  void configure(uint32_t tick_hz) { tick_hz_ = tick_hz; }
+  void record(uint32_t tick, int32_t filtered_cdbm);
+  bool full() const { return count_ == kLevels; }
+  // The level about ms ago (the oldest kept, if further back).
+  int32_t ago(uint32_t ms) const;
+  // The mean of kMeanLevels levels centred on centre_ms ago.
+  static constexpr uint32_t kMeanLevels = 5;   // 0.5 s
+  static constexpr uint32_t kMeanHalfMs = 200;  // from a mean's centre to its ends
+  int32_t mean_around(uint32_t centre_ms) const;
+  uint32_t every_ms() const { return kEveryTicks * 1000 / tick_hz_; }
+
+ private:
+  uint32_t tick_hz_ = 100;
+  std::array<int32_t, kLevels> levels_{};
+  std::size_t next_ = 0;
+  std::size_t count_ = 0;
+};
+
+// A dwell: wait for a move to end (or to settle into its window), then for the
+// reading to settle, then average readings.
+class Dwell {
+ public:
+  void after_move() { start(Phase::moving); }
+  void here() { start(Phase::settling); }  // no move: the mean where the mount is
+  // One tick; true (average_cdbm set) once `samples` readings are averaged.
+  bool update(const MotionPort& motion, RslMonitor& rsl, uint32_t settle_ticks, uint32_t samples, int32_t& average_cdbm);
+
+ private:
+  enum class Phase : uint8_t { moving, settling, averaging, done };
+  void start(Phase phase) {
+    phase_ = phase;
+    ticks_ = 0;
+  }
+  Phase phase_ = Phase::done;
+  uint32_t ticks_ = 0;
+};
+
+class AlignContext {
+ public:
+  AlignContext(MotionPort& motion_port, RslMonitor& rsl_monitor, NvPosition& nv_store)
+      : motion(motion_port), rsl(rsl_monitor), nv(nv_store) {}
+
+  // Takes a configuration check_config() accepted.
+  void configure(const AlignConfig& c);
+  // Every tick, before the mode's: counters and histories.
+  void tick();
+  // A reading popped from the monitor: the noise estimate and the reading's
+  // sequence, and the angles of when the beam made it.
+  AlignSample sample(const RslReading& reading);
+
+  // Derived parameters, with the noise as estimated now (docs/alignment.md).
+  AlignDerived derive() const;
+  // The noise the averages must beat: the online estimate, floored.
+  int32_t reading_sigma_cdb() const;
+  // Near the peak the loss is 12 (theta / HPBW)^2 dB: k in cdB/deg^2.
+  int32_t curvature_cdb_per_deg2() const;
+  uint32_t ms_to_ticks(uint32_t ms) const { return (ms * config.tick_hz + 999u) / 1000u; }
+  // A loss this end cannot fix is looked at again after base_s, backed off.
+  uint32_t backed_off_ticks(uint32_t base_s) const;
+
+  // Motion, clamped to the soft limits; the return of the motion layer's
+  // move_to() (false: refused).
+  bool go(int32_t q1_mdeg, int32_t q2_mdeg, int32_t rate_mdeg_s = 0);
+  bool go_axis(hal::Axis axis, int32_t q_mdeg, int32_t rate_mdeg_s = 0);  // the other axis stays
+
+  void note_best(int32_t cdbm, const int32_t (&q_mdeg)[2]);
+  void save_last_good();
+  // How long the raw reading has been below the link-up threshold, ms.
+  uint32_t link_down_for_ms() const;
+  static constexpr int32_t kLinkUpGuardCdb = 300;  // "up": 3 dB above the threshold (the reading's accuracy)
+  static constexpr int32_t kSettledFallCdb = 50;   // a level falling less than 0.5 dB in 2 s has settled
+
+  // Angle history, one entry per tick, for pairing lagged readings with angles.
+  // Sized for the slowest reading served at 100 Hz: lag = AGC tau + half an
+  // update period = 2 s + 0.5 s (1 Hz) < 256 ticks = 2.56 s; 2 KB of RAM.
+  static constexpr std::size_t kHistory = 256;
+
+  MotionPort& motion;
+  RslMonitor& rsl;
+  NvPosition& nv;
+  AlignConfig config{};
+  AlignDerived derived{};
+  RslNoise noise;
+  LevelHistory levels;
+
+  uint32_t ticks = 0;              // since configure()
+  uint32_t mode_ticks = 0;         // since the mode was entered (saturates)
+  uint32_t near_expected_tick = 0;  // last tick with the filtered RSL within 1 dB of the reference
+
+  // The reference: the plan seeds it, a level measured on the peak replaces it.
+  int32_t plan_cdbm = 0;           // the link plan's RSL, from the RSL monitor at configure()
+  bool reference_measured = false;
+
+  // The alignment under way: what started it.
+  bool sudden_start = false;        // a sudden drop
+  bool started_far_below = false;   // or just after a start, far below the reference
+  int32_t trigger_level_cdbm = 0;   // the filtered level when it began
+  bool shape_rechecked = false;     // a peak that ended far below was probed once already
+  bool searching = false;           // an acquisition is under way (peak may hand back to it)
+
+  // What the alignments found, and what they make of a loss they cannot fix.
+  bool fade = false;
+  bool beyond_mount = false;
+  uint32_t futile_tries = 0;        // alignments in a row that ended in the same loss (or parked)
+  uint32_t alignments = 0;
+  int32_t best_cdbm = -20000;       // best reading since the peak or search began
+  int32_t best_q_mdeg[2] = {0, 0};
+  StoredPosition last_good{};
+  bool has_last_good = false;
+  int32_t sweep_direction[2] = {1, 1};  // where the next peak sweep of each axis heads
+
+  // The search's memory, across hand-overs to peak and back.
+  int32_t detect_q_mdeg[2] = {0, 0};    // where the search saw the beam
+  bool has_rejected = false;            // a candidate peak turned out not to be the main beam
+  int32_t rejected_q_mdeg[2] = {0, 0};
+  int32_t link_up_threshold_cdbm = 0;   // the receiver threshold in the reading's terms
+  uint32_t link_up_tick = 0;            // last tick the raw reading was above it (plus the guard)
+
+ private:
+  static constexpr uint32_t kMaxBackoffDoublings = 6;
+  std::array<int32_t, kHistory> angle_history_[2] = {};
+  std::size_t history_next_ = 0;
+  uint32_t last_seq_ = 0;
+};
+
+}  // namespace aa::fw

@@ -1,0 +1,238 @@
+#pragma once
+// The alignment supervisor's modes, one class each (after ArduPilot's
+// AntennaTracker/mode.h): enter() sets the mode's own sub-state, on_sample()
+// sees each raw reading of the tick, update() runs once per tick after them.
+// A mode changes mode through ModeSwitch (the supervisor), giving the reason
+// once; what two modes share lives in AlignContext. What each mode does is
+// in alignment.hpp's overview and docs/alignment.md.
+#include <cstdint>
+
+#include "aa/fw/align_context.hpp"
+#include "aa/fw/align_sweep.hpp"
+#include "aa/fw/align_types.hpp"
+#include "aa/fw/step_detector.hpp"
+
+namespace aa::fw {
+
+// The transitions a mode may ask for; the supervisor implements them (and a
+// test may, to see what a mode asks).
+class ModeSwitch {
+ public:
+  virtual void to_monitor(const char* reason) = 0;
+  virtual void to_verify(VerifyFor why, const char* reason) = 0;
+  virtual void to_peak(const char* reason) = 0;
+  // resume: the rows, the pass, the budget and the best of the search go on.
+  virtual void to_acquire(bool resume, const char* reason) = 0;
+  virtual void to_parked(const char* reason) = 0;
+
+ protected:
+  ~ModeSwitch() = default;  // never deleted through this interface (no operator delete in the image)
+};
+
+class SupervisorMode {
+ public:
+  SupervisorMode(AlignContext& ctx, ModeSwitch& next) : ctx_(ctx), next_(next) {}
+  virtual AlignMode id() const = 0;
+  // A reading popped this tick, before update().
+  virtual void on_sample(const AlignSample& /*sample*/) {}
+  virtual void update() = 0;
+
+ protected:
+  ~SupervisorMode() = default;
+  // The alignment ended on the main beam: the position is stored, back to monitor.
+  void finish_alignment(const char* reason);
+  // The mount is on its own peak with the level measured there: a new
+  // reference (commissioning, or the link back at it), or a loss that lies
+  // beyond this mount (a fade; after a sudden drop, the far end).
+  // probed: a probe showed the mount on its peak (only then may commissioning
+  // take a level below the plan).
+  void conclude_on_peak(int32_t level_cdbm, bool probed, const char* at_reference, const char* fade,
+                        const char* beyond_reason);
+
+  AlignContext& ctx_;
+  ModeSwitch& next_;
+};
+
+// Watching: a step (StepDetector's fast path, or the slow rule on the level
+// history) or a sustained drop below the reference starts an alignment; the
+// reference follows the link up; the first position at plan is stored.
+class MonitorMode final : public SupervisorMode {
+ public:
+  using SupervisorMode::SupervisorMode;
+  AlignMode id() const override { return AlignMode::monitor; }
+  // The step detector from the context's configuration; false if it refuses it.
+  bool configure();
+  void enter();
+  void on_sample(const AlignSample& sample) override;
+  void update() override;
+
+ private:
+  bool step_detected() const;
+  // The fast path: the StepDetector called a step on the raw readings and the
+  // filtered level is the alarm margin below the level before it fell.
+  bool fast_step_detected() const;
+  void ratchet_reference();
+
+  static constexpr uint32_t kCommissionS = 10;       // at plan this long with nothing stored: store it
+  static constexpr int64_t kTrendDeadbandCdb = 20;   // a trend under 0.2 dB/s is none
+
+  // Fed every raw reading with the mount still; restarted on entry and on a
+  // missed or railed reading.
+  StepDetector step_detector_;
+  // The reference follows the level up: a link steadily above it (the plan was
+  // low, or the rain that lowered the measured reference has gone).
+  uint32_t above_reference_ticks_ = 0;       // into the current 5 s window
+  int64_t above_reference_sum_cdbm_ = 0;     // of the filtered level over it (|.| < 2^31 x 11000)
+  uint32_t above_reference_first_sample_ = 0;  // the monitor's sample count when it began
+};
+
+// Probes where the mount points: slope probes after a slow drop, shape probes
+// (0, +-d, +-2d) after a sudden deep drop, a restart far below the reference or
+// a peak that ended far below it.
+class VerifyMode final : public SupervisorMode {
+ public:
+  using SupervisorMode::SupervisorMode;
+  AlignMode id() const override { return AlignMode::verify; }
+  void enter(VerifyFor why);
+  void update() override;
+
+ private:
+  enum class Stage : uint8_t { start, centre, plus, minus, plus_again, minus_far, plus_far, back, judge };
+  // What a shape probe found on one axis.
+  enum class Shape : uint8_t { on_peak, mispointed, not_main_beam, level_moved };
+
+  void update_slope_probe();
+  void update_shape_probe();
+  Shape judge_shape() const;
+  bool near_drop_rules_out_main_beam() const;
+  void move_axis(int32_t q_mdeg);  // axis_ to q, then a dwell
+
+  VerifyFor why_ = VerifyFor::slow_drop;
+  Stage stage_ = Stage::start;
+  Dwell dwell_;
+  bool second_pass_ = false;   // probing the second axis
+  hal::Axis axis_ = hal::Axis::q1;
+  int32_t origin_mdeg_ = 0;
+  int32_t start_level_cdbm_ = 0;        // filtered level when the slope probe began
+  int32_t plus_cdbm_ = 0;               // slope probe: the mean at +d
+  int32_t minus_cdbm_ = 0;              // and at -d
+  int32_t slope_cdb_per_deg_[2] = {0, 0};
+  int32_t levels_cdbm_[6] = {};         // shape probe, in order: 0, +d, -d, +2d, -2d, 0
+  bool cut_short_ = false;              // the +-d pair already ruled out the main beam
+};
+
+// Per axis (the connected one first, so the relay switches once): a sweep
+// sampled while moving, the known-curvature fit, a move to the fitted peak;
+// rounds while the level still improves.
+class PeakMode final : public SupervisorMode {
+ public:
+  using SupervisorMode::SupervisorMode;
+  AlignMode id() const override { return AlignMode::peak; }
+  void enter();
+  void on_sample(const AlignSample& sample) override;
+  void update() override;
+
+ private:
+  enum class Stage : uint8_t {
+    to_sweep_start,  // to the near end of a sweep centred where the axis is
+    at_sweep_start,  // there: the sweep starts
+    sweeping,        // sampling; then to the fitted peak
+    at_axis_peak,    // on along this axis, the other axis, or judge the round
+    judge_round,     // the round's level, averaged
+    back_to_best,    // a round that lost level returns to the best reading
+  };
+  void update_sweep_start();
+  void update_sweeping();
+  void update_at_axis_peak();
+  void judge_round();
+  int32_t offset_for_drop_mdeg(int32_t drop_cdb) const;
+
+  static constexpr int32_t kNothingToGainCdb = 50;  // a drop this small: within 0.2 beamwidth of the peak (0.39 deg)
+  static constexpr int32_t kSweepMarginMdeg = 300;  // a first sweep reaches this far past the offset the drop implies
+  static constexpr int32_t kMinSweepMdeg = 450;     // enough span for the fit (a third of it) above the noise
+  static constexpr uint32_t kMaxAxisSweeps = 3;     // per axis and round, while the peak lies beyond reach
+
+  Stage stage_ = Stage::to_sweep_start;
+  Dwell dwell_;
+  Sweep sweep_;
+  hal::Axis axis_ = hal::Axis::q1;
+  int32_t origin_mdeg_ = 0;                // where the sweep began
+  int32_t sweep_center_mdeg_ = 0;
+  int32_t sweep_width_mdeg_ = 0;
+  bool second_axis_ = false;               // this round has done its first axis
+  bool peak_beyond_[2] = {false, false};   // the last fit of the axis lay beyond the sweep's reach
+  uint32_t axis_sweeps_ = 0;               // sweeps of axis_ since the round turned to it
+  bool may_reverse_ = false;               // this sweep may still turn if it heads downhill
+  uint32_t round_ = 0;
+  int32_t round_start_cdbm_ = 0;
+  int32_t fitted_peak_cdbm_ = 0;
+};
+
+// Raster search around the last good position: rows along the fast horizontal
+// axis, half a beamwidth apart, in order of their distance; near field first.
+class AcquireMode final : public SupervisorMode {
+ public:
+  using SupervisorMode::SupervisorMode;
+  AlignMode id() const override { return AlignMode::acquire; }
+  void enter(bool resume);
+  void on_sample(const AlignSample& sample) override;
+  void update() override;
+  uint32_t search_legs() const { return search_legs_; }
+
+ private:
+  enum class Stage : uint8_t { next_row, to_row, sweeping, braking, to_detection };
+  void update_next_row(int32_t radius_mdeg);
+  void update_to_row(int32_t low_mdeg, int32_t high_mdeg);
+  void update_sweeping(int32_t low_mdeg, int32_t high_mdeg);
+  int32_t row_rate_mdeg_s() const;
+  // The near field of a search that began with the link up keeps it up; the
+  // whole radius after it (the beam was not within reach) runs unguarded.
+  bool guarded() const { return link_up_search_ && pass_ == 0; }
+
+  static constexpr uint32_t kLinkUpCrossingMs = 100;  // a null is crossed in less at row speed; a dead region is not
+  static constexpr uint32_t kLinkUpBrakeMs = 300;     // a row's end costs at most this much outage to brake
+
+  Stage stage_ = Stage::next_row;
+  uint32_t settle_ticks_ = 0;       // on a guarded row, before its first reading counts
+  bool detected_ = false;
+  bool link_up_search_ = false;     // the link was up when it began: rows change where the level was best
+  bool other_end_pending_ = false;  // this row still sweeps its other half
+  bool leg_cut_ = false;            // this leg turned back where the link would go down
+  uint32_t dead_rows_ = 0;          // consecutive guarded rows that never saw the link up
+  int32_t center_mdeg_[2] = {0, 0};
+  int32_t row_ = 0;
+  int pass_ = 0;                    // 0: the near field, 1: the whole radius
+  uint32_t start_tick_ = 0;
+  uint32_t search_legs_ = 0;
+};
+
+// The search found nothing: parked at the best position found, alarm raised;
+// a new acquisition later, backed off.
+class ParkedMode final : public SupervisorMode {
+ public:
+  using SupervisorMode::SupervisorMode;
+  AlignMode id() const override { return AlignMode::parked; }
+  void update() override;
+};
+
+// A fault is active: nothing automatic until the motion layer recovers.
+class FaultMode final : public SupervisorMode {
+ public:
+  using SupervisorMode::SupervisorMode;
+  AlignMode id() const override { return AlignMode::fault; }
+  void update() override;
+};
+
+// The operator holds (HOLD, ABORT) or moves the mount (GOTO, JOG): nothing
+// automatic until START_ALIGN.
+class OperatorMode final : public SupervisorMode {
+ public:
+  OperatorMode(AlignContext& ctx, ModeSwitch& next, AlignMode id) : SupervisorMode(ctx, next), id_(id) {}
+  AlignMode id() const override { return id_; }
+  void update() override {}
+
+ private:
+  AlignMode id_;
+};
+
+}  // namespace aa::fw

@@ -1,0 +1,54 @@
+// What several modes share: ending an alignment, the verdict on a peak, and
+// the two modes that only wait (parked, fault).
+#include "aa/fw/align_modes.hpp"
+
+namespace aa::fw {
+
+void SupervisorMode::finish_alignment(const char* reason) {
+  ctx_.searching = false;
+  ctx_.futile_tries = 0;
+  ctx_.save_last_good();
+  // Still below the alarm level (rain): only a further drop starts again.
+  ctx_.fade = ctx_.rsl.alarm();
+  next_.to_monitor(reason);
+}
+
+void SupervisorMode::conclude_on_peak(int32_t level_cdbm, bool probed, const char* at_reference, const char* fade,
+                                      const char* beyond_reason) {
+  const RslMonitor& rsl = ctx_.rsl;
+  const int32_t reference = rsl.config().expected_rsl_cdbm;
+  // Commissioning takes a level below the plan only from a probe that showed
+  // the mount on its peak; a peak round that merely gained nothing is no proof.
+  const bool commissioning =
+      probed && !ctx_.reference_measured && level_cdbm >= ctx_.plan_cdbm - ctx_.config.plan_tolerance_cdb;
+  if (commissioning || level_cdbm >= reference - rsl.config().alarm_margin_cdb) {
+    if (ctx_.rsl.set_expected(level_cdbm) == hal::Status::ok) ctx_.reference_measured = true;
+    finish_alignment(at_reference);
+    return;
+  }
+  // Beyond this mount only if the alignment gained nothing on a sudden drop:
+  // a slip it corrected leaves, at most, a fade on top.
+  const bool gained = level_cdbm >= ctx_.trigger_level_cdbm + rsl.config().alarm_margin_cdb;
+  const bool beyond = ctx_.sudden_start && !gained;
+  const uint32_t tries = ctx_.futile_tries;
+  finish_alignment(beyond ? beyond_reason : fade);
+  ctx_.fade = true;
+  ctx_.beyond_mount = beyond;
+  ctx_.futile_tries = sat_inc(tries);  // the same loss again: look again later, not sooner
+}
+
+void ParkedMode::update() {
+  if (ctx_.mode_ticks == 1) ctx_.go(ctx_.best_q_mdeg[0], ctx_.best_q_mdeg[1]);
+  if (ctx_.rsl.valid() && !ctx_.rsl.alarm()) {
+    next_.to_monitor("RSL back within the margin");
+  } else if (ctx_.mode_ticks >= ctx_.backed_off_ticks(ctx_.config.retry_after_s)) {
+    ++ctx_.alignments;
+    next_.to_acquire(false, "retry after giving up");
+  }
+}
+
+void FaultMode::update() {
+  if (!ctx_.motion.fault()) next_.to_monitor("motion layer recovered");
+}
+
+}  // namespace aa::fw

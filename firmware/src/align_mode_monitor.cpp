@@ -1,0 +1,177 @@
+#include <algorithm>
+
+#include "aa/fw/align_modes.hpp"
+#include "aa/fw/isqrt.hpp"
+
+namespace aa::fw {
+
+bool MonitorMode::configure() {
+  StepDetector::Config step{};
+  step.update_hz = ctx_.config.rsl_update_hz;
+  step.agc_tau_ms = ctx_.config.agc_tau_ms;
+  step.min_drop_cdb = ctx_.rsl.config().alarm_margin_cdb;
+  step.max_fade_rate_cdb_per_s = std::clamp<int32_t>(ctx_.config.max_fade_rate_cdb_per_s, 1, 100000);
+  step.noise_cdb = ctx_.reading_sigma_cdb();
+  return step_detector_.configure(step);
+}
+
+void MonitorMode::enter() {
+  ctx_.shape_rechecked = false;
+  // Its history is of the mount still in monitor; its thresholds follow the
+  // noise as estimated now (an estimate updated on every reading would count
+  // the step it is to call as noise).
+  step_detector_.restart();
+  step_detector_.set_noise(ctx_.reading_sigma_cdb());
+}
+
+void MonitorMode::on_sample(const AlignSample& sample) {
+  if (!sample.ok) {
+    step_detector_.restart();
+    return;
+  }
+  step_detector_.add(sample.cdbm, sample.consecutive && !ctx_.motion.moving());
+}
+
+void MonitorMode::update() {
+  RslMonitor& rsl = ctx_.rsl;
+  if (!rsl.valid()) return;
+  const int32_t filtered = rsl.filtered_cdbm();
+  // A link at plan for a while with nothing stored (first start): this is the
+  // commissioned position, the centre of any later search.
+  if (!ctx_.has_last_good && !ctx_.motion.moving() && ctx_.ticks - ctx_.near_expected_tick == 0 &&
+      ctx_.mode_ticks >= ctx_.config.tick_hz * kCommissionS) {
+    ctx_.save_last_good();
+  }
+  // A step the fast path called starts the alignment without the alarm's hold.
+  const bool fast = fast_step_detected();
+  const bool sudden = step_detected() || fast;
+  ratchet_reference();
+  if (!rsl.alarm()) {
+    ctx_.beyond_mount = false;
+    ctx_.futile_tries = 0;  // the link is back: the next drop is news
+  }
+  if (ctx_.fade) {
+    if (!rsl.alarm()) ctx_.fade = false;  // the level is back: the fade is over
+    // During a fade only a sudden further drop, or the periodic re-check
+    // (a slow drift hides as a fade), is looked at again.
+    const bool recheck = ctx_.mode_ticks >= ctx_.backed_off_ticks(ctx_.config.fade_recheck_s);
+    if (!fast && !(rsl.alarm() && (sudden || recheck))) return;
+  } else if (!rsl.alarm() && !fast) {
+    return;
+  }
+  // Far below the reference just after a start (a power loss mid-move), or
+  // after a sudden deep drop: the beam may be lost, or a deep fade came.
+  // Only the beam's shape where the mount points tells; no search before it.
+  const bool just_started = !ctx_.levels.full();
+  const bool deep = rsl.drop_cdb() > ctx_.config.in_lobe_drop_cdb;
+  ctx_.sudden_start = sudden;
+  ctx_.started_far_below = just_started && deep;
+  ctx_.trigger_level_cdbm = filtered;
+  if (deep && (just_started || sudden)) {
+    ++ctx_.alignments;
+    next_.to_verify(VerifyFor::deep_drop, just_started ? "started far below the reference: probing the beam's shape"
+                                                       : "sudden deep drop: probing the beam's shape");
+    return;
+  }
+  // A level still falling (rain building) would make the probe's readings
+  // differ in time as well as in angle: wait until it settles.
+  if (!sudden && ctx_.levels.ago(2000) - filtered > AlignContext::kSettledFallCdb) return;
+  ++ctx_.alignments;
+  if (!sudden) {
+    next_.to_verify(VerifyFor::slow_drop, "slow sustained drop: probing for mispointing");
+  } else {
+    next_.to_peak("sudden drop: the mount moved, peaking");
+  }
+}
+
+void MonitorMode::ratchet_reference() {
+  // Mispointing only ever lowers the level: a link steadily above the
+  // reference means the reference is low (a plan below the real link, a
+  // reading with a positive offset, a peak measured in rain). Over windows of
+  // 5 s with the mount still, the mean level against the reference: above it
+  // by 3 rms of that mean (sigma / sqrt(readings), at least 0.5 dB), the mean
+  // becomes the reference.
+  RslMonitor& rsl = ctx_.rsl;
+  if (ctx_.motion.moving() || rsl.alarm()) {
+    above_reference_ticks_ = 0;
+    return;
+  }
+  if (above_reference_ticks_ == 0) {
+    above_reference_sum_cdbm_ = 0;
+    above_reference_first_sample_ = rsl.sample_count();
+  }
+  above_reference_sum_cdbm_ += rsl.filtered_cdbm();
+  if (++above_reference_ticks_ < 5 * ctx_.config.tick_hz) return;
+  const int64_t mean = above_reference_sum_cdbm_ / above_reference_ticks_;
+  const int64_t readings = std::max<int64_t>(1, rsl.sample_count() - above_reference_first_sample_);
+  const int64_t margin = std::max<int64_t>(
+      50, 3 * ctx_.noise.rms_cdb() / static_cast<int64_t>(std::max<uint64_t>(isqrt(static_cast<uint64_t>(readings)), 1)));
+  above_reference_ticks_ = 0;
+  if (mean > rsl.config().expected_rsl_cdbm + margin && rsl.set_expected(static_cast<int32_t>(mean)) == hal::Status::ok) {
+    ctx_.reference_measured = true;
+  } else if (mean >= rsl.config().expected_rsl_cdbm - margin) {
+    ctx_.reference_measured = true;  // the link sits at the reference: it is confirmed
+  }
+}
+
+bool MonitorMode::fast_step_detected() const {
+  const StepDetector::Verdict& v = step_detector_.verdict();
+  if (!v.step) return false;
+  // The filtered level before the fall: a level period older than the fall
+  // (the filter trails it). Now it must be the alarm margin below that, and
+  // have come down to the step's level within half the margin: a deep drop
+  // is judged deep (probed before any search) on the level it fell to.
+  const int32_t before = ctx_.levels.ago(v.ago_ms + ctx_.levels.every_ms());
+  const int32_t margin = ctx_.rsl.config().alarm_margin_cdb;
+  return ctx_.rsl.filtered_cdbm() <= before - std::max(margin, v.drop_cdb - margin / 2);
+}
+
+bool MonitorMode::step_detected() const {
+  // A slip: the level fell by the margin within sudden_drop_ms, more than its
+  // trend before (rain building) explains, and has stayed on that trend for
+  // the alarm's hold time. The end of a rain ramp is a bend, not a step, and
+  // an accelerating fade falls faster after than before.
+  const LevelHistory& levels = ctx_.levels;
+  const uint32_t hold_ms = ctx_.rsl.config().hold_ms;
+  const uint32_t sudden_ms = ctx_.config.sudden_drop_ms;
+  if (!levels.full() || hold_ms < 1000) return false;
+  // Each level is a mean over 0.5 s: a trend from two single filtered levels
+  // is noisy enough (0.1 dB/s at 0.3 dB rms) to hide a 2 dB slip once
+  // extrapolated. The windows by their centres, in ms ago: the slip came at
+  // least hold_ms and at most hold_ms + sudden_drop_ms ago.
+  const uint32_t half_ms = LevelHistory::kMeanHalfMs;
+  const uint32_t now_ms = half_ms;
+  const uint32_t after_ms = hold_ms - 400 - half_ms;  // from 0.4 s after the latest possible slip: settled
+  const uint32_t before_ms = hold_ms + sudden_ms + half_ms + 100;  // ends before the earliest
+  const uint32_t earlier_ms = before_ms + 1000;
+  const int64_t earlier = levels.mean_around(earlier_ms);
+  const int64_t before = levels.mean_around(before_ms);
+  const int64_t after = levels.mean_around(after_ms);
+  const int64_t now = levels.mean_around(now_ms);
+  const int64_t span_before_ms = earlier_ms - before_ms;  // the trend
+  const int64_t span_step_ms = before_ms - after_ms;      // the step
+  const int64_t span_after_ms = after_ms - now_ms;        // it stayed
+  const int64_t margin = ctx_.rsl.config().alarm_margin_cdb;
+  // The fall per span_before_ms, 1 s (> 0: falling); within the noise of two
+  // means (3 sigma: 0.2 dB) it counts as none, so extrapolating it adds no noise.
+  const int64_t raw_trend = earlier - before;
+  const int64_t trend = raw_trend < kTrendDeadbandCdb && raw_trend > -kTrendDeadbandCdb ? 0 : raw_trend;
+  const int64_t step = (before - after) - trend * span_step_ms / span_before_ms;
+  const int64_t stayed = (after - now) - trend * span_after_ms / span_before_ms;
+  // After a slip the level falls as fast as before it; rain building up falls
+  // faster and faster. So the rates must agree, to a third of the margin (3
+  // sigma of the means' noise) and an eighth of the trend.
+  const int64_t slack = margin / 3 + (trend < 0 ? -trend : trend) / 8;
+  // And the fall came within sudden_drop_ms, as a slip's does: the largest
+  // fall over that time, about when the slip can have been, less the trend's
+  // share. Rain at 2 dB/s piles up a "step" between the means; it never falls
+  // the margin faster than its own trend within half a second.
+  int64_t sudden_fall = 0;
+  for (uint32_t newer_ms = after_ms + half_ms; newer_ms + sudden_ms <= before_ms; newer_ms += levels.every_ms()) {
+    sudden_fall = std::max<int64_t>(sudden_fall, int64_t{levels.ago(newer_ms + sudden_ms)} - levels.ago(newer_ms));
+  }
+  sudden_fall -= trend * sudden_ms / span_before_ms;
+  return step >= margin && sudden_fall >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
+}
+
+}  // namespace aa::fw

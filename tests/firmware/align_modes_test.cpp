@@ -1,0 +1,386 @@
+// The alignment supervisor's parts one at a time: the sweep and the dwell it
+// is made of, and each mode class driven alone against a recording
+// ModeSwitch, on a noiseless parabolic beam (the whole supervisor is
+// alignment_test.cpp's).
+#include "aa/fw/align_modes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "align_fakes.hpp"
+
+namespace aa::fw {
+namespace {
+
+constexpr double kHpbwDeg = 1.888;
+constexpr double kExpectedDbm = -33.5;
+constexpr double kFloorDbm = -75.0;  // off the main beam: sidelobes and scatter, flat to the probes
+
+// The transitions a mode asked for, as "to(detail): reason".
+class RecordingSwitch final : public ModeSwitch {
+ public:
+  void to_monitor(const char* reason) override { record("monitor", reason); }
+  void to_verify(VerifyFor why, const char* reason) override {
+    record(why == VerifyFor::slow_drop ? "verify(slow)" : why == VerifyFor::deep_drop ? "verify(deep)" : "verify(peak_end)",
+           reason);
+  }
+  void to_peak(const char* reason) override { record("peak", reason); }
+  void to_acquire(bool resume, const char* reason) override { record(resume ? "acquire(resume)" : "acquire", reason); }
+  void to_parked(const char* reason) override { record("parked", reason); }
+
+  std::vector<std::string> to;
+  std::vector<std::string> reasons;
+
+ private:
+  void record(const char* mode, const char* reason) {
+    to.emplace_back(mode);
+    reasons.emplace_back(reason);
+  }
+};
+
+// One mode on its own: the context it shares, a fake motion layer, and a
+// beam whose peak sits at peak_mdeg.
+class ModeRig {
+ public:
+  ModeRig() : nv_store(nv), ctx(motion, rsl, nv_store) {
+    EXPECT_EQ(rsl.configure(fake_rsl_config(kExpectedDbm, 300, 100)), hal::Status::ok);
+    config.rsl_lag_ms = 0;  // the fake beam has no AGC lag
+    config.retry_after_s = 5;
+    ctx.configure(config);
+  }
+
+  double rsl_dbm() const {
+    const double d1 = (motion.q[0] - peak_mdeg[0]) / 1000.0;
+    const double d2 = (motion.q[1] - peak_mdeg[1]) / 1000.0;
+    return std::max(kExpectedDbm - 12.0 * (d1 * d1 + d2 * d2) / (kHpbwDeg * kHpbwDeg), kFloorDbm) - fade_db;
+  }
+
+  // One 10 ms tick, as the supervisor runs it: the joints move, a reading
+  // arrives, the context records, the mode sees the reading, then updates.
+  void tick(SupervisorMode& mode) {
+    motion.step();
+    feed_rsl(rsl, rsl_dbm(), ++seq);
+    ctx.tick();
+    RslReading reading;
+    while (rsl.pop_reading(reading)) mode.on_sample(ctx.sample(reading));
+    mode.update();
+  }
+
+  // Ticks until the mode asks for a transition (true) or seconds pass.
+  bool run_until_transition(SupervisorMode& mode, double seconds) {
+    const std::size_t before = next.to.size();
+    for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
+      tick(mode);
+      if (next.to.size() > before) return true;
+    }
+    return false;
+  }
+
+  // Only the context and the RSL monitor, no mode: the histories fill.
+  void idle_s(double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
+      motion.step();
+      feed_rsl(rsl, rsl_dbm(), ++seq);
+      ctx.tick();
+      RslReading reading;
+      while (rsl.pop_reading(reading)) ctx.sample(reading);
+    }
+  }
+
+  double pointing_error_mdeg() const { return std::hypot(motion.q[0] - peak_mdeg[0], motion.q[1] - peak_mdeg[1]); }
+
+  FakeMotion motion;
+  FakeNv nv;
+  NvPosition nv_store;
+  RslMonitor rsl;
+  AlignConfig config;
+  AlignContext ctx;
+  RecordingSwitch next;
+  double peak_mdeg[2] = {0.0, 0.0};
+  double fade_db = 0.0;
+  uint32_t seq = 0;
+};
+
+// Exposes the verdict every mode shares, to test it without a whole peak.
+class ConcludingMode final : public SupervisorMode {
+ public:
+  using SupervisorMode::SupervisorMode;
+  AlignMode id() const override { return AlignMode::peak; }
+  void update() override {}
+  void conclude(int32_t level_cdbm, bool probed) { conclude_on_peak(level_cdbm, probed, "reference", "fade", "beyond"); }
+};
+
+// ---- Sweep ------------------------------------------------------------------
+
+int32_t beam_cdbm(int32_t curvature, int32_t x_mdeg, int32_t peak_x_mdeg) {
+  const int64_t d = x_mdeg - peak_x_mdeg;
+  return static_cast<int32_t>(-3350 - int64_t{curvature} * d * d / 1000000);
+}
+
+TEST(Sweep, FitFindsThePeakAndDropsReadingsFarBelowTheBest) {
+  const int32_t k = static_cast<int32_t>(1200.0e6 / (1888.0 * 1888.0));
+  Sweep clean;
+  Sweep with_null;
+  clean.begin(k);
+  with_null.begin(k);
+  with_null.add(-3000, -6000);  // a reading towards a null: it would bend the fit
+  for (int32_t x = -800; x <= 800; x += 20) {
+    clean.add(x, beam_cdbm(k, x, 300));
+    with_null.add(x, beam_cdbm(k, x, 300));
+  }
+  const PeakEstimate a = clean.estimate(450);
+  const PeakEstimate b = with_null.estimate(450);
+  ASSERT_TRUE(a.valid);
+  EXPECT_NEAR(a.peak_mdeg, 300, 10);
+  EXPECT_NEAR(a.peak_cdbm, -3350, 5);
+  EXPECT_EQ(b.peak_mdeg, a.peak_mdeg);
+  EXPECT_EQ(b.samples, a.samples);
+  EXPECT_EQ(beam_cdbm(k, clean.best_x_mdeg(), 300), -3350);  // on the flat top (integer cdB)
+}
+
+TEST(Sweep, TrendTellsPastThePeakFromDownhill) {
+  Sweep over_peak;
+  over_peak.begin(336);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(over_peak.trend(-4000, 3), Sweep::Trend::undecided);  // catching up
+  EXPECT_EQ(over_peak.trend(-3950, 3), Sweep::Trend::undecided);  // rising
+  EXPECT_EQ(over_peak.trend(-3950 - Sweep::kFallCdb + 10, 3), Sweep::Trend::undecided);  // not fallen enough
+  EXPECT_EQ(over_peak.trend(-3950 - Sweep::kFallCdb - 10, 3), Sweep::Trend::past_peak);
+
+  Sweep downhill;
+  downhill.begin(336);
+  for (int i = 0; i < 3; ++i) downhill.trend(-4000, 3);
+  EXPECT_EQ(downhill.trend(-4000 - Sweep::kFallCdb - 10, 3), Sweep::Trend::downhill);
+}
+
+TEST(Sweep, RateGivesEnoughReadingsOverTheSpan) {
+  // 12 readings over 1.2 deg at 100 Hz allow 10 deg/s: the per-beamwidth rate binds.
+  EXPECT_EQ(Sweep::rate_mdeg_s(1200, 100, 5000), 5000);
+  // At 2 Hz: 2 x 1200 / 12 = 200 mdeg/s, whatever the sign of the span.
+  EXPECT_EQ(Sweep::rate_mdeg_s(-1200, 2, 5000), 200);
+  EXPECT_EQ(Sweep::rate_mdeg_s(0, 2, 5000), 1);  // never a zero rate
+}
+
+// ---- Dwell ------------------------------------------------------------------
+
+TEST(Dwell, WaitsForTheMoveThenTheSettleThenAverages) {
+  ModeRig rig;
+  rig.idle_s(1.0);
+  Dwell dwell;
+  const int32_t target[2] = {300, 0};  // 10 ticks at 30 mdeg per tick
+  rig.motion.move_to(target, 0);
+  dwell.after_move();
+  int32_t average = 0;
+  int ticks = 0;
+  while (!dwell.update(rig.motion, rig.rsl, 20, 8, average) && ticks < 1000) {
+    rig.idle_s(0.01);
+    ++ticks;
+  }
+  // About 10 ticks moving, 20 settling, 8 readings averaged.
+  EXPECT_GE(ticks, 10 + 20 + 8 - 2);
+  EXPECT_LE(ticks, 10 + 20 + 8 + 2);
+  EXPECT_NEAR(average, rig.rsl_dbm() * 100.0, 10);
+}
+
+// ---- The waiting modes ------------------------------------------------------
+
+TEST(FaultMode, WaitsUntilTheMotionLayerRecovers) {
+  ModeRig rig;
+  FaultMode fault(rig.ctx, rig.next);
+  rig.motion.fault_flag = true;
+  EXPECT_FALSE(rig.run_until_transition(fault, 2.0));
+  rig.motion.fault_flag = false;
+  ASSERT_TRUE(rig.run_until_transition(fault, 0.1));
+  EXPECT_EQ(rig.next.to.back(), "monitor");
+  EXPECT_EQ(rig.next.reasons.back(), "motion layer recovered");
+}
+
+TEST(ParkedMode, GoesToTheBestPositionAndRetriesBackedOff) {
+  ModeRig rig;
+  rig.fade_db = 10.0;  // the loss remains
+  rig.idle_s(3.0);
+  ASSERT_TRUE(rig.rsl.alarm());
+  ParkedMode parked(rig.ctx, rig.next);
+  rig.ctx.best_q_mdeg[0] = 600;
+  rig.ctx.best_q_mdeg[1] = -300;
+  rig.ctx.futile_tries = 2;  // the second time: twice retry_after_s
+  rig.ctx.mode_ticks = 0;
+  rig.tick(parked);
+  EXPECT_EQ(rig.motion.target[0], 600);
+  EXPECT_EQ(rig.motion.target[1], -300);
+  EXPECT_FALSE(rig.run_until_transition(parked, 2 * 5.0 - 0.1));
+  const uint32_t alignments = rig.ctx.alignments;
+  ASSERT_TRUE(rig.run_until_transition(parked, 0.2));
+  EXPECT_EQ(rig.next.to.back(), "acquire");
+  EXPECT_EQ(rig.ctx.alignments, alignments + 1);
+}
+
+TEST(ParkedMode, ReturnsToMonitorWhenTheLinkComesBack) {
+  ModeRig rig;
+  rig.fade_db = 10.0;
+  rig.idle_s(3.0);
+  ParkedMode parked(rig.ctx, rig.next);
+  rig.ctx.mode_ticks = 0;
+  EXPECT_FALSE(rig.run_until_transition(parked, 1.0));
+  rig.fade_db = 0.0;
+  ASSERT_TRUE(rig.run_until_transition(parked, 4.0));
+  EXPECT_EQ(rig.next.to.back(), "monitor");
+  EXPECT_EQ(rig.next.reasons.back(), "RSL back within the margin");
+}
+
+// ---- The verdict on a peak --------------------------------------------------
+
+TEST(ConcludeOnPeak, CommissioningTakesAProbedLevelWithinThePlanTolerance) {
+  ModeRig rig;
+  rig.idle_s(1.0);
+  ConcludingMode mode(rig.ctx, rig.next);
+  const int32_t level = rig.ctx.plan_cdbm - rig.config.plan_tolerance_cdb + 50;  // far below plan, within tolerance
+  mode.conclude(level, /*probed=*/true);
+  EXPECT_EQ(rig.next.reasons.back(), "reference");
+  EXPECT_TRUE(rig.ctx.reference_measured);
+  EXPECT_EQ(rig.rsl.config().expected_rsl_cdbm, level);
+  EXPECT_EQ(rig.ctx.futile_tries, 0u);
+  EXPECT_TRUE(rig.ctx.has_last_good);  // the position is stored
+}
+
+TEST(ConcludeOnPeak, AnUnprobedLevelBelowTheMarginIsAFadeAndBacksOff) {
+  ModeRig rig;
+  rig.idle_s(1.0);
+  ConcludingMode mode(rig.ctx, rig.next);
+  rig.ctx.sudden_start = false;
+  rig.ctx.futile_tries = 1;
+  mode.conclude(rig.ctx.plan_cdbm - 500, /*probed=*/false);
+  EXPECT_EQ(rig.next.to.back(), "monitor");
+  EXPECT_EQ(rig.next.reasons.back(), "fade");
+  EXPECT_TRUE(rig.ctx.fade);
+  EXPECT_FALSE(rig.ctx.beyond_mount);
+  EXPECT_EQ(rig.ctx.futile_tries, 2u);
+  EXPECT_FALSE(rig.ctx.reference_measured);
+}
+
+TEST(ConcludeOnPeak, ASuddenDropNothingRecoveredLiesBeyondTheMount) {
+  ModeRig rig;
+  rig.idle_s(1.0);
+  ConcludingMode mode(rig.ctx, rig.next);
+  rig.ctx.sudden_start = true;
+  rig.ctx.trigger_level_cdbm = rig.ctx.plan_cdbm - 800;
+  mode.conclude(rig.ctx.trigger_level_cdbm + 100, false);  // gained less than the margin
+  EXPECT_EQ(rig.next.reasons.back(), "beyond");
+  EXPECT_TRUE(rig.ctx.beyond_mount);
+
+  mode.conclude(rig.ctx.trigger_level_cdbm + 400, false);  // a slip it corrected, a fade on top
+  EXPECT_EQ(rig.next.reasons.back(), "fade");
+  EXPECT_FALSE(rig.ctx.beyond_mount);
+}
+
+// ---- Monitor ----------------------------------------------------------------
+
+TEST(MonitorMode, StoresTheCommissionedPositionAfterTenSecondsAtPlan) {
+  ModeRig rig;
+  MonitorMode monitor(rig.ctx, rig.next);
+  ASSERT_TRUE(monitor.configure());
+  monitor.enter();
+  EXPECT_FALSE(rig.run_until_transition(monitor, 9.0));
+  EXPECT_FALSE(rig.ctx.has_last_good);
+  EXPECT_FALSE(rig.run_until_transition(monitor, 2.0));
+  EXPECT_TRUE(rig.ctx.has_last_good);
+}
+
+struct DropCase {
+  double loss_db;
+  double ramp_s;  // 0: a step
+  const char* to;
+};
+
+class MonitorDrop : public ::testing::TestWithParam<DropCase> {};
+
+TEST_P(MonitorDrop, StartsTheAlignmentTheDropCallsFor) {
+  const DropCase c = GetParam();
+  ModeRig rig;
+  MonitorMode monitor(rig.ctx, rig.next);
+  ASSERT_TRUE(monitor.configure());
+  monitor.enter();
+  ASSERT_FALSE(rig.run_until_transition(monitor, 8.0));
+  bool moved = false;
+  for (int i = 0; i < 3000 && !moved; ++i) {
+    const double t_s = i / 100.0;
+    rig.fade_db = c.ramp_s > 0.0 ? c.loss_db * std::min(1.0, t_s / c.ramp_s) : c.loss_db;
+    moved = rig.run_until_transition(monitor, 0.01);
+  }
+  ASSERT_TRUE(moved);
+  EXPECT_EQ(rig.next.to.back(), c.to) << rig.next.reasons.back();
+  EXPECT_EQ(rig.ctx.alignments, 1u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Drops, MonitorDrop,
+                         ::testing::Values(DropCase{6.0, 0.0, "peak"},            // a slip within the lobe
+                                           DropCase{20.0, 0.0, "verify(deep)"},   // deeper than in_lobe_drop
+                                           DropCase{6.0, 12.0, "verify(slow)"}),  // rain building at 0.5 dB/s
+                         [](const auto& info) { return info.index == 0 ? "step" : info.index == 1 ? "deep_step" : "ramp"; });
+
+// ---- The moving modes -------------------------------------------------------
+
+TEST(PeakMode, EndsOnTheBeamsPeakAndStoresIt) {
+  ModeRig rig;
+  rig.peak_mdeg[0] = 700;   // a slip of 0.37 HPBW on q1, 0.26 on q2: 2.5 dB
+  rig.peak_mdeg[1] = -500;
+  rig.idle_s(7.0);
+  PeakMode peak(rig.ctx, rig.next);
+  peak.enter();
+  ASSERT_TRUE(rig.run_until_transition(peak, 120.0));
+  EXPECT_EQ(rig.next.to.back(), "monitor");
+  EXPECT_EQ(rig.next.reasons.back(), std::string("aligned on the main beam"));
+  EXPECT_LT(rig.pointing_error_mdeg(), 0.1 * kHpbwDeg * 1000);  // 0.12 dB
+  EXPECT_TRUE(rig.ctx.has_last_good);
+}
+
+TEST(AcquireMode, FindsABeamSeveralBeamwidthsAwayAndHandsItToPeak) {
+  ModeRig rig;
+  rig.peak_mdeg[0] = 4000;  // 2.2 HPBW off: at the floor
+  rig.peak_mdeg[1] = 1000;
+  rig.idle_s(7.0);
+  AcquireMode acquire(rig.ctx, rig.next);
+  acquire.enter(false);
+  ASSERT_TRUE(rig.run_until_transition(acquire, 300.0));
+  EXPECT_EQ(rig.next.to.back(), "peak");
+  EXPECT_EQ(rig.next.reasons.back(), std::string("main beam found: peaking"));
+  EXPECT_GE(rig.rsl_dbm(), kExpectedDbm - rig.config.detect_margin_cdb / 100.0);
+  EXPECT_GT(acquire.search_legs(), 0u);
+}
+
+TEST(VerifyMode, SlopeProbeTellsMispointingFromAFade) {
+  ModeRig mispointed;
+  mispointed.peak_mdeg[0] = 900;  // 2.7 dB off along the connected axis
+  mispointed.idle_s(7.0);
+  VerifyMode verify(mispointed.ctx, mispointed.next);
+  verify.enter(VerifyFor::slow_drop);
+  ASSERT_TRUE(mispointed.run_until_transition(verify, 60.0));
+  EXPECT_EQ(mispointed.next.to.back(), "peak") << mispointed.next.reasons.back();
+
+  ModeRig faded;
+  faded.fade_db = 6.0;  // on the peak, the path lost 6 dB
+  faded.idle_s(7.0);
+  VerifyMode verify_fade(faded.ctx, faded.next);
+  verify_fade.enter(VerifyFor::slow_drop);
+  ASSERT_TRUE(faded.run_until_transition(verify_fade, 60.0));
+  EXPECT_EQ(faded.next.to.back(), "monitor") << faded.next.reasons.back();
+  EXPECT_TRUE(faded.ctx.fade);
+  EXPECT_LT(faded.pointing_error_mdeg(), 5.0);  // the probes came back
+}
+
+TEST(VerifyMode, ShapeProbeSendsAFloorToTheSearch) {
+  ModeRig rig;
+  rig.peak_mdeg[0] = 12000;  // far off the main beam: what the mount sees is flat
+  rig.idle_s(7.0);
+  rig.ctx.sudden_start = true;
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  ASSERT_TRUE(rig.run_until_transition(verify, 120.0));
+  EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
+}
+
+}  // namespace
+}  // namespace aa::fw
