@@ -15,6 +15,9 @@ void VerifyMode::enter(VerifyFor why) {
   why_ = why;
   stage_ = Stage::start;
   second_pass_ = false;
+  // Nothing of an earlier probe counts: its slopes were of another pointing.
+  slope_cdb_per_deg_[0] = slope_cdb_per_deg_[1] = 0;
+  cut_short_ = false;
 }
 
 void VerifyMode::move_axis(int32_t q_mdeg) {
@@ -67,9 +70,11 @@ void VerifyMode::update_slope_probe() {
     }
     case Stage::judge: {
       if (ctx_.motion.moving()) return;
-      const int64_t g0 = slope_cdb_per_deg_[0];
-      const int64_t g1 = second_pass_ ? slope_cdb_per_deg_[1] : 0;
-      const auto slope = static_cast<int32_t>(isqrt(static_cast<uint64_t>(g0 * g0 + g1 * g1)));
+      // The axis just probed, and on the second pass the other one too.
+      const std::size_t probed = hal::index(axis_);
+      const int64_t g_probed = slope_cdb_per_deg_[probed];
+      const int64_t g_other = second_pass_ ? slope_cdb_per_deg_[1 - probed] : 0;
+      const auto slope = static_cast<int32_t>(isqrt(static_cast<uint64_t>(g_probed * g_probed + g_other * g_other)));
       const bool level_moved = abs32(ctx_.rsl.filtered_cdbm() - start_level_cdbm_) > 2 * AlignContext::kSettledFallCdb;
       if (level_moved) {
         next_.to_monitor("the level moved during the probe: looking again once it settles");

@@ -371,6 +371,46 @@ TEST(VerifyMode, SlopeProbeTellsMispointingFromAFade) {
   EXPECT_LT(faded.pointing_error_mdeg(), 5.0);  // the probes came back
 }
 
+TEST(VerifyMode, JudgesTheAxisItProbedFirst) {
+  // The driver on the vertical axis, mispointed along it only: one axis of
+  // probes tells (the horizontal one never moves).
+  ModeRig rig;
+  rig.motion.connected = hal::Axis::q2;
+  rig.peak_mdeg[1] = 900;
+  rig.idle_s(7.0);
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::slow_drop);
+  double q1_travel_mdeg = 0.0;
+  bool moved = false;
+  for (int i = 0; i < 6000 && !moved; ++i) {
+    moved = rig.run_until_transition(verify, 0.01);
+    q1_travel_mdeg = std::max(q1_travel_mdeg, std::abs(rig.motion.q[0]));
+  }
+  ASSERT_TRUE(moved);
+  EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
+  EXPECT_EQ(q1_travel_mdeg, 0.0);
+}
+
+TEST(VerifyMode, ASecondProbeNeverReusesTheFirstsSlope) {
+  // A first probe finds a steep slope on q1; the mount is then peaked and the
+  // path fades. The next probe, begun on q2, must find a fade.
+  ModeRig rig;
+  rig.peak_mdeg[0] = 900;
+  rig.idle_s(7.0);
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::slow_drop);
+  ASSERT_TRUE(rig.run_until_transition(verify, 60.0));
+  ASSERT_EQ(rig.next.to.back(), "peak");
+  rig.peak_mdeg[0] = rig.motion.q[0];  // on the peak now
+  rig.fade_db = 6.0;
+  rig.motion.connected = hal::Axis::q2;
+  rig.idle_s(7.0);
+  verify.enter(VerifyFor::slow_drop);
+  ASSERT_TRUE(rig.run_until_transition(verify, 60.0));
+  EXPECT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
+  EXPECT_TRUE(rig.ctx.fade);
+}
+
 TEST(VerifyMode, ShapeProbeSendsAFloorToTheSearch) {
   ModeRig rig;
   rig.peak_mdeg[0] = 12000;  // far off the main beam: what the mount sees is flat
