@@ -8,7 +8,8 @@
 //       firmware running against sim::World: every frame gets exactly one
 //       acknowledgement, in order, with the seq and kind the decoder read
 //       (-1 when it did not decode) and a reason when rejected; no joint
-//       passes the soft limit, none touches a hard stop.
+//       passes the soft limit, whatever gains were accepted (the servo's
+//       limit guard), no limit fault is raised, none touches a hard stop.
 // A violated property aborts (__builtin_trap), which libFuzzer reports.
 #include <algorithm>
 #include <array>
@@ -168,5 +169,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     require(truth.hard_stop_contacts == 0);
   }
   require(acks == frames.size());
+  require(host.firmware().faults().record(aa::fw::FaultKind::limit).raised == 0);
   return 0;
 }

@@ -49,6 +49,13 @@ seeds = {
     "too_long": [cmd(1, C.KIND_STOP) + bytes(300)],
     "bad_fingerprint": [bytes(8) + cmd(1, C.KIND_STOP)[8:]],
 }
+# Accepted gains the loop cannot follow, then a goto to the limit from 0.1 deg
+# inside it (issue 10: kp 8 V/deg ti 0.1 s, kp 0.5 V/deg ti 0.01 s passed it).
+for kp, ti, td in [(8000, 100, 0), (500, 10, 0), (1000000, 0, 10000), (100, 60000, 0), (30000, 10, 200)]:
+    seeds[f"gains_kp{kp}_ti{ti}_td{td}_limit"] = [
+        cmd(1, C.KIND_SET_GAINS, axis=C.AXIS_Q1, kp_mv_per_deg=kp, ti_ms=ti, td_ms=td),
+        cmd(2, C.KIND_SET_GAINS, axis=C.AXIS_Q2, kp_mv_per_deg=kp, ti_ms=ti, td_ms=td),
+        cmd(3, C.KIND_GOTO, q_mdeg=[44000, 44000])]
 
 out = pathlib.Path(__file__).resolve().parent / "corpus" / "command"
 out.mkdir(parents=True, exist_ok=True)

@@ -1,21 +1,29 @@
 include(GoogleTest)
 
 # One gtest executable per *_test.cpp file, linked with the module it tests.
+# aa_gtest_dir(dir lib... [LABELS label...]): the tests of dir/ get the labels.
 function(aa_gtest_dir dir)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
   foreach(src ${sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest_main)
     aa_strict_warnings(${name})
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-    gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30)
+    if(arg_LABELS)
+      gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${arg_LABELS}")
+    else()
+      gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30)
+    endif()
   endforeach()
 endfunction()
 
 aa_gtest_dir(plant aa_plant)
 aa_gtest_dir(firmware aa_firmware)
 aa_gtest_dir(sim aa_sil aa_world aa_hal_sim)
+# Hostile inputs (issue 10): ctest -L abuse runs them, with the other abuse tests.
+aa_gtest_dir(abuse aa_sil aa_world aa_hal_sim LABELS abuse)
 add_subdirectory(integration)
 
 # Python tests of the programs (pytest from the project's .venv).

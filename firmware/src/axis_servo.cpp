@@ -18,6 +18,13 @@ PidConfig pi_of(PidConfig pid) {
 
 }  // namespace
 
+TrajectoryConfig AxisServo::guard_curve_config(const ServoConfig& config) {
+  TrajectoryConfig curve = config.trajectory;
+  curve.u_max_v = std::min(config.pid.output_max, -config.pid.output_min);
+  curve.rate_limit_dps = Q16_16{};
+  return curve;
+}
+
 Q16_16 counts_to_deg(int32_t counts, const EncoderScale& scale) {
   // A count stands for the whole interval up to the next edge: its centre
   // (counts + 1/2) is the unbiased angle, half a count closer than the edge.
@@ -42,10 +49,13 @@ ConfigError AxisServo::check_config(const ServoConfig& config) {
        check(config.pid.derivative_time_us < 0, "pid.derivative_time_us", "must not be negative")});
   if (!own.ok()) return own;
   Trajectory trajectory;
+  Trajectory guard_curve;
   Pid pid;
   return first_error({check(trajectory.configure(config.trajectory) != hal::Status::ok, "trajectory",
                             "is refused by the trajectory generator (model, voltage or rate)"),
-                      check(pid.configure(pi_of(config.pid)) != hal::Status::ok, "pid", "is refused by the PID (gains or times)")});
+                      check(pid.configure(pi_of(config.pid)) != hal::Status::ok, "pid", "is refused by the PID (gains or times)"),
+                      check(guard_curve.configure(guard_curve_config(config)) != hal::Status::ok, "pid.output_min",
+                            "and pid.output_max must lie either side of 0: the limit guard brakes at them")});
 }
 
 hal::Status AxisServo::configure(const ServoConfig& config) {
@@ -54,6 +64,8 @@ hal::Status AxisServo::configure(const ServoConfig& config) {
   Pid pid;
   trajectory.configure(config.trajectory);
   pid.configure(pi_of(config.pid));
+  guard_curve_.configure(guard_curve_config(config));
+  count_deg_ = counts_to_deg(1, config.encoder) - counts_to_deg(0, config.encoder);
   config_ = config;
   trajectory_ = trajectory;
   pid_ = pid;
@@ -117,13 +129,30 @@ void AxisServo::stop() {
   }
 }
 
+const char* AxisServo::gains_refusal(const PidConfig& pid) const {
+  if (pid.integral_time_us <= 0) return nullptr;  // PD: stable for any K > 0
+  const AxisModel& m = config_.trajectory.model;
+  constexpr int64_t kUsPerS = 1000000;
+  // Q16.16 1/s^2, then 1/s; every product fits 64 bits (K <= 2^31 LSB, Td, Ti < 2^31 us).
+  const int64_t bk_q16 = (m.gain_dps2_per_v * pid.gain).raw();
+  const int64_t damping_q16 = int64_t{m.pole_a_per_s.raw()} + bk_q16 * pid.derivative_time_us / kUsPerS;
+  const int64_t margin_q16 = damping_q16 * pid.integral_time_us / kUsPerS;  // (a + b K Td) Ti
+  if (margin_q16 < 2 * 65536) return "gains unstable on this axis: (a + b K Td) Ti must be >= 2 (ti too short)";
+  return nullptr;
+}
+
 hal::Status AxisServo::set_pid(const PidConfig& pid) {
   ServoConfig next = config_;
   next.pid = pid;
   PidConfig pi = pid;
   pi.derivative_time_us = 0;
   pi.derivative_filter_time_us = 0;
-  if (pid.derivative_time_us < 0 || pid_.configure(pi) != hal::Status::ok) return hal::Status::out_of_range;
+  Trajectory guard_curve;
+  if (pid.derivative_time_us < 0 || gains_refusal(pid) != nullptr ||
+      guard_curve.configure(guard_curve_config(next)) != hal::Status::ok || pid_.configure(pi) != hal::Status::ok) {
+    return hal::Status::out_of_range;
+  }
+  guard_curve_ = guard_curve;
   config_ = next;
   kd_v_per_dps_ = pid.gain * Q16_16::from_ratio(pid.derivative_time_us, 1000000);
   return hal::Status::ok;
@@ -136,11 +165,32 @@ void AxisServo::engage() {
   pid_.reset();
 }
 
+// See the header: full reverse when the joint could not otherwise stop inside
+// the soft limit it heads for; never a push outwards past it.
+Q16_16 AxisServo::guard_limits(Q16_16 angle, Q16_16 output) const {
+  const Q16_16 zero{};
+  const Q16_16 rate = rate_dps();
+  const bool outwards_high = rate > zero;
+  const Q16_16 speed = outwards_high ? rate : -rate;
+  // The observed angle may trail the joint by an encoder count; the output
+  // takes effect a tick later and the rate is known a tick late: two ticks.
+  const Q16_16 room = config_.soft_limit_deg - (outwards_high ? angle : -angle) - count_deg_;
+  const Q16_16 room_next = room - speed * Q16_16::from_int(2) / Q16_16::from_int(static_cast<int32_t>(config_.trajectory.tick_hz));
+  if (speed > zero && (room_next <= zero || speed > guard_curve_.braking_rate_dps(room_next))) {
+    return outwards_high ? config_.pid.output_min : config_.pid.output_max;
+  }
+  if ((angle >= config_.soft_limit_deg && output > zero) || (angle <= -config_.soft_limit_deg && output < zero)) return zero;
+  return output;
+}
+
 Q16_16 AxisServo::update(bool engaged) {
   const Q16_16 angle = angle_deg();
-  if (state_ == ServoState::in_position && abs_q(target_deg_ - angle) > config_.deadband_deg) {
+  // Pushed out of the deadband (a slipping gear), or coasting on past a soft
+  // limit by more than a count (the guard acts only while engaged): correct, once.
+  const bool past_limit = abs_q(angle) > config_.soft_limit_deg + count_deg_;
+  if (state_ == ServoState::in_position && (abs_q(target_deg_ - angle) > config_.deadband_deg || past_limit)) {
     rate_limit_dps_ = Q16_16{};  // a correction, at the servo's own pace
-    engage();  // pushed out of the deadband (a slipping gear): correct, once
+    engage();
     state_ = ServoState::moving;
   }
   if (!engaged || !wants_drive()) {
@@ -160,10 +210,7 @@ Q16_16 AxisServo::update(bool engaged) {
   const Q16_16 feed_forward = trajectory_.drive_v() + kd_v_per_dps_ * (reference_rate - rate_dps());
   Q16_16 output = pid_.step(reference, angle, feed_forward);
 
-  // Never push past a soft limit; moving back inside is always allowed.
-  if ((angle >= config_.soft_limit_deg && output > Q16_16{}) || (angle <= -config_.soft_limit_deg && output < Q16_16{})) {
-    output = Q16_16{};
-  }
+  output = guard_limits(angle, output);
 
   if (trajectory_.done()) {
     // In position: inside the window for in_position_ticks, and moved no more

@@ -359,8 +359,9 @@ void Firmware::handle(const DecodedCommand& decoded) {
         pid.integral_time_us = c.gains.ti_ms * 1000;
         pid.derivative_time_us = c.gains.td_ms * 1000;
         pid.derivative_filter_time_us = pid.derivative_time_us / 20;
+        const char* unstable = servos_[hal::index(c.axis)].gains_refusal(pid);
         accepted = servos_[hal::index(c.axis)].set_pid(pid) == hal::Status::ok;
-        if (!accepted) reason = "gains rejected by the PID";
+        if (!accepted) reason = unstable != nullptr ? unstable : "gains rejected by the PID";
         break;
       }
     }

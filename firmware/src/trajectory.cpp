@@ -82,6 +82,11 @@ int64_t Trajectory::braking_rate_w(int64_t distance_w) const {
   return std::min(rate_q16 * (int64_t{1} << (kWideFracBits - 16)), move_cap_w_);
 }
 
+Q16_16 Trajectory::braking_rate_dps(Q16_16 distance_deg) const {
+  if (distance_deg <= Q16_16{}) return Q16_16{};
+  return from_wide<16>(braking_rate_w(to_wide(distance_deg)));
+}
+
 int64_t Trajectory::braking_distance_w(int64_t rate_w) const {
   const int32_t v_q16 = to_q16(rate_w);
   const auto last = static_cast<std::size_t>(curve_points_ - 1);

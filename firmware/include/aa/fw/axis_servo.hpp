@@ -16,6 +16,13 @@
 // derivative action K Td (reference rate - observed rate) enters through its
 // feed-forward input, together with the model voltage of the reference.
 //
+// Limit guard, whatever the gains: a joint heading for a soft limit faster
+// than full reverse voltage could stop it there (one tick early, for the
+// drive's delay) gets full reverse, and past the limit nothing pushes out.
+// The guard's braking curve is the trajectory's, tabulated at the PID's
+// output bound (the supply) instead of u_max: a move that follows its
+// reference never trips it, a loop that overshoots does.
+//
 // Formats:
 //   angles   Q16.16 deg (LSB 1.5e-5 deg, range +-32768 deg)
 //   rates    Q16.16 deg/s
@@ -50,7 +57,7 @@ struct ServoConfig {
   // Input deg, output V. The servo adds K Td x reference rate to the
   // feed-forward, so the derivative acts on the rate error, not on the rate.
   PidConfig pid;
-  Q16_16 soft_limit_deg{};      // targets beyond +-this are rejected; the drive never pushes past it
+  Q16_16 soft_limit_deg{};      // targets beyond +-this are rejected; the limit guard holds the joint inside it
   Q16_16 in_position_deg{};     // |target - angle| within this ...
   uint32_t in_position_ticks = 0;  // ... for this many ticks: in position, drive off
   Q16_16 deadband_deg{};        // while in position, the loop re-engages only beyond this (> in_position_deg)
@@ -99,8 +106,15 @@ class AxisServo {
   void stop();
   // Drive off now (a fault): idle, the caller brakes the bridge.
   void halt() { state_ = ServoState::idle; }
-  // New gains; bumpless (the PID keeps its state).
+  // New gains; bumpless (the PID keeps its state). out_of_range, nothing
+  // changed, if the PID refuses them or gains_refusal() has a reason.
   hal::Status set_pid(const PidConfig& pid);
+  // Why these gains would make this axis's loop unstable, or nullptr. The
+  // model loop (PI on the angle, K Td on the rate error) has the
+  // characteristic polynomial s^3 + (a + b K Td) s^2 + b K s + b K / Ti,
+  // stable iff (a + b K Td) Ti > 1 (Routh-Hurwitz); with integral action the
+  // servo asks for twice that, a margin of 2 on the integral gain.
+  const char* gains_refusal(const PidConfig& pid) const;
 
   ServoState state() const { return state_; }
   bool in_position() const { return state_ == ServoState::in_position; }
@@ -114,9 +128,14 @@ class AxisServo {
 
  private:
   void engage();
+  Q16_16 guard_limits(Q16_16 angle, Q16_16 output) const;
+  // The guard's braking curve: the axis model at the PID's output bound.
+  static TrajectoryConfig guard_curve_config(const ServoConfig& config);
 
   ServoConfig config_{};
   Trajectory trajectory_;
+  Trajectory guard_curve_;        // only its braking curve is used
+  Q16_16 count_deg_{};            // one encoder count at the load
   Pid pid_;
   ServoState state_ = ServoState::idle;
   bool has_counts_ = false;

@@ -70,6 +70,9 @@ class Trajectory {
   Q16_16 drive_v() const { return drive_v_; }   // u_ref, the feed-forward
   Q16_16 target_deg() const { return from_wide<16>(target_w_); }
   bool done() const { return done_; }           // at rest on the target
+  // The fastest rate from which braking at -u_max stops within distance_deg
+  // (<= 0: none); the servo's limit guard reads it from a curve at full supply.
+  Q16_16 braking_rate_dps(Q16_16 distance_deg) const;
 
  private:
   static constexpr int kCurvePoints = 128;
