@@ -29,10 +29,13 @@ add_subdirectory(integration)
 # Python tests of the programs (pytest from the project's .venv).
 function(aa_pytest name file)
   add_test(NAME py.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/py/${file})
-  set_tests_properties(py.${name} PROPERTIES ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>" TIMEOUT 300)
+  set_tests_properties(py.${name} PROPERTIES
+    ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;PYTHONPATH=${PROJECT_BINARY_DIR}/lcmgen" TIMEOUT 300)
 endfunction()
 aa_pytest(cli test_cli.py)
 aa_pytest(key_ranges test_key_ranges.py)
+aa_pytest(command_abuse test_command_abuse.py)
+set_tests_properties(py.command_abuse PROPERTIES LABELS abuse TIMEOUT 60)
 aa_pytest(open_loop_vs_control test_open_loop_vs_control.py)
 
 # CMSIS-DSP cross-check of the firmware PID (arm_pid_q31/q15/f32 via the cmsisdsp package).

@@ -300,15 +300,25 @@ void Firmware::send_event(const AlignmentSupervisor::Event& event) {
 void Firmware::command_task() {
   std::array<uint8_t, hal::kMaxFrameBytes> frame{};
   std::size_t len = 0;
-  for (;;) {
+  std::size_t run = 0;
+  const auto ack_fits = [this] { return board_.telemetry.room_frames() > kTelemetryReserveFrames; };
+  for (std::size_t taken = 0; taken < kFramesPerRun && ack_fits(); ++taken) {
     const hal::Status status = board_.commands.receive(frame.data(), frame.size(), len);
     if (status == hal::Status::no_data) return;
     if (status != hal::Status::ok) {
       ++commands_rejected_;
-      send_ack(-1, -1, false, "frame too long for the command port");
+      send_ack(-1, -1, AAMSG_COMMAND_ACK_T_RESULT_REJECTED, "frame too long for the command port");
       continue;
     }
-    handle(decode_command(frame.data(), len, config_.commands));
+    const DecodedCommand decoded = decode_command(frame.data(), len, config_.commands);
+    // A refusal costs nothing to run; a valid command beyond this cycle's queue is not run.
+    if (decoded.accepted && run == kCommandsPerRun) {
+      commands_busy_ = sat_inc(commands_busy_);
+      send_ack(decoded.seq, decoded.kind, AAMSG_COMMAND_ACK_T_RESULT_BUSY, "busy: command queue full, send it again");
+      continue;
+    }
+    if (decoded.accepted) ++run;
+    handle(decoded);
   }
 }
 
@@ -367,7 +377,8 @@ void Firmware::handle(const DecodedCommand& decoded) {
     }
   }
   if (!accepted) ++commands_rejected_;
-  send_ack(decoded.seq, decoded.kind, accepted, accepted ? "" : reason);
+  send_ack(decoded.seq, decoded.kind, accepted ? AAMSG_COMMAND_ACK_T_RESULT_ACCEPTED : AAMSG_COMMAND_ACK_T_RESULT_REJECTED,
+           accepted ? "" : reason);
 }
 
 // Why a command may not run with the faults now active (nullptr: it may).
@@ -427,14 +438,14 @@ void Firmware::send_fault_status() {
   send_record(board_.telemetry, hal::Channel::fault_status, f, aamsg_fault_status_t_encode);
 }
 
-void Firmware::send_ack(int32_t seq, int8_t kind, bool accepted, const char* reason) {
+void Firmware::send_ack(int32_t seq, int8_t kind, int8_t result, const char* reason) {
   char reason_text[96] = {};
   std::strncpy(reason_text, reason, sizeof reason_text - 1);
   aamsg_command_ack_t ack{};
   ack.utime = int64_t{board_.clock.ticks()} * 1000;
   ack.seq = seq;
   ack.kind = kind;
-  ack.result = accepted ? 0 : 1;
+  ack.result = result;
   ack.reason = reason_text;
   send_record(board_.telemetry, hal::Channel::command_ack, ack, aamsg_command_ack_t_encode);
 }
@@ -463,7 +474,9 @@ void Firmware::telemetry_task() {
   }
   s.drive_mv = to_milli(volts_of(drive_));
   s.tick_work_max_us = static_cast<int32_t>(scheduler_.max_tick_us());
-  s.commands_rejected = static_cast<int32_t>(commands_rejected_);
+  s.commands_rejected = static_cast<int32_t>(std::min<uint32_t>(commands_rejected_, 0x7FFFFFFF));
+  s.commands_busy = static_cast<int32_t>(std::min<uint32_t>(commands_busy_, 0x7FFFFFFF));
+  s.commands_lost = static_cast<int32_t>(std::min<uint32_t>(board_.commands.lost_frames(), 0x7FFFFFFF));
   send_record(board_.telemetry, hal::Channel::servo_status, s, aamsg_servo_status_t_encode);
   const AlignmentSupervisor::Status a = align_.status();
   aamsg_align_status_t m{};

@@ -3,6 +3,7 @@
 //          [--realtime] [--lcm-url URL] [--log FILE] [--csv FILE] [--csv-hz N]
 //          [--summary-json FILE] [--random-faults N] [--list-keys]
 // Exit codes: 0 ran, 2 bad scenario or arguments, 1 other failure.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -105,10 +106,21 @@ int run(const Options& o) {
   const uint64_t csv_every = steps_per_sample(o.csv_hz, world.step_s());
   const auto total_steps = static_cast<uint64_t>(config.sim.duration_s / world.step_s() + 0.5);
 
+  // Datagrams the LCM socket dropped reach the firmware as lost command
+  // frames (its telemetry's commands_lost), once a second and at the end.
+  uint64_t drops_reported = 0;
+  const auto report_drops = [&] {
+    const uint64_t drops = lcm.datagrams_dropped();
+    if (firmware && drops > drops_reported) {
+      firmware->board().commands().add_lost(static_cast<uint32_t>(std::min<uint64_t>(drops - drops_reported, UINT32_MAX)));
+    }
+    drops_reported = std::max(drops, drops_reported);
+  };
   const auto wall_start = std::chrono::steady_clock::now();
   for (uint64_t i = 0; i <= total_steps; ++i) {
     if (i > 0) {
-      lcm.poll();
+      lcm.poll();  // every step: each firmware tick sees every command that has arrived
+      if (firmware && i % link_every == 0) report_drops();
       if (firmware) firmware->before_step();
       open_loop.apply(world);
       world.step();
@@ -140,7 +152,12 @@ int run(const Options& o) {
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   summary.finish(world, wall_s);
-  if (firmware) summary.set_alignment(metrics.finish(world, *firmware));
+  if (firmware) {
+    report_drops();
+    const auto& port = firmware->board().commands();
+    summary.set_command_losses(port.lost_frames(), port.pending_frames(), drops_reported);
+    summary.set_alignment(metrics.finish(world, *firmware));
+  }
   summary.set_quality(quality.flush());
   if (!o.quiet) summary.print(stdout);
   if (o.summary_path) summary.write_json(*o.summary_path);

@@ -1,6 +1,9 @@
 #include "outputs.hpp"
 
+#include <filesystem>
+#include <sstream>
 #include <stdexcept>
+#include <unordered_set>
 
 namespace aa::sim {
 
@@ -99,12 +102,36 @@ void LcmSink::subscribe_raw(const std::string& channel, std::function<void(const
   if (!live_) return;
   using Handler = std::function<void(const uint8_t*, std::size_t)>;
   handlers_.push_back(std::make_unique<Handler>(std::move(on_bytes)));
-  live_->subscribeFunction(
+  lcm::Subscription* subscription = live_->subscribeFunction(
       channel,
       +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Handler* handler) {
         (*handler)(static_cast<const uint8_t*>(rbuf->data), rbuf->data_size);
       },
       handlers_.back().get());
+  subscription->setQueueCapacity(0);  // 0: no limit
+}
+
+uint64_t LcmSink::datagrams_dropped() const {
+  if (!live_) return 0;
+  // The inodes of our sockets, then their rows in the kernel's UDP table.
+  std::unordered_set<std::string> inodes;
+  std::error_code error;
+  for (const auto& fd : std::filesystem::directory_iterator("/proc/self/fd", error)) {
+    const std::string target = std::filesystem::read_symlink(fd.path(), error).string();
+    if (target.rfind("socket:[", 0) == 0) inodes.insert(target.substr(8, target.size() - 9));
+  }
+  uint64_t drops = 0;
+  std::ifstream table("/proc/net/udp");
+  std::string line;
+  std::getline(table, line);  // the header
+  while (std::getline(table, line)) {
+    // sl local rem st tx:rx tr:when retrnsmt uid timeout inode ref pointer drops
+    std::istringstream row(line);
+    std::string field[13];
+    for (std::string& f : field) row >> f;
+    if (row && inodes.count(field[9]) != 0) drops += std::stoull(field[12]);
+  }
+  return drops;
 }
 
 void LcmSink::poll() {

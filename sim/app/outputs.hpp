@@ -38,8 +38,14 @@ class LcmSink {
   bool enabled() const { return live_ != nullptr || log_ != nullptr; }
 
   // Live only: raw bytes received on channel go to on_bytes during poll().
+  // LCM's queue for it is unbounded (its default drops silently past 30
+  // messages); poll() empties it, so it holds one step's arrivals at most.
   void subscribe_raw(const std::string& channel, std::function<void(const uint8_t*, std::size_t)> on_bytes);
   void poll();
+  // Datagrams the kernel dropped on this process's UDP sockets because their
+  // receive buffer was full, since they opened (Linux: the drops column of
+  // /proc/net/udp); every channel of the group counts. 0 without live LCM.
+  uint64_t datagrams_dropped() const;
 
  private:
   std::unique_ptr<lcm::LCM> live_;

@@ -25,7 +25,9 @@ void RunSummary::observe_frame(const hal_sim::Frame& frame) {
   if (frame.channel == static_cast<uint8_t>(hal::Channel::command_ack)) {
     aamsg::command_ack_t ack;
     if (ack.decode(frame.bytes.data(), 0, len) < 0) return;
-    (ack.result == aamsg::command_ack_t::RESULT_ACCEPTED ? commands_accepted_ : commands_rejected_)++;
+    (ack.result == aamsg::command_ack_t::RESULT_ACCEPTED  ? commands_accepted_
+     : ack.result == aamsg::command_ack_t::RESULT_BUSY ? commands_busy_
+                                                       : commands_rejected_)++;
   } else if (frame.channel == static_cast<uint8_t>(hal::Channel::fault_event)) {
     aamsg::fault_event_t e;
     if (e.decode(frame.bytes.data(), 0, len) < 0) return;
@@ -71,6 +73,12 @@ void RunSummary::set_quality(const plant::G826Counts& counts) {
   json_["bbe"] = counts.bbe;
 }
 
+void RunSummary::set_command_losses(uint32_t commands_lost, std::size_t commands_unread, uint64_t lcm_datagrams_dropped) {
+  json_["commands_lost"] = commands_lost;
+  json_["commands_unread"] = commands_unread;
+  json_["lcm_datagrams_dropped"] = lcm_datagrams_dropped;
+}
+
 void RunSummary::finish(const World& world, double wall_s) {
   const auto& t = world.truth();
   json_ = {
@@ -93,6 +101,10 @@ void RunSummary::finish(const World& world, double wall_s) {
       {"outage_s", outage_s_},
       {"commands_accepted", commands_accepted_},
       {"commands_rejected", commands_rejected_},
+      {"commands_busy", commands_busy_},
+      {"commands_lost", 0},
+      {"commands_unread", 0},
+      {"lcm_datagrams_dropped", 0},
       {"firmware_tick_work_max_us", firmware_tick_work_max_us_},
       {"wall_s", wall_s},
       {"sim_speed_x", wall_s > 0 ? t.t_s / wall_s : 0.0},

@@ -20,6 +20,10 @@ class RunSummary {
   void observe_frame(const hal_sim::Frame& frame);
   void set_alignment(const sil::AlignmentOutcome& outcome);
   void set_quality(const plant::G826Counts& counts);
+  // Command frames lost before the firmware read them (its port's count, the
+  // dropped datagrams included), those still unread when the run ended, and
+  // the datagrams the LCM socket dropped.
+  void set_command_losses(uint32_t commands_lost, std::size_t commands_unread, uint64_t lcm_datagrams_dropped);
   void finish(const World& world, double wall_s);
   void print(std::FILE* out) const;
   void write_json(const std::string& path) const;
@@ -32,6 +36,7 @@ class RunSummary {
   double max_pointing_error_deg_ = 0.0;
   int commands_accepted_ = 0;
   int commands_rejected_ = 0;
+  int commands_busy_ = 0;
   int firmware_tick_work_max_us_ = -1;  // -1: no firmware ran
   nlohmann::ordered_json faults_ = nlohmann::json::array();  // fault events, as the firmware sent them
   nlohmann::ordered_json json_;

@@ -97,7 +97,9 @@ void Timeline::observe_frame(double t_s, const hal_sim::Frame& frame) {
     aamsg::command_ack_t ack;
     if (ack.decode(frame.bytes.data(), 0, len) < 0) return;
     std::fprintf(out_, "%9.3f s  command #%d %s: %s%s%s\n", t_s, ack.seq, kind_name(ack.kind),
-                 ack.result == aamsg::command_ack_t::RESULT_ACCEPTED ? "accepted" : "REJECTED",
+                 ack.result == aamsg::command_ack_t::RESULT_ACCEPTED ? "accepted"
+                 : ack.result == aamsg::command_ack_t::RESULT_BUSY   ? "BUSY"
+                                                                     : "REJECTED",
                  ack.reason.empty() ? "" : ": ", ack.reason.c_str());
   } else if (frame.channel == static_cast<uint8_t>(hal::Channel::align_event)) {
     aamsg::align_event_t e;

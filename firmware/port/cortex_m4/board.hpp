@@ -48,6 +48,7 @@ struct BoardIo {
   // Serial link (USART1 with DMA in a real port; one frame deep here).
   volatile uint32_t command_len;  // != 0: a command frame of that many bytes is waiting in command_frame
   volatile uint8_t command_frame[hal::kMaxFrameBytes];
+  volatile uint32_t command_lost;  // frames that arrived while command_frame was full (USART ORE / DMA overrun)
   volatile uint32_t telemetry_frames[hal::kChannelCount];  // frames sent per channel
   volatile uint32_t telemetry_last_channel;
   volatile uint32_t telemetry_last_len;
@@ -133,6 +134,9 @@ class SerialLink final : public hal::TelemetryPort, public hal::CommandPort, Sta
  public:
   hal::Status send(uint8_t channel, const uint8_t* data, std::size_t len) override;
   hal::Status receive(uint8_t* buf, std::size_t cap, std::size_t& len) override;
+  // Synchronous here: every send lands in the transmit buffer, none waits.
+  std::size_t room_frames() const override { return SIZE_MAX; }
+  uint32_t lost_frames() const override { return g_io.command_lost; }
 };
 
 // All of the above and the hal::Board that refers to them.

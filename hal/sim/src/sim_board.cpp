@@ -76,7 +76,15 @@ hal::Status SimTelemetryPort::send(uint8_t channel, const uint8_t* data, std::si
   return hal::Status::ok;
 }
 
-void SimCommandPort::deliver(const uint8_t* data, std::size_t len) { frames_.emplace_back(data, data + len); }
+void SimCommandPort::deliver(const uint8_t* data, std::size_t len) {
+  if (frames_.size() >= capacity_) {
+    add_lost(1);
+    return;
+  }
+  frames_.emplace_back(data, data + len);
+}
+
+void SimCommandPort::add_lost(uint32_t frames) { lost_ = frames > UINT32_MAX - lost_ ? UINT32_MAX : lost_ + frames; }
 
 hal::Status SimCommandPort::receive(uint8_t* buf, std::size_t cap, std::size_t& len) {
   if (frames_.empty()) return hal::Status::no_data;

@@ -32,6 +32,14 @@ enum class Motion : uint8_t {
 class Firmware final : public MotionPort {
  public:
   static constexpr std::size_t kTaskCount = 4;
+  // The command task (every 10 ms) takes at most kFramesPerRun frames, and
+  // only while the telemetry queue has room for their acks beyond
+  // kTelemetryReserveFrames; it runs at most kCommandsPerRun of them and
+  // answers the others BUSY. Frames it does not take wait in the port. So
+  // every frame gets exactly one ack, and at most 1600 commands/s run.
+  static constexpr std::size_t kCommandsPerRun = 16;
+  static constexpr std::size_t kFramesPerRun = 64;
+  static constexpr std::size_t kTelemetryReserveFrames = 8;
 
   explicit Firmware(hal::Board& board);
 
@@ -49,6 +57,7 @@ class Firmware final : public MotionPort {
   const Scheduler<Firmware, kTaskCount>& scheduler() const { return scheduler_; }
   DriveCommand drive() const { return drive_; }
   uint32_t commands_rejected() const { return commands_rejected_; }
+  uint32_t commands_busy() const { return commands_busy_; }
   const AlignmentSupervisor& alignment() const { return align_; }
   const RslMonitor& rsl() const { return rsl_; }
   const FaultMonitor& faults() const { return faults_; }
@@ -83,7 +92,7 @@ class Firmware final : public MotionPort {
   void run_sequencer();
   DriveCommand drive_for(Q16_16 volts) const;
   Q16_16 volts_of(DriveCommand drive) const;
-  void send_ack(int32_t seq, int8_t kind, bool accepted, const char* reason);
+  void send_ack(int32_t seq, int8_t kind, int8_t result, const char* reason);
   void send_event(const AlignmentSupervisor::Event& event);
   void watch_faults();
   void halt();
@@ -110,6 +119,7 @@ class Firmware final : public MotionPort {
   std::size_t leg_index_ = 0;
   DriveCommand drive_{};
   uint32_t commands_rejected_ = 0;
+  uint32_t commands_busy_ = 0;
 };
 
 }  // namespace aa::fw

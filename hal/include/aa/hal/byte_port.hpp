@@ -18,6 +18,9 @@ class TelemetryPort {
   // out_of_range if len > kMaxFrameBytes or the channel is unknown;
   // io_error if the link's queue is full (the frame is dropped and counted).
   virtual Status send(uint8_t channel, const uint8_t* data, std::size_t len) = 0;
+  // Frames send() takes now without a drop: the firmware takes a command only
+  // when its acknowledgement has room.
+  virtual std::size_t room_frames() const = 0;
 };
 
 class CommandPort {
@@ -26,6 +29,9 @@ class CommandPort {
   // Copies the oldest pending command frame into buf. no_data if none;
   // out_of_range if it does not fit in cap (the frame is discarded).
   virtual Status receive(uint8_t* buf, std::size_t cap, std::size_t& len) = 0;
+  // Command frames the link lost before receive() could return them (a full
+  // receive queue, an overrun), since power-on; saturates.
+  virtual uint32_t lost_frames() const = 0;
 };
 
 }  // namespace aa::hal

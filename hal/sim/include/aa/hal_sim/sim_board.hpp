@@ -3,6 +3,7 @@
 // World: what a board port does with registers, this does with the plant.
 // The sensor imperfections (quantization, noise, lag) live in the plant models;
 // this layer only adds what a board adds (a tick counter, a bounded frame queue).
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <vector>
@@ -142,6 +143,7 @@ class SimTelemetryPort final : public hal::TelemetryPort {
  public:
   explicit SimTelemetryPort(std::size_t capacity_frames = 256) : capacity_(capacity_frames) {}
   hal::Status send(uint8_t channel, const uint8_t* data, std::size_t len) override;
+  std::size_t room_frames() const override { return capacity_ - std::min(capacity_, frames_.size()); }
   std::deque<Frame>& pending() { return frames_; }
   uint64_t dropped() const { return dropped_; }
 
@@ -151,14 +153,24 @@ class SimTelemetryPort final : public hal::TelemetryPort {
   uint64_t dropped_ = 0;
 };
 
-// Frames the host delivers (LCM subscription, scenario [[command]] entries).
+// Frames the host delivers (LCM subscription, scenario [[command]] entries),
+// queued up to capacity_frames: the board's receive queue. A frame that
+// arrives while it is full is lost and counted, as the host's own losses on
+// the way (add_lost) are.
 class SimCommandPort final : public hal::CommandPort {
  public:
+  static constexpr std::size_t kDefaultCapacityFrames = 4096;
+  explicit SimCommandPort(std::size_t capacity_frames = kDefaultCapacityFrames) : capacity_(capacity_frames) {}
   void deliver(const uint8_t* data, std::size_t len);
+  void add_lost(uint32_t frames);
   hal::Status receive(uint8_t* buf, std::size_t cap, std::size_t& len) override;
+  uint32_t lost_frames() const override { return lost_; }
+  std::size_t pending_frames() const { return frames_.size(); }
 
  private:
+  std::size_t capacity_;
   std::deque<std::vector<uint8_t>> frames_;
+  uint32_t lost_ = 0;
 };
 
 // All of the above, wired to one World, handed to the firmware as a hal::Board.
