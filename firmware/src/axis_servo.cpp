@@ -133,9 +133,10 @@ const char* AxisServo::gains_refusal(const PidConfig& pid) const {
   if (pid.integral_time_us <= 0) return nullptr;  // PD: stable for any K > 0
   const AxisModel& m = config_.trajectory.model;
   constexpr int64_t kUsPerS = 1000000;
-  // Q16.16 1/s^2, then 1/s; every product fits 64 bits (K <= 2^31 LSB, Td, Ti < 2^31 us).
+  // Q16.16 1/s^2, then 1/s, saturated to int32 so that the last product fits
+  // 64 bits (|bK| < 2^31 LSB, Td, Ti < 2^31 us).
   const int64_t bk_q16 = (m.gain_dps2_per_v * pid.gain).raw();
-  const int64_t damping_q16 = int64_t{m.pole_a_per_s.raw()} + bk_q16 * pid.derivative_time_us / kUsPerS;
+  const int64_t damping_q16 = sat_i32(int64_t{m.pole_a_per_s.raw()} + bk_q16 * pid.derivative_time_us / kUsPerS);
   const int64_t margin_q16 = damping_q16 * pid.integral_time_us / kUsPerS;  // (a + b K Td) Ti
   if (margin_q16 < 2 * 65536) return "gains unstable on this axis: (a + b K Td) Ti must be >= 2 (ti too short)";
   return nullptr;
