@@ -1,30 +1,41 @@
 include(GoogleTest)
 
 # One gtest executable per *_test.cpp file, linked with the module it tests.
+# aa_gtest_dir(dir lib... [LABELS label...]): the tests of dir/ get the labels.
 function(aa_gtest_dir dir)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
   foreach(src ${sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest_main)
     aa_strict_warnings(${name})
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-    gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30)
+    if(arg_LABELS)
+      gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${arg_LABELS}")
+    else()
+      gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30)
+    endif()
   endforeach()
 endfunction()
 
 aa_gtest_dir(plant aa_plant)
 aa_gtest_dir(firmware aa_firmware)
 aa_gtest_dir(sim aa_sil aa_world aa_hal_sim)
+# Hostile inputs (issue 10): ctest -L abuse runs them, with the other abuse tests.
+aa_gtest_dir(abuse aa_sil aa_world aa_hal_sim LABELS abuse)
 add_subdirectory(integration)
 
 # Python tests of the programs (pytest from the project's .venv).
 function(aa_pytest name file)
   add_test(NAME py.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/py/${file})
-  set_tests_properties(py.${name} PROPERTIES ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>" TIMEOUT 300)
+  set_tests_properties(py.${name} PROPERTIES
+    ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;PYTHONPATH=${PROJECT_BINARY_DIR}/lcmgen" TIMEOUT 300)
 endfunction()
 aa_pytest(cli test_cli.py)
 aa_pytest(key_ranges test_key_ranges.py)
+aa_pytest(command_abuse test_command_abuse.py)
+set_tests_properties(py.command_abuse PROPERTIES LABELS abuse TIMEOUT 60)
 aa_pytest(open_loop_vs_control test_open_loop_vs_control.py)
 
 # CMSIS-DSP cross-check of the firmware PID (arm_pid_q31/q15/f32 via the cmsisdsp package).
