@@ -53,3 +53,11 @@ add_test(NAME sim.soak_one_hour COMMAND aa-bench soak --hours 1 --seed 3)
 add_test(NAME bench.envelope_smoke COMMAND aa-bench envelope --runs 2 --seed 5)
 set_tests_properties(bench.envelope_smoke PROPERTIES TIMEOUT 120)
 aa_pytest(envelope_scenarios test_envelope_scenarios.py)
+# aa-campaign: spec expansion, a LocalCluster campaign with failing, crashing, hanging and flaky runs,
+# resumption (a rerun, Ctrl-C) and a dask scheduler + worker pair on loopback, started and stopped by the test.
+aa_pytest(campaign test_campaign.py)
+set_tests_properties(py.campaign PROPERTIES TIMEOUT 900)
+# aa-campaign report of a real campaign; headless Chromium's screenshot of its index.html shows the plots.
+aa_pytest(campaign_report test_campaign_report.py)
+# The cluster path as separate processes: a scheduler and two workers on loopback, one killed mid-campaign.
+aa_pytest(campaign_cluster test_campaign_cluster.py)

@@ -76,6 +76,7 @@ void RunSummary::finish(const World& world, double wall_s) {
   json_ = {
       {"scenario", world.config().source},
       {"seed", world.config().sim.seed},
+      {"hpbw_deg", world.antenna().hpbw_deg()},  // our dish's half-power beamwidth: campaigns map against it
       {"duration_s", t.t_s},
       {"final_q_deg", {t.q_deg[0], t.q_deg[1]}},
       {"final_pointing_error_deg", t.pointing_error_deg},
