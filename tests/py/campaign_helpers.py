@@ -13,6 +13,8 @@ import time
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TOOLS = os.path.join(REPO, "tools")
 ENV = {**os.environ, "PYTHONPATH": TOOLS + os.pathsep + os.environ.get("PYTHONPATH", "")}
+# The workers get no path to this repository: the run function reaches them by value.
+WORKER_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
 DASK = os.path.join(os.path.dirname(sys.executable), "dask")
 
 if TOOLS not in sys.path:
@@ -72,7 +74,7 @@ def start_worker(port: int, log, name: str) -> subprocess.Popen:
     # No nanny: the test's kill of this process is the worker's death, not a restart.
     return subprocess.Popen([DASK, "worker", f"tcp://127.0.0.1:{port}", "--host", "127.0.0.1", "--nthreads", "1",
                              "--no-nanny", "--no-dashboard", "--name", name], stdout=log, stderr=subprocess.STDOUT,
-                            env=ENV)
+                            env=WORKER_ENV, cwd="/")
 
 
 def wait_for_workers(port: int, n: int, deadline_s: float = 60.0):

@@ -198,20 +198,22 @@ def test_ctrl_c_loses_nothing_stored(tmp_path, aa_sim):
     path = write_spec(tmp_path / "i.toml", SMALL.replace("seeds = [1, 2]", "seeds = {first = 1, count = 20}"))
     results = str(tmp_path / "i.sqlite")
     proc = subprocess.Popen([sys.executable, "-m", "aa_tools.campaign", "run", path, "-o", results, "--workers", "1",
-                             "--aa-sim", aa_sim, "--no-progress"], stderr=subprocess.PIPE, text=True, env=ENV)
+                             "--aa-sim", aa_sim, "--no-progress"], stderr=subprocess.PIPE, text=True, env=ENV,
+                            start_new_session=True)
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and proc.poll() is None:
             if stored(results) >= 3:
                 break
             time.sleep(0.1)
-        proc.send_signal(signal.SIGINT)
+        os.killpg(proc.pid, signal.SIGINT)  # as Ctrl-C at a terminal: the whole process group, workers too
         _, err = proc.communicate(timeout=60)
     finally:
         stop(proc)
     assert proc.returncode == 130, err
     kept = rows(results)
     assert 3 <= len(kept) < 40 and f"interrupted; {len(kept)} runs stored" in err
+    assert "Traceback" not in err and "Error" not in err, err  # the client alone stops, in order
     r = campaign("run", path, "-o", results, "--aa-sim", aa_sim)
     assert r.returncode == 0 and f"{40 - len(kept)} runs stored" in r.stderr
     final = rows(results)

@@ -7,7 +7,7 @@
     aa-campaign bench SPEC.toml [--workers 1,2]   # the whole spec afresh per worker count: runs/s side by side
 
 Exit codes: 0 every run stored (failed runs are results too), 1 a run was not
-stored (interrupted), 2 a bad spec or arguments, 130 Ctrl-C.
+stored, 2 a bad spec or arguments or no scheduler at --scheduler, 130 Ctrl-C.
 """
 from __future__ import annotations
 
@@ -49,6 +49,11 @@ def cmd_run(a) -> int:
     try:
         o = run_campaign(c, store, aa_sim, scheduler=a.scheduler, workers=a.workers, progress=not a.no_progress,
                          timeout_s=a.timeout)
+    except OSError as e:  # no scheduler at that address (distributed's connection time-out is an OSError)
+        if not a.scheduler:
+            raise
+        print(f"aa-campaign: cannot reach the scheduler at {a.scheduler}: {e}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         n = len(store.done_ids())
         print(f"aa-campaign: interrupted; {n} runs stored in {results} (run again to go on)", file=sys.stderr)

@@ -11,20 +11,20 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import signal
 import sys
 import time
 from dataclasses import dataclass
 
-import cloudpickle
+import tempfile
+import zipfile
+
 from distributed import Client, LocalCluster, as_completed
 from tqdm import tqdm
 
 from . import runner
 from .spec import Campaign
 from .store import Store
-
-# The workers get the run function by value: they need no copy of this repository.
-cloudpickle.register_pickle_by_value(runner)
 
 MAX_ATTEMPTS = 2  # a failed run is retried once
 
@@ -47,10 +47,29 @@ def cluster_client(scheduler: str | None, workers: int):
         with Client(scheduler, timeout="30s") as client:
             yield client
         return
-    # Worker processes with one thread each: every task is one aa-sim process.
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    # Worker processes with one thread each: every task is one aa-sim process. They start with
+    # SIGINT ignored (and keep it so), so that Ctrl-C at a terminal reaches the client alone,
+    # which stops the cluster in order. The HTTP servers listen on loopback, on a free port.
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    with cluster, Client(cluster) as client:
         yield client
+
+
+def ship_runner(client):
+    """Puts the run function's module on every worker, now and joining later (Client.upload_file: a
+    zip on their sys.path), so that a worker needs Python and Dask, not a copy of this repository."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "aa_campaign_runner.zip")
+        with zipfile.ZipFile(path, "w") as z:
+            z.writestr("aa_tools/__init__.py", "")
+            z.writestr("aa_tools/campaign/__init__.py", "")
+            z.write(runner.__file__, "aa_tools/campaign/runner.py")
+        client.upload_file(path)  # load: puts the zip on sys.path
 
 
 def _failure_text(result: dict) -> str:
@@ -77,7 +96,8 @@ def run_campaign(c: Campaign, store: Store, aa_sim: str, scheduler: str | None =
     timeout_s = timeout_s or c.timeout_s
     with cluster_client(scheduler, workers or os.cpu_count() or 1) as client:
         outcome.workers = len(client.scheduler_info(n_workers=-1)["workers"])
-        by_key, attempts, first_failure = {}, {}, {}
+        ship_runner(client)
+        outstanding, attempts, first_failure = {}, {}, {}  # outstanding: future key -> (future, run)
 
         def submit(run):
             task = {"aa_sim": aa_sim, "scenario_text": run.scenario_text, "sets": list(run.sets), "seed": run.seed,
@@ -85,7 +105,7 @@ def run_campaign(c: Campaign, store: Store, aa_sim: str, scheduler: str | None =
             attempts[run.run_id] = attempts.get(run.run_id, 0) + 1
             # pure=False: a retry is a new task, not the cached first one.
             future = client.submit(runner.run, task, pure=False, key=f"run-{run.run_id}-{attempts[run.run_id]}")
-            by_key[future.key] = run
+            outstanding[future.key] = (future, run)
             return future
 
         pending = as_completed([submit(r) for r in todo], with_results=True, raise_errors=False)
@@ -93,7 +113,7 @@ def run_campaign(c: Campaign, store: Store, aa_sim: str, scheduler: str | None =
                    smoothing=0.05, dynamic_ncols=True)
         try:
             for future, result in pending:
-                run = by_key.pop(future.key)
+                _, run = outstanding.pop(future.key)
                 if future.status == "error":
                     result = _lost(future.exception())
                 if result["status"] != "ok" and attempts[run.run_id] < MAX_ATTEMPTS:
@@ -110,6 +130,6 @@ def run_campaign(c: Campaign, store: Store, aa_sim: str, scheduler: str | None =
         finally:
             bar.close()
             # Ctrl-C: what is stored stays stored; the rest runs on the next call.
-            client.cancel(list(pending.futures) if hasattr(pending, "futures") else [])
+            client.cancel([f for f, _ in outstanding.values()])
     outcome.wall_s = time.monotonic() - started
     return outcome

@@ -34,12 +34,14 @@ WORST = 20
 
 
 def _bins(values: list):
-    """Edges and labels of a dimension: its values when few, else 6 bins (log-spaced when it spans a decade)."""
+    """Edges and labels of a dimension: its values when few, else 6 bins, log-spaced when the values
+    span over a decade and crowd at the low end as a log-uniform draw does (median below a quarter
+    of the range), linear otherwise."""
     distinct = sorted(set(values))
     if len(distinct) <= MAX_CATEGORIES:
         return None, [f"{v:.3g}" for v in distinct], distinct
     lo, hi = distinct[0], distinct[-1]
-    if lo > 0 and hi / lo > 10:
+    if lo > 0 and hi / lo > 10 and statistics.median(values) < lo + (hi - lo) / 4:
         edges = np.geomspace(lo, hi, BINS + 1)
     else:
         edges = np.linspace(lo, hi, BINS + 1)
@@ -128,11 +130,11 @@ def plot_cdfs(runs, class_by, path) -> dict:
         t = sorted(r["realign_time_s"] for r in rs if r["realign_time_s"] is not None)
         if t:
             ax.step([t[0]] + t, np.arange(len(t) + 1) / len(rs), where="post", lw=2,
-                    label=f"{os.path.basename(name)} (n={len(rs)}, {len(t)} realigned)")
+                    label=f"{os.path.basename(name)} (n={len(rs)}, {len(t)} with a realign time)")
         else:
-            ax.plot([], [], label=f"{os.path.basename(name)} (n={len(rs)}, none realigned)")
+            ax.plot([], [], label=f"{os.path.basename(name)} (n={len(rs)}, none with a realign time)")
     ax.set_xscale("log")
-    ax.set_xlabel("realign time [s] (trigger to within 1 dB, staying)")
+    ax.set_xlabel("realign time [s] (trigger to within 1 dB, staying; a time of 0 is drawn at the left edge)")
     ax.set_ylabel("fraction of the class's runs")
     ax.set_ylim(0, 1.02)
     ax.grid(True, alpha=0.3)

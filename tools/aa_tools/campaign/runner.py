@@ -1,8 +1,8 @@
 """One run: one aa-sim process with a timeout; whatever happens to it comes back as a result.
 
-This module runs on the Dask workers. It uses the standard library only and is
-shipped to them by value (cloudpickle), so a worker needs Python, Dask and an
-aa-sim at the task's path, not this repository.
+This module runs on the Dask workers. It uses the standard library only and the
+client ships it to them (execute.ship_runner), so a worker needs Python, Dask
+and an aa-sim at the task's path, not this repository.
 """
 from __future__ import annotations
 
