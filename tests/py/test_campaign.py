@@ -240,3 +240,38 @@ def test_a_scheduler_and_a_worker_on_loopback(tmp_path, aa_sim):
     finally:
         stop(worker, scheduler)
         log.close()
+
+
+def test_an_aa_sim_dies_with_its_worker(tmp_path):
+    # A "worker" (a Python process running one run of a hanging aa-sim) is SIGKILLed: its aa-sim goes too.
+    fake = tmp_path / "hang"
+    fake.write_text("#!/bin/sh\nexec sleep 617\n")
+    fake.chmod(0o755)
+    worker = subprocess.Popen([sys.executable, "-c", "from aa_tools.campaign import runner; runner.run("
+                               f"dict(aa_sim={str(fake)!r}, scenario_text='', sets=[], seed=1, timeout_s=600,"
+                               " metrics=[]))"], env=ENV)
+    def running_sleep(pid) -> bool:  # alive (not a zombie) and already the exec'd sleep
+        try:
+            return (open(f"/proc/{pid}/stat").read().split()[2] != "Z"
+                    and open(f"/proc/{pid}/cmdline").read().startswith("sleep"))
+        except OSError:
+            return False
+
+    sim_pid = None
+    try:
+        deadline = time.monotonic() + 60
+        while sim_pid is None:
+            assert time.monotonic() < deadline, "the fake aa-sim never started"
+            time.sleep(0.1)
+            children = subprocess.run(["pgrep", "-P", str(worker.pid)], capture_output=True, text=True).stdout.split()
+            sim_pid = int(children[0]) if children and running_sleep(children[0]) else None
+        worker.kill()
+        worker.wait(timeout=30)
+        deadline = time.monotonic() + 10
+        while running_sleep(sim_pid):
+            assert time.monotonic() < deadline, "the aa-sim outlived its worker"
+            time.sleep(0.1)
+    finally:
+        stop(worker)
+        if sim_pid is not None and running_sleep(sim_pid):
+            os.kill(sim_pid, signal.SIGKILL)

@@ -17,12 +17,17 @@ import tempfile
 import time
 
 
+try:  # looked up here, not in the forked child (no dlopen between fork and exec)
+    _PRCTL = ctypes.CDLL(None, use_errno=True).prctl
+except (OSError, AttributeError):  # not Linux
+    _PRCTL = None
+_PR_SET_PDEATHSIG = 1
+
+
 def _die_with_worker():
     """In the child: SIGKILL when the worker that started it dies (Linux), so no aa-sim outlives a cluster."""
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
+    if _PRCTL is not None:
+        _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
 
 
 def command(aa_sim: str, scenario_path: str | None, sets, seed: int) -> list:
@@ -93,7 +98,8 @@ def run(task: dict) -> dict:
         if timed_out:
             status, tail = "timeout", tail or f"no end after {task['timeout_s']:g} s (killed)"
         elif code < 0:
-            status, tail = "crash", tail or f"killed by {signal.Signals(-code).name}"
+            name = signal.Signals(-code).name if -code in signal.valid_signals() else f"signal {-code}"
+            status, tail = "crash", tail or f"killed by {name}"
         elif code != 0:
             status = "exit"
         else:
