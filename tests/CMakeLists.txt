@@ -9,7 +9,12 @@ function(aa_gtest_dir dir)
     target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
     aa_strict_warnings(${name})
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-    gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30)
+    # *_abuse_test.cpp: hostile inputs (issue 10); `ctest -L abuse` runs them with the other abuse tests.
+    if(name MATCHES "_abuse_test$")
+      gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS abuse TIMEOUT 20)
+    else()
+      gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30)
+    endif()
   endforeach()
 endfunction()
 
@@ -26,6 +31,9 @@ endfunction()
 aa_pytest(cli test_cli.py)
 aa_pytest(key_ranges test_key_ranges.py)
 aa_pytest(open_loop_vs_control test_open_loop_vs_control.py)
+# Hostile inputs for the world (issue 10, items 14-16): huge event lists, overlapping power losses.
+aa_pytest(abuse_world test_abuse_world.py)
+set_tests_properties(py.abuse_world PROPERTIES LABELS abuse TIMEOUT 20)
 
 # CMSIS-DSP cross-check of the firmware PID (arm_pid_q31/q15/f32 via the cmsisdsp package).
 add_executable(pid_reference firmware/tools/pid_reference_main.cpp)

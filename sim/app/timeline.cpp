@@ -12,12 +12,19 @@
 namespace aa::sim {
 
 Timeline::Timeline(const ScenarioConfig& config, std::FILE* out)
-    : pending_(config.events), rx_threshold_dbm_(config.link.rx_threshold_dbm), out_(out) {
+    : pending_(config.events), rx_threshold_dbm_(config.link.rx_threshold_dbm), step_s_(config.sim.step_s), out_(out) {
   std::stable_sort(pending_.begin(), pending_.end(), [](const Event& a, const Event& b) { return a.t_s > b.t_s; });
 }
 
+namespace {
+bool cuts_the_supply(const Event& e) {
+  return e.kind == EventKind::power_loss || (e.kind == EventKind::fault && e.fault == FaultType::brownout);
+}
+}  // namespace
+
 void Timeline::observe(const PlantTruth& t) {
   if (out_ == nullptr) return;
+  const bool was_off = off_since_s_ >= 0;
   while (!pending_.empty() && pending_.back().t_s <= t.t_s) {
     const Event& e = pending_.back();
     std::fprintf(out_, "%9.3f s  ", t.t_s);
@@ -50,8 +57,17 @@ void Timeline::observe(const PlantTruth& t) {
                      e.duration_s);
         break;
     }
+    // A loss while the supply is off only adds to that outage (FirmwareHost merges them).
+    if (was_off && cuts_the_supply(e)) std::fprintf(out_, ": the supply is off already (since %.3f s), merged", off_since_s_);
     std::fprintf(out_, "   [RSL %.1f dBm, pointing error %.2f deg]\n", t.rsl_true_dbm, t.pointing_error_deg);
     pending_.pop_back();
+  }
+  // The truth's supply is the one of the step that ended at t_s: it changed at the step's start.
+  const double changed_s = t.t_s - step_s_;
+  if (!t.powered && !was_off) off_since_s_ = changed_s;
+  if (t.powered && was_off) {
+    std::fprintf(out_, "%9.3f s  power back after %.3f s off\n", changed_s, changed_s - off_since_s_);
+    off_since_s_ = -1.0;
   }
   // A change is told once it has lasted a second (with 1 dB of hysteresis), so
   // a search sweeping past sidelobes does not flap the story.

@@ -14,9 +14,45 @@
 namespace aa::bench {
 namespace {
 
+// The event list of the second column: enough slips that a step rescanning
+// every event would cost 10^5 comparisons (issue 10, item 15).
+constexpr int kManyEvents = 100000;
+
 double median(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   return values[values.size() / 2];
+}
+
+// kManyEvents tiny slips, back and forth, spread over the run in no order.
+std::vector<sim::Event> many_slips(double duration_s) {
+  std::vector<sim::Event> events;
+  for (int i = 0; i < kManyEvents; ++i) {
+    sim::Event e;
+    e.kind = sim::EventKind::slip;
+    e.t_s = duration_s * static_cast<double>((i * 7919) % kManyEvents) / kManyEvents;
+    e.az_deg = i % 2 == 0 ? 1e-4 : -1e-4;
+    events.push_back(e);
+  }
+  return events;
+}
+
+struct Speeds {
+  std::vector<double> speeds_x;  // simulated s per wall s, one per repeat
+  double checksum = 0.0;         // keeps the work observable
+};
+
+Speeds measure(const sim::ScenarioConfig& config, const SimBenchOptions& options) {
+  Speeds out;
+  for (int r = 0; r < options.repeats; ++r) {
+    sim::World world(config);
+    const auto steps = static_cast<uint64_t>(options.simulated_s / config.sim.step_s);
+    const auto start = std::chrono::steady_clock::now();
+    for (uint64_t i = 0; i < steps; ++i) world.step();
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out.checksum += world.truth().rsl_meas_dbm;
+    out.speeds_x.push_back(options.simulated_s / wall_s);
+  }
+  return out;
 }
 
 }  // namespace
@@ -25,30 +61,32 @@ int run_sim_bench(const SimBenchOptions& options) {
   auto config = sim::parse_scenario(sim::default_scenario_toml(), "<built-in default>");
   config.sim.step_s = 0.001;
   config.sim.duration_s = options.simulated_s;
-  std::vector<double> speeds;
-  double checksum = 0.0;  // keeps the work observable
-  for (int r = 0; r < options.repeats; ++r) {
-    sim::World world(config);
-    const auto steps = static_cast<uint64_t>(options.simulated_s / config.sim.step_s);
-    const auto start = std::chrono::steady_clock::now();
-    for (uint64_t i = 0; i < steps; ++i) world.step();
-    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    checksum += world.truth().rsl_meas_dbm;
-    speeds.push_back(options.simulated_s / wall_s);
-  }
-  const double med = median(speeds);
+  auto crowded = config;
+  const auto slips = many_slips(options.simulated_s);
+  crowded.events.insert(crowded.events.end(), slips.begin(), slips.end());
+  const Speeds plain = measure(config, options);
+  const Speeds many = measure(crowded, options);
+  const double med = median(plain.speeds_x);
+  const double med_many = median(many.speeds_x);
+  const auto range = [](const std::vector<double>& v) {
+    return std::to_string(static_cast<long>(*std::min_element(v.begin(), v.end()))) + " .. " +
+           std::to_string(static_cast<long>(*std::max_element(v.begin(), v.end())));
+  };
   std::printf("aa-bench sim: default scenario world (plant, relay, kinematics, link, RSL sensor), 1 kHz step\n");
-  std::printf("  %-28s %12s\n", "repeats x simulated s", (std::to_string(options.repeats) + " x " +
-                                                            std::to_string(static_cast<int>(options.simulated_s))).c_str());
-  std::printf("  %-28s %12.0f\n", "median sim s / wall s", med);
-  std::printf("  %-28s %12.0f .. %.0f\n", "range", *std::min_element(speeds.begin(), speeds.end()),
-              *std::max_element(speeds.begin(), speeds.end()));
-  std::printf("  %-28s %12.2f\n", "median us per step", 1e6 * config.sim.step_s / med);
-  std::printf("  (checksum %.3f)\n", checksum);
+  std::printf("  %-28s %14s %14s\n", "", "its 3 events", "+ 100000 slips");
+  std::printf("  %-28s %14s %14s\n", "repeats x simulated s",
+              (std::to_string(options.repeats) + " x " + std::to_string(static_cast<int>(options.simulated_s))).c_str(), "");
+  std::printf("  %-28s %14.0f %14.0f\n", "median sim s / wall s", med, med_many);
+  std::printf("  %-28s %14s %14s\n", "range", range(plain.speeds_x).c_str(), range(many.speeds_x).c_str());
+  std::printf("  %-28s %14.2f %14.2f\n", "median us per step", 1e6 * config.sim.step_s / med, 1e6 * config.sim.step_s / med_many);
+  std::printf("  %-28s %14s %14.2f\n", "slowdown by the events", "", med / med_many);
+  std::printf("  (checksum %.3f)\n", plain.checksum + many.checksum);
   if (options.json_path) {
     std::ofstream out(*options.json_path);
     out << nlohmann::json{{"step_s", config.sim.step_s}, {"simulated_s", options.simulated_s},
-                          {"repeats", options.repeats}, {"speeds_x", speeds}, {"median_speed_x", med}}
+                          {"repeats", options.repeats}, {"speeds_x", plain.speeds_x}, {"median_speed_x", med},
+                          {"extra_events", kManyEvents}, {"speeds_x_with_events", many.speeds_x},
+                          {"median_speed_x_with_events", med_many}}
                .dump(2)
         << '\n';
   }

@@ -10,7 +10,8 @@ struct SimBenchOptions {
   std::optional<std::string> json_path;
 };
 
-// Steps the default scenario's world at 1 kHz and prints its speed.
+// Steps the default scenario's world at 1 kHz and prints its speed, with its
+// own events and with 10^5 slips added (the cost of a long event list).
 int run_sim_bench(const SimBenchOptions& options);
 
 }  // namespace aa::bench

@@ -201,11 +201,17 @@ void FirmwareHost::before_step() {
     send(to_command(scheduled_[next_command_++], next_seq_++));
   }
   const double now_s = world_.time_s();
-  if (power_back_s_ < 0 && next_power_loss_ < power_losses_.size() &&
-      power_losses_[next_power_loss_].t_s <= now_s + half_step_s) {
+  // Losses that overlap merge into one outage: the supply comes back when
+  // the last of them is over, and the firmware boots once.
+  while (next_power_loss_ < power_losses_.size() && power_losses_[next_power_loss_].t_s <= now_s + half_step_s) {
+    const double back_s = now_s + power_losses_[next_power_loss_++].duration_s;
+    if (power_back_s_ >= 0) {
+      power_back_s_ = std::max(power_back_s_, back_s);
+      continue;
+    }
     // The supply drops: the processor stops, the bridge and the coil go dead.
     // The board's NV storage keeps what was written.
-    power_back_s_ = now_s + power_losses_[next_power_loss_++].duration_s;
+    power_back_s_ = back_s;
     world_.set_driver(hal::DriveMode::coast, 0);
     world_.set_relay_coil(false);
     world_.set_supply(false);  // the holding brake engages

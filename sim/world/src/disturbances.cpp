@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <random>
 
 namespace aa::sim {
 namespace {
@@ -15,84 +14,142 @@ double progress(double t_s, double start_s, double duration_s) {
   return std::clamp((t_s - start_s) / duration_s, 0.0, 1.0);
 }
 
-}  // namespace
+double end_s(const Event& e) { return e.t_s + e.duration_s; }
 
-Disturbances::Disturbances(const std::vector<Event>& events, uint64_t seed) : events_(events) {
-  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);  // own stream: adding noise elsewhere keeps gusts
-  for (const auto& e : events_) {
-    if (e.kind != EventKind::wind || e.gust_rate_per_min <= 0.0 || e.gust_amplitude_deg <= 0.0) continue;
-    std::exponential_distribution<double> gap_s(e.gust_rate_per_min / 60.0);
-    std::uniform_real_distribution<double> strength(0.5, 1.0);
-    std::normal_distribution<double> spread_rad(0.0, 20.0 * kDegToRad);  // gusts vary around the mean wind
-    for (double t = e.t_s + gap_s(rng); t < e.t_s + e.duration_s; t += gap_s(rng)) {
-      gusts_.push_back({t, e.gust_duration_s, e.gust_amplitude_deg * strength(rng),
-                        e.direction_deg * kDegToRad + spread_rad(rng)});
-      longest_gust_s_ = std::max(longest_gust_s_, e.gust_duration_s);
-    }
-  }
-  std::sort(gusts_.begin(), gusts_.end(), [](const Gust& a, const Gust& b) { return a.start_s < b.start_s; });
+bool has_gusts(const Event& e) {
+  return e.kind == EventKind::wind && e.gust_rate_per_min > 0.0 && e.gust_amplitude_deg > 0.0;
 }
 
-BaseRotation Disturbances::base_rotation_at(double t_s) const {
-  BaseRotation r;
-  for (const auto& e : events_) {
-    if (t_s < e.t_s) continue;
-    switch (e.kind) {
-      case EventKind::slip:
-        r.az_deg += e.az_deg;
-        r.el_deg += e.el_deg;
-        break;
-      case EventKind::drift: {
-        const double elapsed_s = std::min(t_s - e.t_s, e.duration_s);
-        r.az_deg += e.az_dps * elapsed_s;
-        r.el_deg += e.el_dps * elapsed_s;
-        break;
-      }
-      case EventKind::wind: {
-        if (t_s > e.t_s + e.duration_s) break;
-        const double sway_deg = e.amplitude_deg * std::sin(2.0 * std::numbers::pi * e.frequency_hz * (t_s - e.t_s));
-        r.az_deg += sway_deg * std::cos(e.direction_deg * kDegToRad);
-        r.el_deg += sway_deg * std::sin(e.direction_deg * kDegToRad);
-        break;
-      }
-      case EventKind::rain:
-      case EventKind::power_loss:
-      case EventKind::fault:
-      case EventKind::far_slip:
-        break;
-    }
+// The stream of the gusty wind of this rank (file order): the first one's is
+// the stream all gusts used to share, so a scenario with one gusty wind keeps
+// its gusts; the others are spread apart by an odd constant.
+uint64_t gust_stream_seed(uint64_t seed, uint64_t rank) {
+  return (seed ^ 0x9e3779b97f4a7c15ULL) + rank * 0xd1b54a32d192ed03ULL;  // own streams: adding noise elsewhere keeps gusts
+}
+
+}  // namespace
+
+Disturbances::GustStream::GustStream(const Event& e, uint64_t seed)
+    : rng(seed),
+      gap_s(e.gust_rate_per_min / 60.0),
+      strength(0.5, 1.0),
+      spread_rad(0.0, 20.0 * kDegToRad),  // gusts vary around the mean wind
+      next_start_s(e.t_s + gap_s(rng)) {}
+
+Disturbances::Disturbances(const std::vector<Event>& events, uint64_t seed) {
+  struct Entry {
+    const Event* event;
+    uint64_t gust_seed;
+  };
+  std::vector<Entry> entries;
+  uint64_t gust_rank = 0;
+  for (const Event& e : events) {
+    if (e.kind == EventKind::power_loss || e.kind == EventKind::fault) continue;  // the board's and the plant's
+    entries.push_back({&e, has_gusts(e) ? gust_stream_seed(seed, gust_rank++) : 0});
   }
-  // Only gusts that started within the longest gust's length can be active.
-  const auto first = std::lower_bound(gusts_.begin(), gusts_.end(), t_s - longest_gust_s_,
-                                      [](const Gust& g, double t) { return g.start_s < t; });
-  for (auto it = first; it != gusts_.end() && it->start_s <= t_s; ++it) {
-    const Gust& g = *it;
-    if (t_s > g.start_s + g.duration_s) continue;
-    const double shape = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (t_s - g.start_s) / g.duration_s));
+  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.event->t_s < b.event->t_s; });
+  queue_.reserve(entries.size());
+  gust_seed_.reserve(entries.size());
+  for (const Entry& entry : entries) {
+    queue_.push_back(*entry.event);
+    gust_seed_.push_back(entry.gust_seed);
+  }
+}
+
+void Disturbances::start(std::size_t index) {
+  const Event& e = queue_[index];
+  switch (e.kind) {
+    case EventKind::slip:
+      steps_.az_deg += e.az_deg;
+      steps_.el_deg += e.el_deg;
+      break;
+    case EventKind::far_slip:
+      far_steps_.az_deg += e.az_deg;
+      far_steps_.el_deg += e.el_deg;
+      break;
+    case EventKind::drift: drifts_.push_back(index); break;
+    case EventKind::wind:
+      winds_.push_back(index);
+      if (has_gusts(e)) {
+        GustStream stream(e, gust_seed_[index]);
+        stream.wind = index;
+        if (stream.next_start_s < end_s(e)) streams_.push_back(std::move(stream));
+      }
+      break;
+    case EventKind::rain: rains_.push_back(index); break;
+    case EventKind::power_loss:
+    case EventKind::fault: break;
+  }
+}
+
+void Disturbances::draw_gusts(double t_s) {
+  for (auto it = streams_.begin(); it != streams_.end();) {
+    const Event& wind = queue_[it->wind];
+    while (it->next_start_s <= t_s && it->next_start_s < end_s(wind)) {
+      const Gust gust{it->next_start_s, wind.gust_duration_s, wind.gust_amplitude_deg * it->strength(it->rng),
+                      wind.direction_deg * kDegToRad + it->spread_rad(it->rng)};
+      const auto at = std::upper_bound(gusts_.begin(), gusts_.end(), gust.start_s,
+                                       [](double start_s, const Gust& g) { return start_s < g.start_s; });
+      gusts_.insert(at, gust);
+      ++gusts_drawn_;
+      it->next_start_s += it->gap_s(it->rng);
+    }
+    // A gust that would start after the wind has stopped is not drawn: the stream is done.
+    it = it->next_start_s < end_s(wind) ? it + 1 : streams_.erase(it);
+  }
+}
+
+void Disturbances::advance_to(double t_s) {
+  now_s_ = std::max(now_s_, t_s);
+  while (next_ < queue_.size() && queue_[next_].t_s <= now_s_) start(next_++);
+  const auto over = [&](std::vector<std::size_t>& under_way, auto&& on_end) {
+    std::erase_if(under_way, [&](std::size_t i) {
+      if (now_s_ <= end_s(queue_[i])) return false;
+      on_end(queue_[i]);
+      return true;
+    });
+  };
+  // A drift that is over leaves its whole turn behind.
+  over(drifts_, [&](const Event& e) {
+    steps_.az_deg += e.az_dps * e.duration_s;
+    steps_.el_deg += e.el_dps * e.duration_s;
+  });
+  over(winds_, [](const Event&) {});
+  over(rains_, [](const Event&) {});
+  draw_gusts(now_s_);
+  std::erase_if(gusts_, [&](const Gust& g) { return now_s_ > g.start_s + g.duration_s; });
+}
+
+BaseRotation Disturbances::base_rotation() const {
+  BaseRotation r = steps_;
+  for (const std::size_t i : drifts_) {
+    const Event& e = queue_[i];
+    const double elapsed_s = std::min(now_s_ - e.t_s, e.duration_s);
+    r.az_deg += e.az_dps * elapsed_s;
+    r.el_deg += e.el_dps * elapsed_s;
+  }
+  for (const std::size_t i : winds_) {
+    const Event& e = queue_[i];
+    const double sway_deg = e.amplitude_deg * std::sin(2.0 * std::numbers::pi * e.frequency_hz * (now_s_ - e.t_s));
+    r.az_deg += sway_deg * std::cos(e.direction_deg * kDegToRad);
+    r.el_deg += sway_deg * std::sin(e.direction_deg * kDegToRad);
+  }
+  for (const Gust& g : gusts_) {
+    const double shape = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (now_s_ - g.start_s) / g.duration_s));
     r.az_deg += g.amplitude_deg * shape * std::cos(g.direction_rad);
     r.el_deg += g.amplitude_deg * shape * std::sin(g.direction_rad);
   }
   return r;
 }
 
-BaseRotation Disturbances::far_rotation_at(double t_s) const {
-  BaseRotation r;
-  for (const auto& e : events_) {
-    if (e.kind != EventKind::far_slip || t_s < e.t_s) continue;
-    r.az_deg += e.az_deg;
-    r.el_deg += e.el_deg;
-  }
-  return r;
-}
-
-double Disturbances::rain_rate_mm_h_at(double t_s) const {
+double Disturbances::rain_rate_mm_h() const {
   double rate = 0.0;
-  for (const auto& e : events_) {
-    if (e.kind != EventKind::rain || t_s < e.t_s || t_s > e.t_s + e.duration_s) continue;
+  for (const std::size_t i : rains_) {
+    const Event& e = queue_[i];
     const double ramp_s = std::min(e.ramp_s, 0.5 * e.duration_s);
     double level = 1.0;
     if (ramp_s > 0.0) {
-      level = std::min(progress(t_s, e.t_s, ramp_s), 1.0 - progress(t_s, e.t_s + e.duration_s - ramp_s, ramp_s));
+      level = std::min(progress(now_s_, e.t_s, ramp_s), 1.0 - progress(now_s_, end_s(e) - ramp_s, ramp_s));
     }
     rate += e.rate_mm_h * level;
   }

@@ -200,6 +200,7 @@ void World::update_truth() {
   t.hard_stop_contacts = axis_h_.hard_stop_contacts() + axis_v_.hard_stop_contacts();
   t.limit_switches = limit_switches();
   t.brake_engaged = axis_h_.brake_acting();
+  t.powered = powered_;
   for (const double q : t.q_deg) {
     if (steps_ > 0 && std::abs(q) > config_.mount.soft_limit_deg) {
       t.past_soft_limit_s += step_s_;
@@ -208,20 +209,21 @@ void World::update_truth() {
   }
   for (const double i : t.motor_current_a) t.peak_motor_current_a = std::max(t.peak_motor_current_a, std::abs(i));
 
-  t.base = disturbances_.base_rotation_at(t.t_s);
+  disturbances_.advance_to(t.t_s);
+  t.base = disturbances_.base_rotation();
   const double error_rad = pointing_error_rad(axis_h_.load_angle_rad(), axis_v_.load_angle_rad());
   t.pointing_error_deg = error_rad * kRadToDeg;
   t.rx_gain_dbi = antenna_.gain_dbi(error_rad);
   // The far dish turns on its own mount: the line of sight stays put, so its
   // turn is its pointing error (same kinematics as our base, about its axes).
-  const BaseRotation far_slip = disturbances_.far_rotation_at(t.t_s);
+  const BaseRotation far_slip = disturbances_.far_rotation();
   t.far_rotation = {config_.link.far_pointing_az_deg + far_slip.az_deg, config_.link.far_pointing_el_deg + far_slip.el_deg};
   const double far_error_rad = plant::angle_between_rad(
       plant::base_rotation(t.far_rotation.az_deg * kDegToRad, t.far_rotation.el_deg * kDegToRad) * kFarEndDirection,
       kFarEndDirection);
   t.far_pointing_error_deg = far_error_rad * kRadToDeg;
   t.far_loss_db = far_antenna_.gain_dbi(0.0) - far_antenna_.gain_dbi(far_error_rad);
-  t.rain_rate_mm_h = disturbances_.rain_rate_mm_h_at(t.t_s);
+  t.rain_rate_mm_h = disturbances_.rain_rate_mm_h();
   t.rain_loss_db = link_.rain_loss_db(t.rain_rate_mm_h);
   t.rsl_true_dbm = link_.rsl_dbm(t.rx_gain_dbi, t.rain_rate_mm_h, t.far_loss_db);
 }

@@ -37,7 +37,8 @@ class FirmwareHost {
   const fw::ConfigError& init_error() const { return init_error_; }
 
   // Call before every world step: delivers the scenario's commands that are
-  // due, carries out its power losses (and brownout faults), its overrun
+  // due, carries out its power losses (and brownout faults; overlapping ones
+  // merge into one outage, from the first start to the last end), its overrun
   // faults and the watchdog, and ticks the firmware at its 1 kHz rate.
   void before_step();
   bool powered() const { return power_back_s_ < 0; }

@@ -37,6 +37,7 @@ struct PlantTruth {
   int hard_stop_contacts = 0;
   uint8_t limit_switches = 0;
   bool brake_engaged = false;        // the holding brake acts (both axes share its supply)
+  bool powered = true;               // the board's supply was on during the step that ended at t_s (off in a power loss)
   double past_soft_limit_s = 0.0;    // time either joint spent beyond mount.soft_limit_deg
   double peak_motor_current_a = 0.0; // largest |current| of any motor so far
   BaseRotation base;
