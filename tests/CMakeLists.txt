@@ -31,6 +31,7 @@ endfunction()
 aa_pytest(cli test_cli.py)
 aa_pytest(key_ranges test_key_ranges.py)
 aa_pytest(open_loop_vs_control test_open_loop_vs_control.py)
+aa_pytest(determinism test_determinism.py)
 # Hostile inputs for the world (issue 10, items 14-16): huge event lists, overlapping power losses.
 aa_pytest(abuse_world test_abuse_world.py)
 set_tests_properties(py.abuse_world PROPERTIES LABELS abuse TIMEOUT 20)

@@ -93,9 +93,12 @@ void RunSummary::finish(const World& world, double wall_s) {
       {"outage_s", outage_s_},
       {"commands_accepted", commands_accepted_},
       {"commands_rejected", commands_rejected_},
-      {"firmware_tick_work_max_us", firmware_tick_work_max_us_},
-      {"wall_s", wall_s},
-      {"sim_speed_x", wall_s > 0 ? t.t_s / wall_s : 0.0},
+      // Figures of the host's clock: they differ from run to run. Everything
+      // else is the same for the same scenario and seed, byte for byte.
+      {"host",
+       {{"firmware_tick_work_max_us", firmware_tick_work_max_us_},
+        {"wall_s", wall_s},
+        {"sim_speed_x", wall_s > 0 ? t.t_s / wall_s : 0.0}}},
   };
 }
 
