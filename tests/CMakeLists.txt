@@ -34,7 +34,13 @@ aa_pytest(open_loop_vs_control test_open_loop_vs_control.py)
 aa_pytest(determinism test_determinism.py)
 # Hostile inputs for the world (issue 10, items 14-16): huge event lists, overlapping power losses.
 aa_pytest(abuse_world test_abuse_world.py)
-set_tests_properties(py.abuse_world PROPERTIES LABELS abuse TIMEOUT 20)
+# 20 s: the 10^5-event run took 33 s when every step rescanned the events. Sanitizers
+# (the asan preset) slow aa-sim several-fold: there the timeout only catches a hang.
+if(CMAKE_CXX_FLAGS MATCHES "sanitize")
+  set_tests_properties(py.abuse_world PROPERTIES LABELS abuse TIMEOUT 120)
+else()
+  set_tests_properties(py.abuse_world PROPERTIES LABELS abuse TIMEOUT 20)
+endif()
 
 # CMSIS-DSP cross-check of the firmware PID (arm_pid_q31/q15/f32 via the cmsisdsp package).
 add_executable(pid_reference firmware/tools/pid_reference_main.cpp)

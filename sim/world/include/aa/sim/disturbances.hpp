@@ -42,9 +42,8 @@ class Disturbances {
 
   // Gusts drawn so far, all wind events together.
   std::size_t gusts_drawn() const { return gusts_drawn_; }
-  // Events started and not yet over (drift, wind, rain) and gusts blowing.
+  // Events started and not yet over: drift, wind, rain.
   std::size_t events_under_way() const { return drifts_.size() + winds_.size() + rains_.size(); }
-  std::size_t gusts_under_way() const { return gusts_.size(); }
 
  private:
   struct Gust {
