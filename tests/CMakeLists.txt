@@ -11,8 +11,13 @@ function(aa_gtest_dir dir)
     target_link_libraries(${name} PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest_main)
     aa_strict_warnings(${name})
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-    if(arg_LABELS)
-      gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${arg_LABELS}")
+    set(labels ${arg_LABELS})
+    # *_abuse_test.cpp: hostile inputs (issue 10); `ctest -L abuse` runs them with the other abuse tests.
+    if(name MATCHES "_abuse_test$")
+      list(APPEND labels abuse)
+    endif()
+    if(labels)
+      gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${labels}")
     else()
       gtest_discover_tests(${name} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 30)
     endif()
@@ -37,6 +42,16 @@ aa_pytest(key_ranges test_key_ranges.py)
 aa_pytest(command_abuse test_command_abuse.py)
 set_tests_properties(py.command_abuse PROPERTIES LABELS abuse TIMEOUT 60)
 aa_pytest(open_loop_vs_control test_open_loop_vs_control.py)
+aa_pytest(determinism test_determinism.py)
+# Hostile inputs for the world (issue 10, items 14-16): huge event lists, overlapping power losses.
+aa_pytest(abuse_world test_abuse_world.py)
+# 20 s: the 10^5-event run took 33 s when every step rescanned the events. Sanitizers
+# (the asan preset) slow aa-sim several-fold: there the timeout only catches a hang.
+if(CMAKE_CXX_FLAGS MATCHES "sanitize")
+  set_tests_properties(py.abuse_world PROPERTIES LABELS abuse TIMEOUT 120)
+else()
+  set_tests_properties(py.abuse_world PROPERTIES LABELS abuse TIMEOUT 20)
+endif()
 
 # CMSIS-DSP cross-check of the firmware PID (arm_pid_q31/q15/f32 via the cmsisdsp package).
 add_executable(pid_reference firmware/tools/pid_reference_main.cpp)

@@ -106,9 +106,12 @@ void RunSummary::finish(const World& world, double wall_s) {
       {"commands_lost", 0},
       {"commands_unread", 0},
       {"lcm_datagrams_dropped", 0},
-      {"firmware_tick_work_max_us", firmware_tick_work_max_us_},
-      {"wall_s", wall_s},
-      {"sim_speed_x", wall_s > 0 ? t.t_s / wall_s : 0.0},
+      // Figures of the host's clock: they differ from run to run. Everything
+      // else is the same for the same scenario and seed, byte for byte.
+      {"host",
+       {{"firmware_tick_work_max_us", firmware_tick_work_max_us_},
+        {"wall_s", wall_s},
+        {"sim_speed_x", wall_s > 0 ? t.t_s / wall_s : 0.0}}},
   };
 }
 
