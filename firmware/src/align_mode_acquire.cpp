@@ -31,7 +31,25 @@ void AcquireMode::enter(bool resume) {
   dead_rows_ = 0;
   ctx_.has_rejected = false;
   start_tick_ = ctx_.ticks;
+  start_q_mdeg_[0] = ctx_.motion.angle_mdeg(hal::Axis::q1);
+  start_q_mdeg_[1] = ctx_.motion.angle_mdeg(hal::Axis::q2);
+  start_cdbm_ = ctx_.rsl.filtered_cdbm();
   ctx_.best_cdbm = -20000;
+}
+
+void AcquireMode::park(const char* reason) {
+  // The best of n raw readings of a flat level lies about sigma sqrt(2 ln n)
+  // above it: 4.3 sigma for 10^4 readings, 5 sigma with room. A best below
+  // the start's level plus that and the alarm margin is noise on a floor (or
+  // a fade down to it), not a beam: the mount goes back to where it began,
+  // not to a noise peak that would leave it off the beam once the fade ends.
+  const int32_t noise_of_best_cdb = 5 * ctx_.reading_sigma_cdb();
+  if (ctx_.best_cdbm < start_cdbm_ + ctx_.rsl.config().alarm_margin_cdb + noise_of_best_cdb) {
+    ctx_.best_q_mdeg[0] = start_q_mdeg_[0];
+    ctx_.best_q_mdeg[1] = start_q_mdeg_[1];
+  }
+  ctx_.futile_tries = sat_inc(ctx_.futile_tries);
+  next_.to_parked(reason);
 }
 
 void AcquireMode::on_sample(const AlignSample& s) {
@@ -62,8 +80,7 @@ void AcquireMode::update() {
   const AlignConfig& c = ctx_.config;
   if (ctx_.ticks - start_tick_ > c.search_budget_s * c.tick_hz) {
     ctx_.motion.stop_motion();
-    ctx_.futile_tries = sat_inc(ctx_.futile_tries);
-    next_.to_parked("search budget spent: parked at the best position found");
+    park("search budget spent: parked at the best position found");
     return;
   }
   // Two passes: first the near field (most slips are a few degrees), then
@@ -107,8 +124,7 @@ void AcquireMode::update_next_row(int32_t radius_mdeg) {
       row_ = 0;
       return;
     }
-    ctx_.futile_tries = sat_inc(ctx_.futile_tries);
-    next_.to_parked("search area covered: parked at the best position found");
+    park("search area covered: parked at the best position found");
     return;
   }
   const int32_t el = center_mdeg_[1] + offset;

@@ -48,7 +48,21 @@ void ParkedMode::update() {
 }
 
 void FaultMode::update() {
-  if (!ctx_.motion.fault()) next_.to_monitor("motion layer recovered");
+  if (ctx_.motion.fault()) return;
+  const bool resume = interrupted_ && ctx_.rsl.valid() && ctx_.rsl.alarm();
+  interrupted_ = false;
+  if (!resume) {
+    next_.to_monitor("motion layer recovered");
+    return;
+  }
+  // Where the mount points now is unknown to the interrupted alignment: the
+  // shape tells. A search under way had ruled out the main beam where it
+  // began, so its verdict "not here" searches again (afresh: the fault's
+  // time is not the search's).
+  ctx_.started_far_below = ctx_.started_far_below || ctx_.searching;
+  ctx_.searching = false;
+  ++ctx_.alignments;
+  next_.to_verify(VerifyFor::deep_drop, "motion layer recovered, the loss remains: probing the beam's shape");
 }
 
 }  // namespace aa::fw

@@ -38,7 +38,12 @@ hal::Status AlignmentSupervisor::configure(const Config& config) {
 bool AlignmentSupervisor::update(Event& event) {
   if (!configured_) return false;
   ctx_.tick();
-  if (ctx_.motion.fault() && mode_ != &fault_) switch_to(fault_, "motion layer in fault: no automatic alignment");
+  if (ctx_.motion.fault() && mode_ != &fault_) {
+    const bool interrupted = mode_ == &verify_ || mode_ == &peak_ || mode_ == &acquire_ || mode_ == &parked_;
+    if (interrupted) ctx_.motion.stop_motion();  // whatever it was doing stops (a fault of the RSL input leaves motion allowed)
+    switch_to(fault_, "motion layer in fault: no automatic alignment");
+    fault_.enter(interrupted);
+  }
   RslReading reading;
   while (ctx_.rsl.pop_reading(reading)) mode_->on_sample(ctx_.sample(reading));
   mode_->update();

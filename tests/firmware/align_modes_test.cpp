@@ -56,7 +56,8 @@ class ModeRig {
   double rsl_dbm() const {
     const double d1 = (motion.q[0] - peak_mdeg[0]) / 1000.0;
     const double d2 = (motion.q[1] - peak_mdeg[1]) / 1000.0;
-    return std::max(kExpectedDbm - 12.0 * (d1 * d1 + d2 * d2) / (kHpbwDeg * kHpbwDeg), kFloorDbm) - fade_db;
+    const double floor_dbm = kFloorDbm + floor_tilt_db_per_deg * motion.q[0] / 1000.0;
+    return std::max(kExpectedDbm - 12.0 * (d1 * d1 + d2 * d2) / (kHpbwDeg * kHpbwDeg), floor_dbm) - fade_db;
   }
 
   // One 10 ms tick, as the supervisor runs it: the joints move, a reading
@@ -102,6 +103,7 @@ class ModeRig {
   RecordingSwitch next;
   double peak_mdeg[2] = {0.0, 0.0};
   double fade_db = 0.0;
+  double floor_tilt_db_per_deg = 0.0;  // a far sidelobe's slope across the floor
   uint32_t seq = 0;
 };
 
@@ -196,6 +198,52 @@ TEST(FaultMode, WaitsUntilTheMotionLayerRecovers) {
   ASSERT_TRUE(rig.run_until_transition(fault, 0.1));
   EXPECT_EQ(rig.next.to.back(), "monitor");
   EXPECT_EQ(rig.next.reasons.back(), "motion layer recovered");
+}
+
+TEST(FaultMode, AnInterruptedAlignmentStartsAgainWhileTheLossRemains) {
+  ModeRig rig;
+  rig.fade_db = 20.0;  // the beam lost: the loss remains after the fault
+  rig.idle_s(3.0);
+  ASSERT_TRUE(rig.rsl.alarm());
+  FaultMode fault(rig.ctx, rig.next);
+  rig.ctx.searching = true;  // the fault stopped a search
+  fault.enter(/*interrupted=*/true);
+  rig.motion.fault_flag = true;
+  EXPECT_FALSE(rig.run_until_transition(fault, 1.0));
+  rig.motion.fault_flag = false;
+  const uint32_t alignments = rig.ctx.alignments;
+  ASSERT_TRUE(rig.run_until_transition(fault, 0.1));
+  EXPECT_EQ(rig.next.to.back(), "verify(deep)") << rig.next.reasons.back();
+  EXPECT_EQ(rig.ctx.alignments, alignments + 1);
+  EXPECT_FALSE(rig.ctx.searching);          // a fresh search: the fault's time is not its budget
+  EXPECT_TRUE(rig.ctx.started_far_below);   // and "not here" means search, not fade
+}
+
+TEST(FaultMode, WithTheLinkBackItOnlyWatches) {
+  ModeRig rig;
+  rig.idle_s(3.0);
+  FaultMode fault(rig.ctx, rig.next);
+  fault.enter(/*interrupted=*/true);
+  ASSERT_TRUE(rig.run_until_transition(fault, 0.1));
+  EXPECT_EQ(rig.next.to.back(), "monitor");
+}
+
+TEST(AcquireMode, NothingFoundAboveTheFloorParksWhereTheSearchBegan) {
+  ModeRig rig;
+  rig.config.search_near_mdeg = rig.config.search_radius_mdeg = 3000;  // the beam lies beyond reach
+  rig.ctx.configure(rig.config);
+  rig.peak_mdeg[0] = 20000;
+  rig.floor_tilt_db_per_deg = 0.5;  // the floor's best lies 1.5 dB up, at the area's edge: no beam
+  rig.motion.q[0] = rig.motion.target[0] = 1200;  // where the mount points when the search begins
+  rig.motion.q[1] = rig.motion.target[1] = -400;
+  rig.idle_s(7.0);
+  AcquireMode acquire(rig.ctx, rig.next);
+  acquire.enter(false);
+  ASSERT_TRUE(rig.run_until_transition(acquire, 900.0));
+  EXPECT_EQ(rig.next.to.back(), "parked") << rig.next.reasons.back();
+  EXPECT_EQ(rig.ctx.best_q_mdeg[0], 1200);  // not a point of the flat floor the rows crossed
+  EXPECT_EQ(rig.ctx.best_q_mdeg[1], -400);
+  EXPECT_EQ(rig.ctx.futile_tries, 1u);
 }
 
 TEST(ParkedMode, GoesToTheBestPositionAndRetriesBackedOff) {

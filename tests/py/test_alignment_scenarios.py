@@ -139,6 +139,22 @@ def test_power_loss_during_search_resumes_from_nv_and_realigns(aa_sim, tmp_path)
     assert s["hard_stop_contacts"] == 0, why
 
 
+def test_fault_during_search_takes_up_the_lost_beam_once_it_clears(aa_sim, tmp_path):
+    # Soak seed 5's dead day: a fault stopped the search for a lost beam; once it cleared,
+    # the link still down looked like a slow drop, was called a fade, and stayed dead.
+    s, events, _, stdout = run_scenario(aa_sim, tmp_path, "recover_fault_during_search")
+    why = f"\n{figures(s, 'outcome', 'realign_time_s', 'final_loss_db', 'searches')}\n{timeline(events)}"
+    assert [e[1:3] for e in events[:3]] == [("monitor", "verify"), ("verify", "acquire"), ("acquire", "fault")], why
+    resumed = [e for e in events if e[1] == "fault"]
+    assert resumed and resumed[0][2] == "verify" and "the loss remains" in resumed[0][3], why
+    assert resumed[0][0] == pytest.approx(101.0, abs=0.1), why  # the fault's 60 s, then at once
+    assert not any("a fade" in e[3] for e in events), why
+    assert s["outcome"] == "realigned", why
+    assert s["final_loss_db"] < 1.0, why
+    assert s["searches"] == 2, why  # the interrupted one, and one afresh
+    assert s["hard_stop_contacts"] == 0 and s["hot_switches"] == 0
+
+
 # --- 4. slips: in the main lobe, into the first sidelobe, gross ------------------------------
 
 SLIPS = {

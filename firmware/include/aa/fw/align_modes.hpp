@@ -185,6 +185,9 @@ class AcquireMode final : public SupervisorMode {
   void update_to_row(int32_t low_mdeg, int32_t high_mdeg);
   void update_sweeping(int32_t low_mdeg, int32_t high_mdeg);
   int32_t row_rate_mdeg_s() const;
+  // Gives up: parks where the best reading was, if it beat where the search
+  // began by more than the noise of a best-of-many, else where it began.
+  void park(const char* reason);
   // The near field of a search that began with the link up keeps it up; the
   // whole radius after it (the beam was not within reach) runs unguarded.
   bool guarded() const { return link_up_search_ && pass_ == 0; }
@@ -203,6 +206,8 @@ class AcquireMode final : public SupervisorMode {
   int32_t row_ = 0;
   int pass_ = 0;                    // 0: the near field, 1: the whole radius
   uint32_t start_tick_ = 0;
+  int32_t start_q_mdeg_[2] = {0, 0};  // where the mount pointed when the search began
+  int32_t start_cdbm_ = 0;            // the filtered level there
   uint32_t search_legs_ = 0;
 };
 
@@ -216,11 +221,18 @@ class ParkedMode final : public SupervisorMode {
 };
 
 // A fault is active: nothing automatic until the motion layer recovers.
+// An alignment the fault interrupted (or a loss left parked) starts again
+// once it clears, if the loss remains: no quiet monitor with the beam lost.
 class FaultMode final : public SupervisorMode {
  public:
   using SupervisorMode::SupervisorMode;
   AlignMode id() const override { return AlignMode::fault; }
+  // interrupted: the supervisor was aligning, or parked, when the fault came.
+  void enter(bool interrupted) { interrupted_ = interrupted; }
   void update() override;
+
+ private:
+  bool interrupted_ = false;
 };
 
 // The operator holds (HOLD, ABORT) or moves the mount (GOTO, JOG): nothing
