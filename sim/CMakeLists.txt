@@ -16,16 +16,22 @@ target_include_directories(aa_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/world/inc
 target_link_libraries(aa_world PUBLIC aa_plant PRIVATE tomlplusplus::tomlplusplus)
 aa_strict_warnings(aa_world)
 
+# Option checks and one-line parse errors shared by aa-sim and aa-bench.
+add_library(aa_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/src/checks.cpp)
+target_include_directories(aa_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/include)
+target_link_libraries(aa_cli PUBLIC CLI11::CLI11 PRIVATE aa_world)
+aa_strict_warnings(aa_cli)
+
 # The aa-sim program: CLI, outputs (LCM live and log, CSV, JSON summary).
 file(GLOB aa_sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(aa-sim ${aa_sim_sources})
-target_link_libraries(aa-sim PRIVATE aa_sil aa_world aa_lcmtypes_cpp lcm CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(aa-sim PRIVATE aa_cli aa_sil aa_world aa_lcmtypes_cpp lcm CLI11::CLI11 nlohmann_json::nlohmann_json)
 aa_strict_warnings(aa-sim)
 
 # aa-bench: benchmark figures for the README.
 file(GLOB aa_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 add_executable(aa-bench ${aa_bench_sources})
-target_link_libraries(aa-bench PRIVATE aa_sil aa_world CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(aa-bench PRIVATE aa_cli aa_sil aa_world CLI11::CLI11 nlohmann_json::nlohmann_json)
 aa_strict_warnings(aa-bench)
 
 # Software in the loop: the firmware on the simulator's board.

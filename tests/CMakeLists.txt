@@ -53,3 +53,16 @@ add_test(NAME sim.soak_one_hour COMMAND aa-bench soak --hours 1 --seed 3)
 add_test(NAME bench.envelope_smoke COMMAND aa-bench envelope --runs 2 --seed 5)
 set_tests_properties(bench.envelope_smoke PROPERTIES TIMEOUT 120)
 aa_pytest(envelope_scenarios test_envelope_scenarios.py)
+
+# The hostile cases of issue 10: one ctest per test function of test_abuse.py
+# (read from the file, so none is left out), labelled "abuse": `tools/abuse`
+# runs every test with that label, whichever file adds it.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/py/test_abuse.py)
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/py/test_abuse.py aa_abuse_defs REGEX "^def test_")
+foreach(def ${aa_abuse_defs})
+  string(REGEX REPLACE "^def test_([a-z0-9_]+)\\(.*" "\\1" case "${def}")
+  add_test(NAME abuse.${case}
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/py/test_abuse.py::test_${case})
+  set_tests_properties(abuse.${case} PROPERTIES LABELS abuse TIMEOUT 60
+                       ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_BENCH=$<TARGET_FILE:aa-bench>")
+endforeach()

@@ -2,7 +2,10 @@
 //   aa-sim [SCENARIO.toml] [--set key=value]... [--seed N] [--duration S]
 //          [--realtime] [--lcm-url URL] [--log FILE] [--csv FILE] [--csv-hz N]
 //          [--summary-json FILE] [--random-faults N] [--list-keys]
-// Exit codes: 0 ran, 2 bad scenario or arguments, 1 other failure.
+// Exit codes: 0 ran, 2 bad scenario or arguments, 1 other failure (a write
+// error among them), 130 / 143 stopped by SIGINT / SIGTERM (outputs complete).
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -13,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "aa/cli/checks.hpp"
 #include "aa/hal/channels.hpp"
 #include "aa/plant/link_quality.hpp"
 #include "aa/sil/alignment_metrics.hpp"
@@ -21,10 +25,13 @@
 #include "aa/sim/fault_schedule.hpp"
 #include "aa/sim/keys.hpp"
 #include "aa/sim/open_loop_drive.hpp"
+#include "aa/sim/printable.hpp"
 #include "aa/sim/scenario.hpp"
 #include "aa/sim/world.hpp"
 #include "outputs.hpp"
+#include "output_file.hpp"
 #include "run_summary.hpp"
+#include "stop_signal.hpp"
 #include "timeline.hpp"
 
 namespace {
@@ -32,8 +39,8 @@ namespace {
 struct Options {
   std::optional<std::string> scenario;
   std::vector<std::string> overrides;
-  std::optional<uint64_t> seed;
-  std::optional<double> duration_s;
+  std::optional<std::string> seed;        // checked as sim.seed is
+  std::optional<std::string> duration_s;  // checked as sim.duration_s is
   bool realtime = false;
   std::optional<std::string> lcm_url;
   std::optional<std::string> log_path;
@@ -55,8 +62,8 @@ aa::sim::ScenarioConfig build_config(const Options& o) {
   auto config = o.scenario ? aa::sim::load_scenario_file(*o.scenario)
                            : aa::sim::parse_scenario(aa::sim::default_scenario_toml(), "<built-in default>");
   for (const auto& assignment : o.overrides) aa::sim::apply_override(config, assignment);
-  if (o.seed) config.sim.seed = *o.seed;
-  if (o.duration_s) config.sim.duration_s = *o.duration_s;
+  if (o.seed) aa::sim::apply_value(config, "sim.seed", *o.seed, "--seed " + aa::sim::echo(*o.seed));
+  if (o.duration_s) aa::sim::apply_value(config, "sim.duration_s", *o.duration_s, "--duration " + aa::sim::echo(*o.duration_s));
   // After the commissioning (the firmware stores its position 10 s at plan) until the end.
   constexpr double kFaultsFromS = 12.0;
   if (o.random_faults > 0 && config.sim.duration_s > kFaultsFromS) {
@@ -65,6 +72,19 @@ aa::sim::ScenarioConfig build_config(const Options& o) {
   }
   aa::sim::validate(config);
   return config;
+}
+
+// The firmware's refusal, "key, key: reason", behind where the key set last
+// of those came from, as the loader's own errors are.
+std::string located_refusal(const aa::sim::ScenarioConfig& config, const std::string& refusal) {
+  std::vector<std::string> keys;
+  const std::string named = refusal.substr(0, refusal.find(": "));
+  for (std::size_t from = 0; from <= named.size();) {
+    const std::size_t comma = std::min(named.find(", ", from), named.size());
+    keys.push_back(named.substr(from, comma - from));
+    from = comma + 2;
+  }
+  return aa::sim::where_set_last(config, keys) + ": " + refusal;
 }
 
 // Divides a rate into a whole number of plant steps (at least one).
@@ -82,7 +102,7 @@ int run(const Options& o) {
   if (!open_loop.active()) {
     firmware.emplace(world, aa::sil::firmware_config_for(config));
     // A configuration the firmware cannot serve is a bad scenario: the keys it came from, and why.
-    if (!firmware->ok()) throw aa::sim::ScenarioError(aa::sil::scenario_refusal(firmware->init_error()));
+    if (!firmware->ok()) throw aa::sim::ScenarioError(located_refusal(config, aa::sil::scenario_refusal(firmware->init_error())));
   }
 
   const auto url = o.lcm_url ? o.lcm_url : (o.realtime ? std::optional<std::string>("") : std::nullopt);
@@ -137,14 +157,21 @@ int run(const Options& o) {
     if (o.realtime && i % 10 == 0) {
       std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(world.time_s()));
     }
+    if (aa::sim::stop_signal() != 0) break;  // the tick is complete in every output
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (csv) csv->close();
+  lcm.close();
   summary.finish(world, wall_s);
   if (firmware) summary.set_alignment(metrics.finish(world, *firmware));
   summary.set_quality(quality.flush());
+  const int stopped_by = aa::sim::stop_signal();
+  if (stopped_by != 0) summary.mark_interrupted();
   if (!o.quiet) summary.print(stdout);
   if (o.summary_path) summary.write_json(*o.summary_path);
-  return 0;
+  // The timeline and the printed summary are an output too (aa-sim > /dev/full).
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) aa::sim::throw_write_error("stdout", "the timeline", errno);
+  return stopped_by != 0 ? 128 + stopped_by : 0;
 }
 
 }  // namespace
@@ -155,36 +182,34 @@ int main(int argc, char** argv) {
   app.add_option("scenario", o.scenario, "scenario file (TOML); without it the built-in default runs")
       ->check(CLI::ExistingFile);
   app.add_option("--set", o.overrides, "override a scenario key, e.g. --set antenna.diameter_m=0.6");
-  app.add_option("--seed", o.seed, "seed of every random process (overrides sim.seed)");
-  app.add_option("--duration", o.duration_s, "simulated seconds (overrides sim.duration_s)")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--seed", o.seed, "seed of every random process (overrides sim.seed, same range)");
+  app.add_option("--duration", o.duration_s, "simulated seconds (overrides sim.duration_s, same range)");
   app.add_flag("--realtime", o.realtime, "pace the world at wall-clock speed (for lcm-spy)");
   app.add_option("--lcm-url", o.lcm_url, "publish live on this LCM URL (default with --realtime: LCM's default)");
   app.add_option("--log", o.log_path, "write an LCM log file");
   app.add_option("--csv", o.csv_path, "write a CSV file");
-  app.add_option("--csv-hz", o.csv_hz, "CSV sample rate [Hz]")->check(CLI::Range(0.01, 100000.0));
+  app.add_option("--csv-hz", o.csv_hz, "CSV sample rate [Hz]")->check(aa::cli::finite_range(0.01, 100000.0));
   app.add_option("--summary-json", o.summary_path, "write the run summary as JSON");
   app.add_option("--random-faults", o.random_faults, "inject N faults of random kinds at random times after 12 s (seeded)")
       ->check(CLI::Range(0, 10000));
   app.add_flag("--list-keys", o.list_keys, "list every scenario key: key, default, unit, meaning");
   app.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  if (const auto code = aa::cli::parse(app, argc, argv, "aa-sim")) return *code;
   if (o.list_keys) {
     print_keys();
     return 0;
   }
+  aa::sim::install_stop_handlers();
   try {
     return run(o);
   } catch (const aa::sim::ScenarioError& e) {
-    std::fprintf(stderr, "aa-sim: %s\n", e.what());
+    aa::cli::print_error("aa-sim", e.what());
+    return 2;
+  } catch (const aa::sim::ArgumentError& e) {
+    aa::cli::print_error("aa-sim", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "aa-sim: %s\n", e.what());
+    aa::cli::print_error("aa-sim", e.what());
     return 1;
   }
 }

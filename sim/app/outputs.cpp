@@ -1,6 +1,10 @@
 #include "outputs.hpp"
 
-#include <stdexcept>
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "aa/sim/printable.hpp"
 
 namespace aa::sim {
 
@@ -71,15 +75,57 @@ aamsg::link_quality_t to_lcm(const plant::LinkQualityRecord& r) {
   return m;
 }
 
+namespace {
+
+// LCM prints why it cannot open a URL on stderr itself, a second line beside
+// ours: what it says while opening is caught and handed back.
+std::unique_ptr<lcm::LCM> open_lcm(const std::string& url, std::string& said) {
+  std::fflush(stderr);
+  std::FILE* capture = std::tmpfile();
+  const int saved = capture != nullptr ? dup(STDERR_FILENO) : -1;
+  if (saved >= 0) dup2(fileno(capture), STDERR_FILENO);
+  auto live = std::make_unique<lcm::LCM>(url);
+  if (saved >= 0) {
+    std::fflush(stderr);
+    dup2(saved, STDERR_FILENO);
+    ::close(saved);
+    std::rewind(capture);
+    char buffer[512];
+    std::size_t n = 0;
+    while ((n = std::fread(buffer, 1, sizeof buffer, capture)) > 0) said.append(buffer, n);
+  }
+  if (capture != nullptr) std::fclose(capture);
+  return live;
+}
+
+}  // namespace
+
 LcmSink::LcmSink(const std::optional<std::string>& url, const std::optional<std::string>& log_path) {
   if (url) {
-    live_ = std::make_unique<lcm::LCM>(*url);
-    if (!live_->good()) throw std::runtime_error("cannot open LCM at '" + *url + "'");
+    std::string said;
+    live_ = open_lcm(*url, said);
+    if (!live_->good()) {
+      while (!said.empty() && (said.back() == '\n' || said.back() == ' ')) said.pop_back();
+      const std::string name = url->empty() ? "LCM's default URL (--realtime)" : "--lcm-url " + echo(*url);
+      throw ArgumentError(printable(name + ": LCM cannot open it" + (said.empty() ? "" : " (" + echo(said, 200) + ")")));
+    }
+    std::fputs(said.c_str(), stderr);  // what LCM said about a URL that works (a warning) is not ours to hide
   }
   if (log_path) {
+    log_path_ = *log_path;
     log_ = std::make_unique<lcm::LogFile>(*log_path, "w");
-    if (!log_->good()) throw std::runtime_error("cannot write the LCM log '" + *log_path + "'");
+    if (!log_->good()) throw_write_error(log_path_, "the LCM log", errno);
   }
+}
+
+void LcmSink::close() {
+  if (!log_) return;
+  // The LogFile's destructor closes without a check: flush and check here first.
+  std::FILE* file = log_->getFilePtr();
+  const bool ok = std::fflush(file) == 0 && std::ferror(file) == 0;
+  const int error = errno;
+  log_.reset();
+  if (!ok) throw_write_error(log_path_, "the LCM log", error);
 }
 
 void LcmSink::publish_bytes(const std::string& channel, int64_t utime, const uint8_t* data, std::size_t len) {
@@ -91,7 +137,7 @@ void LcmSink::publish_bytes(const std::string& channel, int64_t utime, const uin
     event.channel = channel;
     event.datalen = static_cast<int32_t>(len);
     event.data = const_cast<uint8_t*>(data);  // LogEvent's field is not const; writeEvent only reads it
-    log_->writeEvent(&event);
+    if (log_->writeEvent(&event) != 0) throw_write_error(log_path_, "the LCM log", errno);
   }
 }
 
@@ -114,22 +160,23 @@ void LcmSink::poll() {
   }
 }
 
-CsvWriter::CsvWriter(const std::string& path) : out_(path) {
-  if (!out_) throw std::runtime_error("cannot write the CSV file '" + path + "'");
-  out_ << "t_s,q1_deg,q2_deg,q1_rate_dps,q2_rate_dps,drive_v,relay,pointing_error_deg,rsl_true_dbm,"
+CsvWriter::CsvWriter(const std::string& path) : file_(path, "the CSV file") {
+  file_.write("t_s,q1_deg,q2_deg,q1_rate_dps,q2_rate_dps,drive_v,relay,pointing_error_deg,rsl_true_dbm,"
           "rsl_meas_dbm,motor_h_v,motor_v_v,current_m1_a,current_m2_a,current_m3_a,relay_contact,"
-          "hot_switches,hard_stop_contacts,limit_switches,base_az_deg,base_el_deg,rain_mm_h,rain_loss_db,far_loss_db\n";
-  out_.precision(9);
+          "hot_switches,hard_stop_contacts,limit_switches,base_az_deg,base_el_deg,rain_mm_h,rain_loss_db,far_loss_db\n");
+  row_.precision(9);
 }
 
 void CsvWriter::write(const PlantTruth& t) {
-  out_ << t.t_s << ',' << t.q_deg[0] << ',' << t.q_deg[1] << ',' << t.rate_dps[0] << ',' << t.rate_dps[1]
+  row_.str("");
+  row_ << t.t_s << ',' << t.q_deg[0] << ',' << t.q_deg[1] << ',' << t.rate_dps[0] << ',' << t.rate_dps[1]
        << ',' << t.drive_v << ',' << (t.relay_coil ? 1 : 0) << ',' << t.pointing_error_deg << ','
        << t.rsl_true_dbm << ',' << t.rsl_meas_dbm << ',' << t.motor_voltage_v[0] << ','
        << t.motor_voltage_v[1] << ',' << t.motor_current_a[0] << ',' << t.motor_current_a[1] << ','
        << t.motor_current_a[2] << ',' << static_cast<int>(t.relay_contact) << ',' << t.hot_switches << ','
        << t.hard_stop_contacts << ',' << static_cast<int>(t.limit_switches) << ',' << t.base.az_deg << ','
        << t.base.el_deg << ',' << t.rain_rate_mm_h << ',' << t.rain_loss_db << ',' << t.far_loss_db << '\n';
+  file_.write(row_.view());
 }
 
 }  // namespace aa::sim

@@ -2,10 +2,11 @@
 // Where aa-sim's records go: LCM live (udpm for lcm-spy), an LCM log file
 // (lcm::LogFile, readable by lcm-logplayer and our tools), and CSV.
 #include <cstdint>
-#include <fstream>
 #include <functional>
 #include <memory>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "aamsg/link_budget_t.hpp"
 #include "aamsg/link_quality_t.hpp"
 #include "aamsg/plant_truth_t.hpp"
+#include "output_file.hpp"
 
 namespace aa::sim {
 
@@ -23,9 +25,16 @@ aamsg::plant_truth_t to_lcm(const PlantTruth& truth);
 aamsg::link_budget_t link_budget_record(const World& world);
 aamsg::link_quality_t to_lcm(const plant::LinkQualityRecord& record);
 
+// A bad argument found only when it is used (an LCM URL LCM cannot open): exit 2.
+class ArgumentError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class LcmSink {
  public:
-  // Either may be empty: no live publication, or no log.
+  // Either may be empty: no live publication, or no log. A URL LCM cannot
+  // open is an ArgumentError; a log write error throws (output_file.hpp).
   LcmSink(const std::optional<std::string>& url, const std::optional<std::string>& log_path);
 
   template <typename Message>
@@ -40,10 +49,13 @@ class LcmSink {
   // Live only: raw bytes received on channel go to on_bytes during poll().
   void subscribe_raw(const std::string& channel, std::function<void(const uint8_t*, std::size_t)> on_bytes);
   void poll();
+  // Flushes and closes the log; throws if it could not be written.
+  void close();
 
  private:
   std::unique_ptr<lcm::LCM> live_;
   std::unique_ptr<lcm::LogFile> log_;
+  std::string log_path_;
   std::vector<uint8_t> buffer_;
   std::vector<std::unique_ptr<std::function<void(const uint8_t*, std::size_t)>>> handlers_;
 };
@@ -53,9 +65,11 @@ class CsvWriter {
  public:
   explicit CsvWriter(const std::string& path);
   void write(const PlantTruth& truth);
+  void close() { file_.close(); }
 
  private:
-  std::ofstream out_;
+  OutputFile file_;
+  std::ostringstream row_;
 };
 
 }  // namespace aa::sim

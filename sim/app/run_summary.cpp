@@ -1,13 +1,12 @@
 #include "run_summary.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <stdexcept>
 
 #include "aa/hal/channels.hpp"
 #include "aamsg/command_ack_t.hpp"
 #include "aamsg/fault_event_t.hpp"
 #include "aamsg/servo_status_t.hpp"
+#include "output_file.hpp"
 
 namespace aa::sim {
 
@@ -104,10 +103,12 @@ void RunSummary::print(std::FILE* out) const {
   for (const auto& [key, value] : json_.items()) std::fprintf(out, "  %-26s %s\n", key.c_str(), value.dump().c_str());
 }
 
+void RunSummary::mark_interrupted() { json_["outcome"] = "interrupted"; }
+
 void RunSummary::write_json(const std::string& path) const {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write the summary '" + path + "'");
-  out << json_.dump(2) << '\n';
+  OutputFile out(path, "the summary");
+  out.write(json_.dump(2) + '\n');
+  out.close();
 }
 
 }  // namespace aa::sim

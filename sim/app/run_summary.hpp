@@ -21,8 +21,10 @@ class RunSummary {
   void set_alignment(const sil::AlignmentOutcome& outcome);
   void set_quality(const plant::G826Counts& counts);
   void finish(const World& world, double wall_s);
+  // A run stopped by SIGINT or SIGTERM: outcome "interrupted", whatever the alignment's was.
+  void mark_interrupted();
   void print(std::FILE* out) const;
-  void write_json(const std::string& path) const;
+  void write_json(const std::string& path) const;  // a write error throws, naming the file
 
  private:
   double step_s_;

@@ -5,8 +5,11 @@
 //   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME]
 //   aa-bench faults [--runs N] [--seed N] [--timeout S] [--json FILE]
 //   aa-bench envelope [--runs N] [--seed N] [--class NAME] [--jobs N] [--json FILE]
+// Every option is checked as aa-sim's are (aa/cli/checks.hpp): finite numbers
+// in a range, seeds in 0 .. 9e15, one-line errors with exit code 2.
 #include <CLI/CLI.hpp>
 
+#include "aa/cli/checks.hpp"
 #include "bench_align.hpp"
 #include "bench_envelope.hpp"
 #include "bench_faults.hpp"
@@ -19,45 +22,47 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   aa::bench::SimBenchOptions sim_options;
   auto* sim = app.add_subcommand("sim", "simulated seconds per wall second at a 1 kHz plant step");
-  sim->add_option("--seconds", sim_options.simulated_s, "simulated seconds per repeat")->check(CLI::PositiveNumber);
+  sim->add_option("--seconds", sim_options.simulated_s, "simulated seconds per repeat")
+      ->check(aa::cli::finite_range(0.01, 7 * 86400.0));
   sim->add_option("--repeats", sim_options.repeats, "repeats (the median is reported)")->check(CLI::Range(1, 100));
   sim->add_option("--json", sim_options.json_path, "also write the figures as JSON");
   aa::bench::ServoBenchOptions servo_options;
   auto* servo = app.add_subcommand("servo", "rest-to-rest moves: firmware vs textbook PID vs the paper's controllers");
   servo->add_option("--json", servo_options.json_path, "also write the results as JSON");
   servo->add_option("--cap", servo_options.baseline_cap_s, "simulated seconds a baseline gets to settle")
-      ->check(CLI::PositiveNumber);
+      ->check(aa::cli::finite_range(1.0, 86400.0));
   aa::bench::AlignBenchOptions align_options;
   auto* align = app.add_subcommand("align", "random slips realigned: firmware vs the paper's approach vs an oracle");
   align->add_option("--seeds", align_options.seeds, "runs per class for the firmware")->check(CLI::Range(1, 100000));
   align->add_option("--baseline-seeds", align_options.baseline_seeds, "runs per class for the paper's approach")
       ->check(CLI::Range(0, 100000));
-  align->add_option("--noise", align_options.noise_db_rms, "RSL noise, dB rms")->check(CLI::Range(0.0, 10.0));
-  align->add_option("--resolution", align_options.resolution_db, "RSL resolution, dB")->check(CLI::Range(0.001, 5.0));
+  align->add_option("--noise", align_options.noise_db_rms, "RSL noise, dB rms")->check(aa::cli::finite_range(0.0, 10.0));
+  align->add_option("--resolution", align_options.resolution_db, "RSL resolution, dB")->check(aa::cli::finite_range(0.001, 5.0));
   align->add_option("--json", align_options.json_path, "also write the results as JSON");
   align->add_option("--class", align_options.only_class, "run one slip class only")
       ->check(CLI::IsMember({"in_lobe", "near", "gross"}));
   aa::bench::SoakBenchOptions soak_options;
   auto* soak = app.add_subcommand("soak", "hours of slips, rain, wind and power losses in one run: memory, outcomes, counters");
-  soak->add_option("--hours", soak_options.hours, "simulated hours")->check(CLI::Range(0.1, 1000.0));
-  soak->add_option("--seed", soak_options.seed, "seed of the disturbances and the world");
+  soak->add_option("--hours", soak_options.hours, "simulated hours")->check(aa::cli::finite_range(0.1, 1000.0));
+  soak->add_option("--seed", soak_options.seed, "seed of the disturbances and the world")->check(aa::cli::seed_range());
   soak->add_option("--json", soak_options.json_path, "also write every alignment and memory sample as JSON");
   aa::bench::FaultBenchOptions fault_options;
   auto* faults = app.add_subcommand("faults", "fault injection campaign: detection, latency, safe state, crashes and hangs");
   faults->add_option("--runs", fault_options.runs, "runs per fault kind (a quarter per phase)")->check(CLI::Range(1, 100000));
-  faults->add_option("--seed", fault_options.seed, "seed of the draws");
+  faults->add_option("--seed", fault_options.seed, "seed of the draws")->check(aa::cli::seed_range());
   faults->add_option("--timeout", fault_options.run_timeout_s, "wall seconds before a run counts as hung")
-      ->check(CLI::PositiveNumber);
+      ->check(aa::cli::finite_range(0.1, 3600.0));
   faults->add_option("--json", fault_options.json_path, "also write every run as JSON");
   aa::bench::EnvelopeBenchOptions envelope_options;
   auto* envelope = app.add_subcommand("envelope", "Monte Carlo over the operating envelope: hops, readings, disturbances");
   envelope->add_option("--runs", envelope_options.runs, "runs per class")->check(CLI::Range(1, 1000000));
-  envelope->add_option("--seed", envelope_options.seed, "base seed (run i of class c draws from seed, c, i)");
+  envelope->add_option("--seed", envelope_options.seed, "base seed (run i of class c draws from seed, c, i)")
+      ->check(aa::cli::seed_range());
   envelope->add_option("--class", envelope_options.only_class, "one class only")
       ->check(CLI::IsMember({"in_lobe", "near", "gross", "rain", "far_end", "wind", "power_loss"}));
   envelope->add_option("--jobs", envelope_options.jobs, "runs in parallel threads")->check(CLI::Range(1, 256));
   envelope->add_option("--json", envelope_options.json_path, "also write every run (with its aa-sim command) as JSON");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = aa::cli::parse(app, argc, argv, "aa-bench")) return *code;
   if (envelope->parsed()) return aa::bench::run_envelope_bench(envelope_options);
   if (soak->parsed()) return aa::bench::run_soak_bench(soak_options);
   if (faults->parsed()) return aa::bench::run_fault_bench(fault_options);

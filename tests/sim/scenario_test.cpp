@@ -90,7 +90,7 @@ TEST(Scenario, WrongTypeIsAnError) {
             "bad.toml:2: link.distance_km: expected a number [km], got a string");
   EXPECT_EQ(error_of("[link]\npolarization = 3\n"),
             "bad.toml:2: link.polarization: expected a string (H | V), got a number");
-  EXPECT_EQ(error_of("[sim]\nseed = 1.5\n"), "bad.toml:2: sim.seed: expected an integer");
+  EXPECT_EQ(error_of("[sim]\nseed = 1.5\n"), "bad.toml:2: sim.seed: 1.5 is not an integer in [0, 9e+15]");
 }
 
 TEST(Scenario, OutOfRangeValuesAreErrors) {
@@ -101,7 +101,7 @@ TEST(Scenario, OutOfRangeValuesAreErrors) {
 
 TEST(Scenario, EventErrors) {
   EXPECT_EQ(error_of("[sim]\nduration_s = 10\n[[event]]\nt_s = 20\nkind = \"slip\"\naz_deg = 1\n"),
-            "bad.toml:3: event.t_s: 20 s is after the end of the run (sim.duration_s = 10 s)");
+            "bad.toml:3: event.t_s: 20 s is after the end of the run (sim.duration_s = 10 s from bad.toml:2)");
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"quake\"\n"),
             "bad.toml:3: event.kind: 'quake' is not one of slip | far_slip | drift | wind | rain | power_loss | fault");
   EXPECT_EQ(error_of("[[event]]\nt_s = 1\nkind = \"slip\"\nrate_mm_h = 3\n"),
@@ -110,7 +110,7 @@ TEST(Scenario, EventErrors) {
             "bad.toml:1: event.rain.duration_s: missing (required)");
   EXPECT_EQ(error_of("[[event]]\nkind = \"slip\"\n"), "bad.toml:1: event.t_s: missing (required)");
   EXPECT_EQ(error_of("[[drive]]\nt_s = 0\naxis = \"el\"\nvolts = 9\n"),
-            "bad.toml:1: drive.volts: 9 V exceeds the supply motors.supply_v = 7.2 V");
+            "bad.toml:1: drive.volts: 9 V exceeds the supply motors.supply_v = 7.2 V by default");
 }
 
 TEST(Scenario, FaultEventsAreParsedAndBadOnesNameTheLine) {
@@ -164,8 +164,72 @@ TEST(Scenario, SetOverridesAnyKey) {
 
 TEST(Scenario, StepMustDivideTheFirmwareTick) {
   EXPECT_EQ(error_of("[sim]\nstep_s = 0.0003\n"),
-            "bad.toml: sim.step_s: 0.0003 does not divide the 1 ms firmware tick");
+            "bad.toml:2: sim.step_s: 0.0003 does not divide the 1 ms firmware tick");
   EXPECT_EQ(error_of("[sim]\nstep_s = 0.00025\n"), "");
+}
+
+// Issue 10: a check across keys names the line of the key set last, and where the other one came from.
+TEST(Scenario, CrossFieldErrorsNameTheLineOfTheKeySetLast) {
+  EXPECT_EQ(error_of("[mount]\nhard_stop_deg = 3\nlimit_switch_deg = 2\nsoft_limit_deg = 1\nq1_init_deg = 45\n"),
+            "bad.toml:5: mount.q1_init_deg: mount.q1_init_deg = 45 deg must be inside the hard stops at +/- "
+            "mount.hard_stop_deg = 3 deg (mount.hard_stop_deg from bad.toml:2)");
+  EXPECT_EQ(error_of("[mount]\nlimit_switch_deg = 40\n"),
+            "bad.toml:2: mount.limit_switch_deg: mount.soft_limit_deg = 44 deg must be inside mount.limit_switch_deg = 40 deg "
+            "(mount.soft_limit_deg by default)");
+  // An override comes after every line of the file.
+  auto config = parse_scenario("[mount]\nq2_init_deg = -40\n", "m.toml");
+  apply_override(config, "mount.hard_stop_deg=39");
+  apply_override(config, "mount.limit_switch_deg=38");
+  apply_override(config, "mount.soft_limit_deg=37");
+  try {
+    validate(config);
+    FAIL() << "validated";
+  } catch (const ScenarioError& e) {
+    EXPECT_STREQ(e.what(), "--set mount.hard_stop_deg=39: mount.hard_stop_deg: mount.q2_init_deg = -40 deg must be inside "
+                           "the hard stops at +/- mount.hard_stop_deg = 39 deg (mount.q2_init_deg from m.toml:2)");
+  }
+  // Inside the stops, past the limit switch: a start the plant can have.
+  EXPECT_EQ(error_of("[mount]\nq1_init_deg = 45\n"), "");
+}
+
+TEST(Scenario, TableGivenAsSomethingElse) {
+  EXPECT_EQ(error_of("sim = [1, 2]\n"), "bad.toml:1: sim: expected a table ([sim]), got an array");
+  EXPECT_EQ(error_of("motors = 3\n"), "bad.toml:1: motors: expected a table ([motors]), got a number");
+}
+
+TEST(Scenario, EchoedValuesAndKeysAreCut) {
+  const std::string big(1 << 20, 'x');
+  EXPECT_EQ(error_of("[link]\npolarization = \"" + big + "\"\n"),
+            "bad.toml:2: link.polarization: '" + std::string(64, 'x') + "... (1048576 bytes)' is not one of H | V");
+  EXPECT_LT(error_of("[sim]\n" + big + " = 1\n").size(), 200u);
+}
+
+TEST(Scenario, ValuesFromOptionsAreCheckedAsTheKey) {
+  auto config = parse_scenario("", "empty");
+  const auto error = [&](const std::string& key, const std::string& text) {
+    try {
+      apply_value(config, key, text, "--opt " + text);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error("sim.duration_s", "nan"), "--opt nan: sim.duration_s: value must be finite");
+  EXPECT_EQ(error("sim.duration_s", "1e300"), "--opt 1e300: sim.duration_s: 1e+300 is out of range [0.01, 604800] s");
+  EXPECT_EQ(error("sim.seed", "-1"), "--opt -1: sim.seed: -1 is not an integer in [0, 9e+15]");
+  EXPECT_EQ(error("sim.seed", "99999999999999999999999").rfind("--opt 99999999999999999999999: sim.seed: '99999999999999999999999' is not a value: ", 0), 0u);
+  EXPECT_EQ(error("sim.seed", "9000000000000000"), "");
+  EXPECT_EQ(config.sim.seed, kMaxSeed);
+  EXPECT_EQ(error("link.polarization", "V"), "");  // a bare word is a string
+}
+
+TEST(Scenario, UnreadableFileIsAnError) {
+  try {
+    load_scenario_file("/proc/self/mem");
+    FAIL() << "read";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("/proc/self/mem: cannot read the scenario file: ", 0), 0u) << e.what();
+  }
 }
 
 TEST(Scenario, EveryKeyIsListedOnceWithUnitAndMeaning) {

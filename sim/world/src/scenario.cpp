@@ -1,14 +1,19 @@
 #include "aa/sim/scenario.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
+#include <cstring>
 #include <functional>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <toml++/toml.h>
 
 #include "aa/sim/keys.hpp"
+#include "aa/sim/printable.hpp"
 
 namespace aa::sim {
 namespace {
@@ -22,24 +27,12 @@ Where where_of(const std::string& source, const toml::node& node) {
   return {source + ":" + std::to_string(node.source().begin.line)};
 }
 
-// The message stays one line whatever the file holds: control characters in
-// the keys and values it echoes are escaped.
-std::string one_line(const std::string& text) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte < 0x20 || byte == 0x7f) {
-      out += {'\\', 'x', kHex[byte >> 4], kHex[byte & 15]};
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
+// The message stays one short line whatever the file holds: what it echoes
+// is made printable, and a key is cut (values are cut where they are quoted).
+constexpr std::size_t kKeyEcho = 96;
 
 [[noreturn]] void fail(const Where& where, const std::string& key, const std::string& message) {
-  throw ScenarioError(one_line(where.origin + ": " + key + ": " + message));
+  throw ScenarioError(printable(where.origin + ": " + echo(key, kKeyEcho) + ": " + message));
 }
 
 std::string format_number(double value) {
@@ -88,11 +81,18 @@ KeyBinding number(std::string key, T& field, double lo, double hi, std::string u
   const char* kind = std::is_integral_v<T> ? ", integer" : "";
   KeyBinding b{key, unit, meaning + " (" + format_number(lo) + " .. " + format_number(hi) + kind + ")", nullptr, nullptr};
   b.assign = [&field, key, lo, hi, unit](const toml::node& node, const Where& where) {
-    const double value = read_number(node, where, key, lo, hi, unit);
     if constexpr (std::is_integral_v<T>) {
-      if (value != std::floor(value)) fail(where, key, "expected an integer");
+      // Both a fraction and a value out of range get the listing's words: an integer in the range.
+      const double value = read_number(node, where, key, -HUGE_VAL, HUGE_VAL, unit);
+      if (value != std::floor(value) || value < lo || value > hi) {
+        fail(where, key,
+             format_number(value) + " is not an integer in [" + format_number(lo) + ", " + format_number(hi) + "]" +
+                 (unit == "-" ? "" : " " + unit));
+      }
+      field = static_cast<T>(value);
+    } else {
+      field = read_number(node, where, key, lo, hi, unit);
     }
-    field = static_cast<T>(value);
   };
   b.text = [&field] { return format_number(static_cast<double>(field)); };
   return b;
@@ -129,7 +129,7 @@ KeyBinding choice(std::string key, E& field, std::vector<std::pair<std::string, 
         return;
       }
     }
-    fail(where, key, "'" + s->get() + "' is not one of " + allowed);
+    fail(where, key, "'" + echo(s->get()) + "' is not one of " + allowed);
   };
   b.text = [&field, names] {
     for (const auto& [name, value] : names) {
@@ -158,7 +158,7 @@ std::vector<KeyBinding> bindings(ScenarioConfig& c) {
   std::vector<KeyBinding> k;
   k.push_back(number("sim.duration_s", c.sim.duration_s, 0.01, 7 * 86400.0, "s", "simulated time to run"));
   k.push_back(number("sim.step_s", c.sim.step_s, 1e-5, 1e-3, "s", "plant step; must divide the 1 ms firmware tick"));
-  k.push_back(number("sim.seed", c.sim.seed, 0, 9.0e15, "-", "seed of every random process"));
+  k.push_back(number("sim.seed", c.sim.seed, 0, static_cast<double>(kMaxSeed), "-", "seed of every random process"));
   k.push_back(number("sim.telemetry_hz", c.sim.telemetry_hz, 0.1, 1000, "Hz", "plant-truth rate on LCM and in the log"));
 
   k.push_back(number("link.frequency_ghz", c.link.frequency_ghz, 6, 100, "GHz", "carrier frequency (below 6 GHz a 0.2 m dish is no beam)"));
@@ -392,7 +392,7 @@ void read_fault_words(const toml::table& entry, const std::string& source, Event
   const std::string name = read_word(entry, source, "event.fault", "fault");
   const auto found = std::find_if(fault_schema().begin(), fault_schema().end(), [&](const auto& f) { return f.first == name; });
   if (found == fault_schema().end()) {
-    fail(where_of(source, *entry.get("fault")), "event.fault.fault", "'" + name + "' is not one of " + fault_names());
+    fail(where_of(source, *entry.get("fault")), "event.fault.fault", "'" + echo(name) + "' is not one of " + fault_names());
   }
   const FaultSpec& spec = found->second;
   event.fault = spec.type;
@@ -401,7 +401,7 @@ void read_fault_words(const toml::table& entry, const std::string& source, Event
     if (!spec.has_axis) fail(where_of(source, *axis), key, "fault '" + name + "' takes no axis");
     const std::string word = read_word(entry, source, "event.fault", "axis");
     if (word != "az" && word != "el" && word != "q1" && word != "q2") {
-      fail(where_of(source, *axis), key, "'" + word + "' is not one of az | el | q1 | q2");
+      fail(where_of(source, *axis), key, "'" + echo(word) + "' is not one of az | el | q1 | q2");
     }
     event.axis = word == "el" || word == "q2" ? 1 : 0;
   }
@@ -418,7 +418,7 @@ void read_fault_words(const toml::table& entry, const std::string& source, Event
       return;
     }
   }
-  fail(where_of(source, *mode), "event.fault.mode", "'" + word + "' is not one of " + mode_names(spec) + " (fault '" + name + "')");
+  fail(where_of(source, *mode), "event.fault.mode", "'" + echo(word) + "' is not one of " + mode_names(spec) + " (fault '" + name + "')");
 }
 
 
@@ -429,7 +429,7 @@ void read_events(const toml::array& array, const std::string& source, ScenarioCo
     const auto found = event_schema().find(kind);
     if (found == event_schema().end()) {
       fail(where_of(source, *entry.get("kind")), "event.kind",
-           "'" + kind + "' is not one of slip | far_slip | drift | wind | rain | power_loss | fault");
+           "'" + echo(kind) + "' is not one of slip | far_slip | drift | wind | rain | power_loss | fault");
     }
     Event event;
     event.kind = found->second.first;
@@ -452,7 +452,7 @@ void read_drives(const toml::array& array, const std::string& source, ScenarioCo
     drive.t_s = read_time(entry, source, "drive");
     const std::string axis = read_word(entry, source, "drive", "axis");
     if (axis != "az" && axis != "el") {
-      fail(where_of(source, *entry.get("axis")), "drive.axis", "'" + axis + "' is not one of az | el");
+      fail(where_of(source, *entry.get("axis")), "drive.axis", "'" + echo(axis) + "' is not one of az | el");
     }
     drive.axis = axis == "az" ? DriveAxis::az : DriveAxis::el;
     drive.line = static_cast<int>(entry.source().begin.line);
@@ -467,7 +467,7 @@ void read_commands(const toml::array& array, const std::string& source, Scenario
     const std::string kind = read_word(entry, source, "command", "kind");
     const auto found = command_schema().find(kind);
     if (found == command_schema().end()) {
-      fail(where_of(source, *entry.get("kind")), "command.kind", "'" + kind + "' is not one of goto | jog | stop | set_gains | clear_fault");
+      fail(where_of(source, *entry.get("kind")), "command.kind", "'" + echo(kind) + "' is not one of goto | jog | stop | set_gains | clear_fault");
     }
     CommandEntry command;
     command.kind = found->second.first;
@@ -477,7 +477,7 @@ void read_commands(const toml::array& array, const std::string& source, Scenario
     if (command.kind == CommandKind::jog || command.kind == CommandKind::set_gains) {
       const std::string axis = read_word(entry, source, "command." + kind, "axis");
       if (axis != "az" && axis != "el" && axis != "q1" && axis != "q2") {
-        fail(where_of(source, *entry.get("axis")), "command." + kind + ".axis", "'" + axis + "' is not one of az | el | q1 | q2");
+        fail(where_of(source, *entry.get("axis")), "command." + kind + ".axis", "'" + echo(axis) + "' is not one of az | el | q1 | q2");
       }
       command.axis = axis == "el" || axis == "q2" ? 1 : 0;
       handled.push_back("axis");
@@ -499,15 +499,20 @@ void read_tables(const toml::table& table, const std::string& prefix, const std:
       else read_commands(*array, source, config);
       continue;
     }
+    const auto is_prefix = [&](const auto& entry) { return entry.first.rfind(key + ".", 0) == 0; };
+    const bool names_table = std::any_of(keys.begin(), keys.end(), is_prefix);
     if (const auto* sub = node.as_table()) {
-      const auto is_prefix = [&](const auto& entry) { return entry.first.rfind(key + ".", 0) == 0; };
-      if (std::none_of(keys.begin(), keys.end(), is_prefix)) fail(where_of(source, node), key, "unknown table");
+      if (!names_table) fail(where_of(source, node), key, "unknown table");
       read_tables(*sub, key, source, keys, config);
       continue;
     }
+    // `sim = [1, 2]`: a known table given as something else.
+    if (names_table) fail(where_of(source, node), key, "expected a table ([" + key + "]), got " + type_name(node));
     const auto found = keys.find(key);
     if (found == keys.end()) fail(where_of(source, node), key, "unknown key (aa-sim --list-keys lists them)");
-    found->second.assign(node, where_of(source, node));
+    const Where where = where_of(source, node);
+    found->second.assign(node, where);
+    config.assigned.push_back({key, where.origin, node.source().begin.line});
   }
 }
 
@@ -524,8 +529,8 @@ ScenarioConfig parse_scenario(const std::string& toml_text, const std::string& s
   try {
     table = toml::parse(toml_text, source_name);
   } catch (const toml::parse_error& error) {
-    throw ScenarioError(one_line(source_name + ":" + std::to_string(error.source().begin.line) +
-                                 ": TOML syntax: " + std::string(error.description())));
+    throw ScenarioError(printable(source_name + ":" + std::to_string(error.source().begin.line) +
+                                  ": TOML syntax: " + std::string(error.description())));
   }
   ScenarioConfig config;
   config.source = source_name;
@@ -535,42 +540,113 @@ ScenarioConfig parse_scenario(const std::string& toml_text, const std::string& s
 }
 
 ScenarioConfig load_scenario_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), path);
+  // A scenario is a few kB (10^5 events are a few MB); the cap keeps /dev/zero from filling memory.
+  constexpr std::size_t kMaxBytes = std::size_t{128} << 20;
+  const std::string source = printable(path);
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!file) throw ScenarioError(source + ": cannot open the scenario file: " + std::strerror(errno));
+  std::string text;
+  char buffer[1 << 16];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, file.get())) > 0) {
+    text.append(buffer, n);
+    if (text.size() > kMaxBytes) throw ScenarioError(source + ": the scenario file is larger than 128 MiB");
+  }
+  // Without this a read error (EIO from /proc/self/mem) would look like an empty file: the defaults.
+  if (std::ferror(file.get()) != 0) throw ScenarioError(source + ": cannot read the scenario file: " + std::strerror(errno));
+  return parse_scenario(text, source);
 }
 
-void apply_override(ScenarioConfig& config, const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  const Where where{"--set " + assignment};
-  if (eq == std::string::npos) fail(where, assignment, "expected key=value");
-  const std::string key = assignment.substr(0, eq);
-  const std::string text = assignment.substr(eq + 1);
+void apply_value(ScenarioConfig& config, const std::string& key, const std::string& text, const std::string& origin) {
+  const Where where{origin};
   auto keys = key_map(config);
   const auto found = keys.find(key);
   if (found == keys.end()) fail(where, key, "unknown key (aa-sim --list-keys lists them)");
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + text);
-  } catch (const toml::parse_error&) {
-    parsed = toml::table{{"v", text}};  // a bare word: take it as a string
+  } catch (const toml::parse_error& error) {
+    // A bare word is taken as a string (link.polarization=V); other text TOML cannot read is no value.
+    if (text.empty() || std::isalpha(static_cast<unsigned char>(text[0])) == 0) {
+      fail(where, key, "'" + echo(text) + "' is not a value: " + std::string(error.description()));
+    }
+    parsed = toml::table{{"v", text}};
   }
   found->second.assign(*parsed.get("v"), where);
+  constexpr int64_t kAfterEveryLine = int64_t{1} << 40;
+  config.assigned.push_back({key, origin, kAfterEveryLine + static_cast<int64_t>(config.assigned.size())});
+}
+
+void apply_override(ScenarioConfig& config, const std::string& assignment) {
+  const std::string origin = "--set " + echo(assignment, kKeyEcho);
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) fail({origin}, assignment, "expected key=value");
+  apply_value(config, assignment.substr(0, eq), assignment.substr(eq + 1), origin);
+}
+
+namespace {
+
+// The assignment of key that counts (the last), or nullptr when it kept its default.
+const KeyOrigin* assignment_of(const ScenarioConfig& config, const std::string& key) {
+  const auto found = std::find_if(config.assigned.rbegin(), config.assigned.rend(),
+                                  [&](const KeyOrigin& o) { return o.key == key; });
+  return found == config.assigned.rend() ? nullptr : &*found;
+}
+
+std::string origin_of(const ScenarioConfig& config, const std::string& key) {
+  const KeyOrigin* o = assignment_of(config, key);
+  return o == nullptr ? config.source : o->where;
+}
+
+std::string set_where(const ScenarioConfig& config, const std::string& key) {
+  const KeyOrigin* o = assignment_of(config, key);
+  return o == nullptr ? "by default" : "from " + o->where;
+}
+
+int64_t order_of(const ScenarioConfig& config, const std::string& key) {
+  const KeyOrigin* o = assignment_of(config, key);
+  return o == nullptr ? -1 : o->order;
+}
+
+// Two keys that disagree: the message starts where the one set last came from
+// (that assignment broke the pair), and says where the other one was set.
+[[noreturn]] void fail_pair(const ScenarioConfig& config, const std::string& key_a, const std::string& key_b,
+                            const std::string& why) {
+  const bool b_later = order_of(config, key_b) > order_of(config, key_a);
+  const std::string& blamed = b_later ? key_b : key_a;
+  const std::string& other = b_later ? key_a : key_b;
+  fail({origin_of(config, blamed)}, blamed, why + " (" + other + " " + set_where(config, other) + ")");
+}
+
+}  // namespace
+
+std::string where_set_last(const ScenarioConfig& config, const std::vector<std::string>& keys) {
+  const std::string* last = &config.source;
+  int64_t last_order = -1;
+  for (const auto& key : keys) {
+    if (const KeyOrigin* o = assignment_of(config, key); o != nullptr && o->order > last_order) {
+      last = &o->where;
+      last_order = o->order;
+    }
+  }
+  return *last;
 }
 
 void validate(const ScenarioConfig& config) {
   const auto at_line = [&](int line) { return Where{config.source + ":" + std::to_string(line)}; };
+  const auto value = [&](const std::string& key, double v, const char* unit) {
+    return key + " = " + format_number(v) + (*unit != 0 ? " " : "") + unit;
+  };
   const double ticks = 0.001 / config.sim.step_s;
   if (std::abs(ticks - std::round(ticks)) > 1e-6) {
-    fail({config.source}, "sim.step_s", format_number(config.sim.step_s) + " does not divide the 1 ms firmware tick");
+    fail({origin_of(config, "sim.step_s")}, "sim.step_s",
+         format_number(config.sim.step_s) + " does not divide the 1 ms firmware tick");
   }
   const auto within_run = [&](double t_s, int line, const char* key) {
     if (t_s > config.sim.duration_s) {
       fail(at_line(line), key,
-           format_number(t_s) + " s is after the end of the run (sim.duration_s = " +
-               format_number(config.sim.duration_s) + " s)");
+           format_number(t_s) + " s is after the end of the run (" + value("sim.duration_s", config.sim.duration_s, "s") +
+               " " + set_where(config, "sim.duration_s") + ")");
     }
   };
   for (const auto& event : config.events) within_run(event.t_s, event.line, "event.t_s");
@@ -579,29 +655,52 @@ void validate(const ScenarioConfig& config) {
     within_run(drive.t_s, drive.line, "drive.t_s");
     if (std::abs(drive.volts) > config.supply_v) {
       fail(at_line(drive.line), "drive.volts",
-           format_number(drive.volts) + " V exceeds the supply motors.supply_v = " + format_number(config.supply_v) + " V");
+           format_number(drive.volts) + " V exceeds the supply " + value("motors.supply_v", config.supply_v, "V") + " " +
+               set_where(config, "motors.supply_v"));
     }
   }
   if (!config.commands.empty() && !config.drives.empty()) {
-    fail({config.source}, "drive", "[[drive]] (open loop, no firmware) and [[command]] (to the firmware) exclude each other");
+    fail(at_line(config.drives.front().line), "drive",
+         "[[drive]] (open loop, no firmware) and [[command]] (to the firmware, line " +
+             std::to_string(config.commands.front().line) + ") exclude each other");
   }
-  if (config.mount.travel.hard_stop_deg <= config.mount.travel.limit_switch_deg) {
-    fail({config.source}, "mount.hard_stop_deg", "must be beyond mount.limit_switch_deg");
+  const auto& travel = config.mount.travel;
+  if (travel.hard_stop_deg <= travel.limit_switch_deg) {
+    fail_pair(config, "mount.hard_stop_deg", "mount.limit_switch_deg",
+              value("mount.hard_stop_deg", travel.hard_stop_deg, "deg") + " must be beyond " +
+                  value("mount.limit_switch_deg", travel.limit_switch_deg, "deg"));
   }
-  if (config.rsl.min_dbm >= config.rsl.max_dbm) fail({config.source}, "rsl.min_dbm", "must be below rsl.max_dbm");
+  if (config.mount.soft_limit_deg >= travel.limit_switch_deg) {
+    fail_pair(config, "mount.soft_limit_deg", "mount.limit_switch_deg",
+              value("mount.soft_limit_deg", config.mount.soft_limit_deg, "deg") + " must be inside " +
+                  value("mount.limit_switch_deg", travel.limit_switch_deg, "deg"));
+  }
+  // The plant would clamp a start beyond the stops to the stop, silently.
+  for (const auto& [key, q_deg] : {std::pair<std::string, double>{"mount.q1_init_deg", config.mount.q1_init_deg},
+                                   {"mount.q2_init_deg", config.mount.q2_init_deg}}) {
+    if (std::abs(q_deg) >= travel.hard_stop_deg) {
+      fail_pair(config, key, "mount.hard_stop_deg",
+                value(key, q_deg, "deg") + " must be inside the hard stops at +/- " +
+                    value("mount.hard_stop_deg", travel.hard_stop_deg, "deg"));
+    }
+  }
+  if (config.rsl.min_dbm >= config.rsl.max_dbm) {
+    fail_pair(config, "rsl.min_dbm", "rsl.max_dbm",
+              value("rsl.min_dbm", config.rsl.min_dbm, "dBm") + " must be below " +
+                  value("rsl.max_dbm", config.rsl.max_dbm, "dBm"));
+  }
   const plant::RslPortParams& port = config.rsl.port;
   if (port.attenuator_db > 0 && port.attenuator_off_dbm >= port.attenuator_on_dbm) {
-    fail({config.source}, "rsl.attenuator_off_dbm", "must be below rsl.attenuator_on_dbm (hysteresis)");
-  }
-  if (config.mount.soft_limit_deg >= config.mount.travel.limit_switch_deg) {
-    fail({config.source}, "mount.soft_limit_deg", "must be inside mount.limit_switch_deg");
+    fail_pair(config, "rsl.attenuator_off_dbm", "rsl.attenuator_on_dbm",
+              value("rsl.attenuator_off_dbm", port.attenuator_off_dbm, "dBm") + " must be below " +
+                  value("rsl.attenuator_on_dbm", port.attenuator_on_dbm, "dBm") + " (hysteresis)");
   }
   try {
     plant::AntennaPattern far(config.link.remote_antenna, config.link.frequency_ghz * 1e9);
   } catch (const std::invalid_argument&) {
-    fail({config.source}, "link.far_diameter_m",
-         format_number(config.link.remote_antenna.diameter_m) + " m is too small a dish for link.frequency_ghz = " +
-             format_number(config.link.frequency_ghz) + " (no main lobe in front of it)");
+    fail_pair(config, "link.far_diameter_m", "link.frequency_ghz",
+              value("link.far_diameter_m", config.link.remote_antenna.diameter_m, "m") + " is too small a dish for " +
+                  value("link.frequency_ghz", config.link.frequency_ghz, "GHz") + " (no main lobe in front of it)");
   }
 }
 

@@ -23,6 +23,9 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The seeds a scenario, --seed and aa-bench take: 0 .. 9e15, exact in a double.
+inline constexpr uint64_t kMaxSeed = 9'000'000'000'000'000;
+
 struct SimParams {
   double duration_s = 60.0;     // simulated time to run
   double step_s = 0.001;        // plant integration step (the firmware tick is 1 ms)
@@ -100,6 +103,14 @@ struct CommandEntry {
   int line = 0;
 };
 
+// Where a scalar key's value came from, for messages that involve several
+// keys: "file.toml:12", "--set key=value" or "--duration 5".
+struct KeyOrigin {
+  std::string key;
+  std::string where;
+  int64_t order;  // later is larger: a file key's line; options (after the file) above every line
+};
+
 struct ScenarioConfig {
   std::string source = "<built-in default>";  // file name, for messages
   SimParams sim;
@@ -115,6 +126,7 @@ struct ScenarioConfig {
   std::vector<Event> events;
   std::vector<DriveEntry> drives;
   std::vector<CommandEntry> commands;
+  std::vector<KeyOrigin> assigned;  // every scalar key set by the file or an override, in order
 };
 
 // The scenario that runs when aa-sim is given no file (scenarios/default.toml,
@@ -123,14 +135,26 @@ const char* default_scenario_toml();
 
 // Parses TOML text into a config, starting from the defaults. Throws ScenarioError.
 ScenarioConfig parse_scenario(const std::string& toml_text, const std::string& source_name);
+// Reads and parses a file; a file that cannot be opened or read to its end
+// is a ScenarioError too. The source name is the path made printable.
 ScenarioConfig load_scenario_file(const std::string& path);
 
 // Applies one `--set key=value` override; the value is read as a TOML value
 // (a bare word is taken as a string). Throws ScenarioError.
 void apply_override(ScenarioConfig& config, const std::string& assignment);
+// Sets one key from a value's text, checked as in a scenario file; errors
+// name `origin` (an option such as "--duration 5"). Throws ScenarioError.
+void apply_value(ScenarioConfig& config, const std::string& key, const std::string& text, const std::string& origin);
+
+// Where the key set last among keys came from ("file.toml:12", "--set ..."),
+// or the scenario's name when all of them kept their defaults.
+std::string where_set_last(const ScenarioConfig& config, const std::vector<std::string>& keys);
 
 // Checks what depends on several keys (event times against the duration,
-// the step against the firmware tick). Throws ScenarioError.
+// the step against the firmware tick, the mount's limits and start angles).
+// The message starts with where the key that breaks it was set (of two keys,
+// the one set last) and names the other key, its value and where it came from.
+// Throws ScenarioError.
 void validate(const ScenarioConfig& config);
 
 }  // namespace aa::sim
