@@ -87,3 +87,16 @@ set_tests_properties(py.campaign PROPERTIES TIMEOUT 900)
 aa_pytest(campaign_report test_campaign_report.py)
 # The cluster path as separate processes: a scheduler and two workers on loopback, one killed mid-campaign.
 aa_pytest(campaign_cluster test_campaign_cluster.py)
+
+# The hostile cases of issue 10: one ctest per test function of test_abuse.py
+# (read from the file, so none is left out), labelled "abuse": `tools/abuse`
+# runs every test with that label, whichever file adds it.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/py/test_abuse.py)
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/py/test_abuse.py aa_abuse_defs REGEX "^def test_")
+foreach(def ${aa_abuse_defs})
+  string(REGEX REPLACE "^def test_([a-z0-9_]+)\\(.*" "\\1" case "${def}")
+  add_test(NAME abuse.${case}
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/py/test_abuse.py::test_${case})
+  set_tests_properties(abuse.${case} PROPERTIES LABELS abuse TIMEOUT 60
+                       ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_BENCH=$<TARGET_FILE:aa-bench>")
+endforeach()

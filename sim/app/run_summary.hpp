@@ -25,8 +25,10 @@ class RunSummary {
   // the datagrams the LCM socket dropped.
   void set_command_losses(uint32_t commands_lost, std::size_t commands_unread, uint64_t lcm_datagrams_dropped);
   void finish(const World& world, double wall_s);
+  // A run stopped by SIGINT or SIGTERM: outcome "interrupted", whatever the alignment's was.
+  void mark_interrupted();
   void print(std::FILE* out) const;
-  void write_json(const std::string& path) const;
+  void write_json(const std::string& path) const;  // a write error throws, naming the file
 
  private:
   double step_s_;
