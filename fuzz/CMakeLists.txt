@@ -18,4 +18,6 @@ endfunction()
 aa_fuzz_target(command_fuzz SEEDS fuzz/corpus/command LIBS aa_sil aa_lcmtypes_cpp)
 # The repository's scenarios seed it as they are, plus the broken ones.
 aa_fuzz_target(scenario_fuzz SEEDS fuzz/corpus/scenario scenarios LIBS aa_sil aa_world)
-add_custom_target(aa_fuzz_targets DEPENDS command_fuzz scenario_fuzz)
+# A rotctld client stream into the gateway's framer, parser, rotator and renderer.
+aa_fuzz_target(rotctl_fuzz SEEDS fuzz/corpus/rotctl LIBS aa_gateway)
+add_custom_target(aa_fuzz_targets DEPENDS command_fuzz scenario_fuzz rotctl_fuzz)

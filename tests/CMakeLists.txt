@@ -16,12 +16,13 @@ endfunction()
 aa_gtest_dir(plant aa_plant)
 aa_gtest_dir(firmware aa_firmware)
 aa_gtest_dir(sim aa_sil aa_world aa_hal_sim)
+aa_gtest_dir(gateway aa_gateway)
 add_subdirectory(integration)
 
 # Python tests of the programs (pytest from the project's .venv).
 function(aa_pytest name file)
   add_test(NAME py.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/py/${file})
-  set_tests_properties(py.${name} PROPERTIES ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>" TIMEOUT 300)
+  set_tests_properties(py.${name} PROPERTIES ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_GATEWAY=$<TARGET_FILE:aa-gateway>" TIMEOUT 300)
 endfunction()
 aa_pytest(cli test_cli.py)
 aa_pytest(key_ranges test_key_ranges.py)
@@ -53,3 +54,8 @@ add_test(NAME sim.soak_one_hour COMMAND aa-bench soak --hours 1 --seed 3)
 add_test(NAME bench.envelope_smoke COMMAND aa-bench envelope --runs 2 --seed 5)
 set_tests_properties(bench.envelope_smoke PROPERTIES TIMEOUT 120)
 aa_pytest(envelope_scenarios test_envelope_scenarios.py)
+# aa-gateway with real clients beside aa-sim --realtime on a private LCM URL:
+# Hamlib's rotctl, a socket client (extended protocol, robustness), Prometheus and promtool.
+aa_pytest(gateway_rotctl test_gateway_rotctl.py)
+aa_pytest(gateway_protocol test_gateway_protocol.py)
+aa_pytest(gateway_prometheus test_gateway_prometheus.py)

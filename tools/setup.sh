@@ -29,6 +29,7 @@ apt_packages=(
   xvfb x11-utils imagemagick iproute2 util-linux
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm
   clang libclang-rt-14-dev
+  libhamlib-utils prometheus
 )
 
 have_pkg() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q 'install ok installed'; }

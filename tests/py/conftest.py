@@ -14,3 +14,12 @@ def aa_sim() -> str:
 
 def run_sim(aa_sim: str, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run([aa_sim, *args], capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def rig(tmp_path_factory):
+    """aa-sim --realtime on a private LCM URL with aa-gateway beside it (one per test module)."""
+    from gateway_rig import Rig
+    r = Rig(tmp_path_factory.mktemp("rig"))
+    yield r
+    r.close()
