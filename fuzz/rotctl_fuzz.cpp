@@ -1,8 +1,8 @@
 // libFuzzer target: arbitrary bytes as a rotctld client's stream. Every line
 // goes through the framer (1 KiB limit), the parser, the rotator (against a
 // mount at rest inside its limits, in monitor mode) and the renderer:
-//  - a reply is printable ASCII (plus its separators), ends with '\n', holds
-//    at most one RPRT line and it is the last one;
+//  - a reply is printable ASCII (plus its separators), ends with '\n', and
+//    of its fields (split at '\n' and the separator) only the last is an RPRT;
 //  - a goto the rotator sends is inside the soft limits; a jog ends on one;
 //  - unknown and blank lines get no reply, overlong ones RPRT -8.
 #include <cstddef>
@@ -26,10 +26,13 @@ void check(bool ok) {
 void check_reply(const std::string& reply, char separator) {
   check(!reply.empty() && reply.back() == '\n');
   for (const char c : reply) check((c >= 0x20 && c < 0x7f) || c == '\n' || c == '\t' || c == separator);
-  const std::size_t rprt = reply.find("RPRT ");
-  if (rprt != std::string::npos) {
-    check(reply.find("RPRT ", rprt + 1) == std::string::npos);
-    check(reply.find('\n', rprt) == reply.size() - 1);
+  // Fields are split by '\n' and the separator; only the last may be an RPRT.
+  std::size_t start = 0;
+  while (start < reply.size()) {
+    const std::size_t end = reply.find_first_of(std::string{'\n', separator}, start);
+    const bool last = end == reply.size() - 1;
+    if (reply.compare(start, 5, "RPRT ") == 0) check(last);
+    start = end + 1;
   }
 }
 

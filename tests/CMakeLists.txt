@@ -22,7 +22,8 @@ add_subdirectory(integration)
 # Python tests of the programs (pytest from the project's .venv).
 function(aa_pytest name file)
   add_test(NAME py.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/py/${file})
-  set_tests_properties(py.${name} PROPERTIES ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_GATEWAY=$<TARGET_FILE:aa-gateway>" TIMEOUT 300)
+  set_tests_properties(py.${name} PROPERTIES ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_GATEWAY=$<TARGET_FILE:aa-gateway>;AA_LCMGEN_DIR=${AA_LCM_PYTHON_PATH}"
+                                           TIMEOUT 300)
 endfunction()
 aa_pytest(cli test_cli.py)
 aa_pytest(key_ranges test_key_ranges.py)

@@ -117,7 +117,7 @@ void Gateway::accept_rotctld() {
       continue;
     }
     clients_.push_back(Client{fd, next_client_id_++, LineFramer(config_.max_line_bytes, kLineBufferBytes), {}, false,
-                              false, false, std::nullopt, now_});
+                              false, false, false, std::nullopt, now_});
   }
 }
 
@@ -147,9 +147,13 @@ void Gateway::read_client(Client& c) {
 }
 
 void Gateway::serve(Client& c) {
+  c.drained = false;
   while (!c.pending && !c.quitting && !c.failed && c.out.size() < kOutputHighWater) {
     const auto line = c.in.next();
-    if (!line) return;
+    if (!line) {
+      c.drained = true;
+      return;
+    }
     if (line->overlong) {
       c.out += render_overlong_reply();
       continue;
@@ -194,8 +198,8 @@ bool Gateway::finished(Client& c) {
   if (idle) return true;
   if (!c.out.empty() || c.pending) return false;
   if (c.quitting) return true;
-  // Half-closed: once every complete line is answered (serve() left none).
-  return c.peer_closed;
+  // Half-closed: once every complete line it sent is answered.
+  return c.peer_closed && c.drained;
 }
 
 void Gateway::close_client(Client& c) {

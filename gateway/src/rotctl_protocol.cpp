@@ -156,9 +156,10 @@ std::string render_reply(const RotRequest& request, const Reply& reply) {
   out += command_name(request.command);
   out += ':';
   for (const std::string& arg : request.args) {
-    // Echoed as sent, but never a control byte back to a terminal.
+    // Echoed as sent, but never a control byte back to a terminal, nor the
+    // separator (an argument "x;RPRT 0" must not read as a reply field).
     out += ' ';
-    for (const char c : arg) out += c >= 0x20 && c < 0x7f ? c : '?';
+    for (const char c : arg) out += c >= 0x20 && c < 0x7f && c != sep ? c : '?';
   }
   out += sep;
   if (ok) {

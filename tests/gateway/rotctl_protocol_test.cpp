@@ -96,5 +96,15 @@ TEST(RotctlRender, ExtendedProtocolAsRotctld) {
   EXPECT_EQ(render_overlong_reply(), "RPRT -8\n");
 }
 
+TEST(RotctlRender, EchoedArgumentsCarryNoControlBytesNorTheSeparator) {
+  // Found by rotctl_fuzz: an argument holding the separator and "RPRT" read as a second reply field.
+  const ParseResult semicolon = parse_request(";P a;RPRT 5");
+  ASSERT_EQ(semicolon.status, ParseStatus::bad_argument);
+  EXPECT_EQ(render_reply(semicolon.request, Reply{Rprt::invalid_parameter, {}}), "set_pos: a?RPRT 5;RPRT -1\n");
+  const ParseResult escape = parse_request("+P \x1b[2J 0");
+  ASSERT_EQ(escape.status, ParseStatus::bad_argument);
+  EXPECT_EQ(render_reply(escape.request, Reply{Rprt::invalid_parameter, {}}), "set_pos: ?[2J 0\nRPRT -1\n");
+}
+
 }  // namespace
 }  // namespace aa::gw

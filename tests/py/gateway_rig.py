@@ -97,6 +97,17 @@ class Rig:
                 return float(line.split()[-1])
         raise AssertionError(f"{name_and_labels} not on the metrics page")
 
+    def send_firmware_command(self, kind_name: str):
+        """Publishes an aamsg.command_t on AA_COMMAND, as an LCM operator tool does."""
+        import sys
+        sys.path.insert(0, os.environ["AA_LCMGEN_DIR"])
+        import lcm
+        from aamsg import command_t
+        message = command_t()
+        message.seq = 7
+        message.kind = getattr(command_t, kind_name)
+        lcm.LCM(self.lcm_url).publish("AA_COMMAND", message.encode())
+
     def position(self):
         values = self.ask("p\n", r"\n.*\n$").split()
         return float(values[0]), float(values[1])

@@ -32,23 +32,40 @@ def wait_no_clients(rig):
     wait_for(lambda: rig.metric("aa_rotctld_clients") == 0, 5, "the gateway to see its clients gone")
 
 
-def test_extended_protocol_with_plus_and_semicolon(rig):
-    assert re.fullmatch(rf"get_pos:\nAzimuth: {NUM}\nElevation: {NUM}\nRPRT 0\n", rig.ask("+p\n", r"RPRT -?\d+\n$"))
-    assert re.fullmatch(rf"get_pos:;Azimuth: {NUM};Elevation: {NUM};RPRT 0\n", rig.ask(";p\n", r"RPRT -?\d+\n$"))
-    assert re.fullmatch(rf"get_pos:\nAzimuth: {NUM}\nElevation: {NUM}\nRPRT 0\n",
-                        rig.ask("+\\get_pos\n", r"RPRT -?\d+\n$"))
-    assert rig.ask("+P 3 2\n", r"RPRT -?\d+\n$") == "set_pos: 3 2\nRPRT 0\n"
-    assert rig.ask(";\\set_pos 3 2\n", r"RPRT -?\d+\n$") == "set_pos: 3 2;RPRT 0\n"
+def ext_position(rig, prefix="+"):
+    reply = rig.ask(f"{prefix}p\n", r"RPRT -?\d+\n$")
+    sep = "\n" if prefix == "+" else prefix
+    match = re.fullmatch(rf"get_pos:{re.escape(sep)}Azimuth: ({NUM}){re.escape(sep)}Elevation: ({NUM})"
+                         rf"{re.escape(sep)}RPRT 0\n", reply)
+    assert match, reply
+    return float(match[1]), float(match[2])
+
+
+def test_extended_protocol_drives_the_mount_as_rotctl_does(rig):
+    # The rotctl sequence, in the extended response protocol: set_pos (10, 5),
+    # get_pos until in position, stop, park, get_info, an out-of-range set_pos.
+    assert rig.ask("+P 10 5\n", r"RPRT -?\d+\n$") == "set_pos: 10 5\nRPRT 0\n"
+    wait_for(lambda: near(ext_position(rig), (10, 5)), 30, "+p within the in-position window of (10, 5)")
+    assert near(ext_position(rig, ";"), (10, 5))
     assert rig.ask("+S\n", r"RPRT -?\d+\n$") == "stop:\nRPRT 0\n"
     assert rig.ask("+K\n", r"RPRT -?\d+\n$") == "park:\nRPRT 0\n"
+    wait_for(lambda: near(ext_position(rig, ";"), (0, 0)), 30, ";p at the park position (0, 0)")
     assert re.fullmatch(r"get_info:\nInfo: aa-gateway[^\n]*\nRPRT 0\n", rig.ask("+_\n", r"RPRT -?\d+\n$"))
+    assert rig.ask("+P 50 0\n", r"RPRT -?\d+\n$") == "set_pos: 50 0\nRPRT -1\n"
+
+
+def test_extended_protocol_long_forms_and_separators(rig):
+    assert re.fullmatch(rf"get_pos:\nAzimuth: {NUM}\nElevation: {NUM}\nRPRT 0\n",
+                        rig.ask("+\\get_pos\n", r"RPRT -?\d+\n$"))
+    assert re.fullmatch(rf"get_pos:\|Azimuth: {NUM}\|Elevation: {NUM}\|RPRT 0\n", rig.ask("|p\n", r"RPRT -?\d+\n$"))
+    assert rig.ask(";\\set_pos 0 0\n", r"RPRT -?\d+\n$") == "set_pos: 0 0;RPRT 0\n"
+    assert rig.ask(";\\stop\n", r"RPRT -?\d+\n$") == "stop:;RPRT 0\n"
     assert re.fullmatch(r"dump_state:\n1\n2\nmin_az=-44.000000\n(.*\n)*done\nRPRT 0\n",
                         rig.ask("+\\dump_state\n", r"RPRT -?\d+\n$"))
 
 
 def test_rprt_codes_and_bad_input(rig):
     assert rig.ask("P 50 0\n") == "RPRT -1\n"            # beyond the soft limit: never sent
-    assert rig.ask("+P 50 0\n", r"RPRT -?\d+\n$") == "set_pos: 50 0\nRPRT -1\n"
     assert rig.ask("P 1\n") == "RPRT -1\n"               # missing argument
     assert rig.ask("P nan 0\n") == "RPRT -1\n"
     assert rig.ask("M 3 50\n") == "RPRT -1\n"            # no such direction
@@ -103,37 +120,54 @@ def rss_kib(pid):
         return int(next(line for line in f if line.startswith("VmRSS:")).split()[1])
 
 
+def unsent_bytes(local_port, remote_port):
+    """The send queue of this end of a loopback connection (/proc/net/tcp tx_queue)."""
+    with open("/proc/net/tcp") as f:
+        for line in f.readlines()[1:]:
+            fields = line.split()
+            local, remote = fields[1], fields[2]
+            if int(local.split(":")[1], 16) == local_port and int(remote.split(":")[1], 16) == remote_port:
+                return int(fields[4].split(":")[0], 16)
+    raise AssertionError("connection not found")
+
+
 def test_a_client_that_never_reads_is_not_read_and_does_not_block_the_others(rig):
     rss_before = rss_kib(rig.gateway.pid)
     slow = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     slow.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # its replies fill up quickly
     slow.connect(("127.0.0.1", rig.rotctld_port))
     slow.setblocking(False)
-    sent, blocked = 0, False
     with slow:
-        for _ in range(2000):  # up to 64 MB of requests, 32 M replies
+        for _ in range(200):  # up to 6.4 MB of requests
             try:
-                sent += slow.send(b"p\n" * 16384)
+                slow.send(b"p\n" * 16384)
             except BlockingIOError:
-                time.sleep(0.05)  # give the gateway time to drain what it will
-                try:
-                    sent += slow.send(b"p\n" * 16384)
-                except BlockingIOError:
-                    blocked = True
-                    break
-        # The gateway stopped reading it once its unread replies piled up.
-        assert blocked and sent < 16 * 1024 * 1024, sent
-        assert re.fullmatch(rf"{NUM}\n{NUM}\n", rig.ask("p\n", r"\n.*\n$"))
-        assert rss_kib(rig.gateway.pid) - rss_before < 1024  # bounded: no per-request growth
+                time.sleep(0.05)
+        # Its replies pile up unread, so the gateway stops reading it (it holds
+        # at most 4 KiB of its requests and ~8 KiB of replies): what the client
+        # sent stays queued in its own socket.
+        time.sleep(0.5)
+        port = slow.getsockname()[1]
+        queued = unsent_bytes(port, rig.rotctld_port)
+        time.sleep(1.0)
+        assert queued > 0 and unsent_bytes(port, rig.rotctld_port) == queued
+        assert re.fullmatch(rf"{NUM}\n{NUM}\n", rig.ask("p\n", r"\n.*\n$"))  # the others are served
+        assert rss_kib(rig.gateway.pid) - rss_before < 1024
     wait_no_clients(rig)
 
 
-def test_half_closed_client_still_gets_its_answers(rig):
+def test_half_closed_client_gets_every_answer_then_is_closed(rig):
     with rig.connect() as s:
         s.sendall(b"P 1 1\np\n")
         s.shutdown(socket.SHUT_WR)
         reply = read_until(s, r"$^")  # until the gateway closes
         assert re.fullmatch(rf"RPRT 0\n{NUM}\n{NUM}\n", reply), reply
+    with rig.connect() as s:
+        # More than the line buffer and the output high-water mark hold at once.
+        s.sendall(b"p\n" * 20000)
+        s.shutdown(socket.SHUT_WR)
+        reply = read_until(s, r"$^", timeout_s=20)
+        assert reply.count("\n") == 40000 and re.fullmatch(rf"({NUM}\n{NUM}\n)+", reply), len(reply)
 
 
 def test_client_vanishing_during_a_move_leaves_the_mount_stopped(rig):

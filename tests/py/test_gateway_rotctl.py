@@ -51,3 +51,16 @@ def test_dump_state_advertises_the_soft_limits(rig):
     state = rig.ask("\\dump_state\n", r"done\n$")
     assert state == ("1\n2\nmin_az=-44.000000\nmax_az=44.000000\nmin_el=-44.000000\nmax_el=44.000000\n"
                      "south_zero=0\nrot_type=AzEl\ndone\n")
+
+
+def test_set_pos_is_rejected_while_an_alignment_runs_until_stop(rig):
+    rig.send_firmware_command("KIND_START_ALIGN")  # on the calm hop: straight to peaking
+    wait_for(lambda: rig.metric('aa_alignment_mode{mode="peak"}') == 1, 10, "the alignment to run")
+    rejected = rig.rotctl("P", "1", "1")
+    assert rejected.returncode != 0
+    assert "rejected" in (rejected.stdout + rejected.stderr).lower(), rejected.stdout + rejected.stderr
+    stop = rig.rotctl("S")  # aborts the alignment: the operator has the mount again
+    assert stop.returncode == 0, stop.stdout + stop.stderr
+    wait_for(lambda: rig.metric('aa_alignment_mode{mode="hold"}') == 1, 5, "HOLD after STOP")
+    accepted = rig.rotctl("P", "1", "1")
+    assert accepted.returncode == 0, accepted.stdout + accepted.stderr

@@ -57,6 +57,7 @@ class Gateway {
     bool peer_closed = false;  // read returned 0: answer what is there, then close
     bool quitting = false;     // sent q: close once the output is out
     bool failed = false;       // a socket error: close now
+    bool drained = false;      // serve() found no complete line left
     std::optional<Pending> pending;
     SteadyClock::time_point last_progress{};
   };
