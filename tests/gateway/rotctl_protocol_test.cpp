@@ -1,6 +1,5 @@
 // The rotctld line protocol: parsing requests as Hamlib 4.5's clients send
-// them and rendering replies byte for byte as rotctld does
-// (docs of the captures: README, "aa-gateway").
+// them and rendering replies byte for byte as rotctld 4.5.4 answers them.
 #include "aa/gw/rotctl_protocol.hpp"
 
 #include <gtest/gtest.h>

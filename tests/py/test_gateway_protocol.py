@@ -132,7 +132,6 @@ def unsent_bytes(local_port, remote_port):
 
 
 def test_a_client_that_never_reads_is_not_read_and_does_not_block_the_others(rig):
-    rss_before = rss_kib(rig.gateway.pid)
     slow = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     slow.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # its replies fill up quickly
     slow.connect(("127.0.0.1", rig.rotctld_port))
@@ -146,13 +145,17 @@ def test_a_client_that_never_reads_is_not_read_and_does_not_block_the_others(rig
         # Its replies pile up unread, so the gateway stops reading it (it holds
         # at most 4 KiB of its requests and ~8 KiB of replies): what the client
         # sent stays queued in its own socket.
+        # Nor does its memory grow meanwhile (measured while blocked: under ASan
+        # freed memory stays resident in the quarantine, so growth from before
+        # the flood would say nothing).
         time.sleep(0.5)
         port = slow.getsockname()[1]
         queued = unsent_bytes(port, rig.rotctld_port)
+        rss = rss_kib(rig.gateway.pid)
         time.sleep(1.0)
         assert queued > 0 and unsent_bytes(port, rig.rotctld_port) == queued
+        assert rss_kib(rig.gateway.pid) - rss < 256
         assert re.fullmatch(rf"{NUM}\n{NUM}\n", rig.ask("p\n", r"\n.*\n$"))  # the others are served
-        assert rss_kib(rig.gateway.pid) - rss_before < 1024
     wait_no_clients(rig)
 
 
