@@ -29,13 +29,15 @@ aa_gtest_dir(firmware aa_firmware)
 aa_gtest_dir(sim aa_sil aa_world aa_hal_sim)
 # Hostile inputs (issue 10): ctest -L abuse runs them, with the other abuse tests.
 aa_gtest_dir(abuse aa_sil aa_world aa_hal_sim LABELS abuse)
+aa_gtest_dir(gateway aa_gateway)
 add_subdirectory(integration)
 
 # Python tests of the programs (pytest from the project's .venv).
 function(aa_pytest name file)
   add_test(NAME py.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/py/${file})
   set_tests_properties(py.${name} PROPERTIES
-    ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;PYTHONPATH=${PROJECT_BINARY_DIR}/lcmgen" TIMEOUT 300)
+    ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_GATEWAY=$<TARGET_FILE:aa-gateway>;AA_LCMGEN_DIR=${AA_LCM_PYTHON_PATH};PYTHONPATH=${PROJECT_BINARY_DIR}/lcmgen"
+    TIMEOUT 300)
 endfunction()
 aa_pytest(cli test_cli.py)
 aa_pytest(key_ranges test_key_ranges.py)
@@ -100,3 +102,8 @@ foreach(def ${aa_abuse_defs})
   set_tests_properties(abuse.${case} PROPERTIES LABELS abuse TIMEOUT 60
                        ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_BENCH=$<TARGET_FILE:aa-bench>")
 endforeach()
+# aa-gateway with real clients beside aa-sim --realtime on a private LCM URL:
+# Hamlib's rotctl, a socket client (extended protocol, robustness), Prometheus and promtool.
+aa_pytest(gateway_rotctl test_gateway_rotctl.py)
+aa_pytest(gateway_protocol test_gateway_protocol.py)
+aa_pytest(gateway_prometheus test_gateway_prometheus.py)
