@@ -1,6 +1,7 @@
 #include "outputs.hpp"
 
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
