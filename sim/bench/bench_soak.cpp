@@ -280,8 +280,9 @@ int run_soak_bench(const SoakBenchOptions& o) {
       {"no heap growth over the second half of the run", heap_growth <= 0},
       {"every alignment ended in a defined outcome (none open but one begun within a search budget of the end)", open_ok},
       {"no episode longer than the search budget", longest_s <= budget_s},
-      {"plant relay transfers = firmware switches + coil drops at power loss",
-       static_cast<uint64_t>(truth.relay_transfers) == firmware_switches + coil_drops},
+      {"plant relay transfers + requests a weld held - transfers after a weld = firmware switches + coil drops at power loss",
+       static_cast<uint64_t>(truth.relay_transfers + truth.relay_transfers_refused_by_weld - truth.relay_transfers_after_weld) ==
+           firmware_switches + coil_drops},
       {"the supervisor's alignment count = alignments observed", alignments_counted == episodes.size()},
       {"zero hot switches", truth.hot_switches == 0},
       {"zero hard-stop contacts", truth.hard_stop_contacts == 0},
@@ -298,9 +299,10 @@ int run_soak_bench(const SoakBenchOptions& o) {
   std::printf("; open at end %d; longest %.1f s\n", open_at_end, longest_s);
   std::printf("faults: %d restarts (%d by the watchdog), %d CLEAR_FAULT sent by the operator's 10-min look\n",
               host.restarts(), host.watchdog_resets(), clear_faults_sent);
-  std::printf("relay: %d plant transfers, %llu by the firmware, %llu coil drops at power loss; hot switches %d; "
-              "hard-stop contacts %d\n",
-              truth.relay_transfers, static_cast<unsigned long long>(firmware_switches),
+  std::printf("relay: %d plant transfers (%d requests held by a weld, %d transfers after one), %llu by the firmware, "
+              "%llu coil drops at power loss; hot switches %d; hard-stop contacts %d\n",
+              truth.relay_transfers, truth.relay_transfers_refused_by_weld, truth.relay_transfers_after_weld,
+              static_cast<unsigned long long>(firmware_switches),
               static_cast<unsigned long long>(coil_drops), truth.hot_switches, truth.hard_stop_contacts);
   std::printf("G.826: ES %lld  SES %lld  BBE %lld  UAS %lld  available %lld of %lld s\n", static_cast<long long>(g826.es),
               static_cast<long long>(g826.ses), static_cast<long long>(g826.bbe), static_cast<long long>(g826.uas),

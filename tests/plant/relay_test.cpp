@@ -184,6 +184,38 @@ TEST(RelayModel, DrivingAfterContactSettledIsNotASwitch) {
   EXPECT_EQ(b.relay.hot_switches(), 0);
 }
 
+TEST(RelayModel, AWeldHoldsTheRequestAndTheTransferFollowsOnceItReleases) {
+  Bench b;
+  b.relay.set_fault(RelayModel::ContactFault::welded);
+  b.relay.set_coil(true);
+  b.run_until(0.05);
+  EXPECT_EQ(b.relay.contact(), RelayContact::horizontal);  // held on NC
+  EXPECT_EQ(b.relay.transfers(), 0);
+  EXPECT_EQ(b.relay.transfers_refused_by_weld(), 1);  // once per request, not per step
+  b.relay.set_fault(RelayModel::ContactFault::none);
+  b.run_until(0.1);
+  EXPECT_EQ(b.relay.contact(), RelayContact::vertical);
+  EXPECT_EQ(b.relay.transfers(), 1);
+  EXPECT_EQ(b.relay.transfers_after_weld(), 1);
+  // The coil's requests reconcile: one change, one transfer made late.
+  EXPECT_EQ(b.relay.transfers() + b.relay.transfers_refused_by_weld() - b.relay.transfers_after_weld(), 1);
+}
+
+TEST(RelayModel, ARequestWithdrawnUnderAWeldCostsNoTransfer) {
+  Bench b;
+  b.relay.set_fault(RelayModel::ContactFault::welded);
+  b.relay.set_coil(true);
+  b.run_until(0.05);
+  b.relay.set_coil(false);  // the firmware rests its coil after the welded fault
+  b.run_until(0.1);
+  b.relay.set_fault(RelayModel::ContactFault::none);
+  b.run_until(0.15);
+  EXPECT_EQ(b.relay.contact(), RelayContact::horizontal);
+  EXPECT_EQ(b.relay.transfers(), 0);
+  EXPECT_EQ(b.relay.transfers_refused_by_weld(), 1);
+  EXPECT_EQ(b.relay.transfers_after_weld(), 0);
+}
+
 TEST(RelayModel, RejectsBadParameters) {
   RelayParams p;
   p.operate_s = -0.001;

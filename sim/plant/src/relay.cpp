@@ -36,7 +36,13 @@ void RelayModel::step(double dt_s, double common_current_a, bool driver_active) 
   int breaks_and_makes = 0;
 
   const bool welded = fault_ == ContactFault::welded && !in_transit_;
+  if (!in_transit_ && armature_ != target && welded && !weld_held_request_) {
+    weld_held_request_ = true;
+    ++transfers_refused_by_weld_;
+  }
   if (!in_transit_ && armature_ != target && !welded) {
+    if (weld_held_request_) ++transfers_after_weld_;
+    weld_held_request_ = false;
     // Leaving a contact starts a transfer; it breaks now unless in a bounce gap.
     if (contact_closed()) ++breaks_and_makes;
     in_transit_ = true;

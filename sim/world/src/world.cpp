@@ -196,6 +196,8 @@ void World::update_truth() {
   t.relay_coil = relay_.coil();
   t.relay_contact = relay_.contact();
   t.relay_transfers = relay_.transfers();
+  t.relay_transfers_refused_by_weld = relay_.transfers_refused_by_weld();
+  t.relay_transfers_after_weld = relay_.transfers_after_weld();
   t.hot_switches = relay_.hot_switches();
   t.hard_stop_contacts = axis_h_.hard_stop_contacts() + axis_v_.hard_stop_contacts();
   t.limit_switches = limit_switches();

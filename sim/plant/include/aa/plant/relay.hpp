@@ -35,7 +35,10 @@ class RelayModel {
   explicit RelayModel(const RelayParams& params = {});
 
   // Takes effect in the next step().
-  void set_coil(bool energized) { coil_ = energized; }
+  void set_coil(bool energized) {
+    if (energized != coil_) weld_held_request_ = false;  // a new request: not yet refused
+    coil_ = energized;
+  }
 
   // Fault injection: welded (the armature stays on the contact it rests on,
   // whatever the coil does) or open (the common never makes: reads and
@@ -52,6 +55,12 @@ class RelayModel {
   hal::RelayContact contact() const;
   bool coil() const { return coil_; }
   int transfers() const { return transfers_; }
+  // Coil requests a weld held the armature against (each counted once), and
+  // transfers made after a weld released it towards a request it had held:
+  // with them the plant's transfers reconcile exactly with the coil changes
+  // the firmware made (transfers + refused - after_weld).
+  int transfers_refused_by_weld() const { return transfers_refused_by_weld_; }
+  int transfers_after_weld() const { return transfers_after_weld_; }
   int hot_switches() const { return hot_switches_; }
 
  private:
@@ -67,6 +76,9 @@ class RelayModel {
   bool bouncing_ = false;
   double bounce_elapsed_s_ = 0.0;
   int transfers_ = 0;
+  int transfers_refused_by_weld_ = 0;
+  int transfers_after_weld_ = 0;
+  bool weld_held_request_ = false;  // the coil's present request was refused by a weld
   int hot_switches_ = 0;
   bool transfer_hot_ = false;
 };

@@ -33,6 +33,8 @@ struct PlantTruth {
   bool relay_coil = false;
   hal::RelayContact relay_contact = hal::RelayContact::horizontal;
   int relay_transfers = 0;
+  int relay_transfers_refused_by_weld = 0;  // coil requests a welded contact held (RelayModel)
+  int relay_transfers_after_weld = 0;       // transfers once a weld released towards such a request
   int hot_switches = 0;
   int hard_stop_contacts = 0;
   uint8_t limit_switches = 0;
