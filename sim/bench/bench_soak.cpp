@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aa/plant/link_quality.hpp"
+#include "aa/sil/alignment_metrics.hpp"
 #include "aa/sil/firmware_host.hpp"
 #include "aa/sim/fault_schedule.hpp"
 #include "aamsg/command_t.hpp"
@@ -182,6 +183,8 @@ int run_soak_bench(const SoakBenchOptions& o) {
     e.end_s = world.time_s();
     e.outcome = outcome_of(e, ended_in, power_lost);
   };
+  double mispointed_s = 0.0;          // pointing loss over 1 dB
+  double mispointing_outage_s = 0.0;  // below the receiver threshold only because of the pointing loss
   const auto wall_start = std::chrono::steady_clock::now();
 
   memory.push_back(sample_memory(0.0));
@@ -191,6 +194,14 @@ int run_soak_bench(const SoakBenchOptions& o) {
     world.step();
     host.telemetry().clear();
     (void)quality.step(world.step_s(), world.truth().rsl_true_dbm);
+    // The service, not the bookkeeping: time mispointed, and time the link
+    // was down that a mount on its peak would have kept up.
+    const double loss_db = sil::pointing_loss_db(world);
+    if (loss_db > 1.0) mispointed_s += world.step_s();
+    const double rsl_dbm = world.truth().rsl_true_dbm;
+    if (rsl_dbm < config.link.rx_threshold_dbm && rsl_dbm + loss_db >= config.link.rx_threshold_dbm) {
+      mispointing_outage_s += world.step_s();
+    }
     const bool off = !host.powered();
     if ((off && !was_off) || host.restarts() != restarts_seen) {
       // The processor stopped (supply lost, or reset by the watchdog): the coil falls back.
@@ -276,6 +287,20 @@ int run_soak_bench(const SoakBenchOptions& o) {
   const MemorySample& half = memory[memory.size() / 2];
   const long heap_growth = static_cast<long>(memory.back().heap_in_use_bytes) - static_cast<long>(half.heap_in_use_bytes);
   const long rss_growth = static_cast<long>(memory.back().rss_bytes) - static_cast<long>(half.rss_bytes);
+  // The day ends aligned unless a cause remains: a fault still active, the
+  // power off, or a slip too recent for a search to have ended.
+  double last_slip_s = -1e300;
+  for (const sim::Event& e : config.events) {
+    if (e.kind == sim::EventKind::slip) last_slip_s = std::max(last_slip_s, e.t_s);
+  }
+  const double end_loss_db = sil::pointing_loss_db(world);
+  const bool cause_remains = !host.powered() || host.firmware().faults().active() != 0 ||
+                             config.sim.duration_s - last_slip_s < budget_s;
+  // The service goals (issue 11), measured and printed, not yet part of the
+  // exit code: a peak can still end 0.5-1 dB off (seed 3, first hour).
+  const std::vector<Check> service_goals = {
+      {"the day ends aligned (pointing loss at most 0.5 dB) unless a cause remains", end_loss_db <= 0.5 || cause_remains},
+  };
   const std::vector<Check> checks = {
       {"no heap growth over the second half of the run", heap_growth <= 0},
       {"every alignment ended in a defined outcome (none open but one begun within a search budget of the end)", open_ok},
@@ -307,6 +332,9 @@ int run_soak_bench(const SoakBenchOptions& o) {
   std::printf("G.826: ES %lld  SES %lld  BBE %lld  UAS %lld  available %lld of %lld s\n", static_cast<long long>(g826.es),
               static_cast<long long>(g826.ses), static_cast<long long>(g826.bbe), static_cast<long long>(g826.uas),
               static_cast<long long>(g826.available_s), static_cast<long long>(seconds_fed));
+  std::printf("service: pointing loss over 1 dB for %.0f s; link down only for the pointing loss %.0f s; "
+              "at the end %.2f dB%s\n",
+              mispointed_s, mispointing_outage_s, end_loss_db, cause_remains ? " (a cause remains)" : "");
   std::printf("firmware worst tick work %u us (on this host, OS preemption included)\n", max_tick_work_us);
   std::printf("memory (hour: heap in use, RSS):");
   const std::size_t every = std::max<std::size_t>(1, memory.size() / 6);
@@ -324,6 +352,7 @@ int run_soak_bench(const SoakBenchOptions& o) {
     std::printf("  [%s] %s\n", c.ok ? "ok" : "FAIL", c.what.c_str());
     all_ok = all_ok && c.ok;
   }
+  for (const Check& c : service_goals) std::printf("  [%s] goal: %s\n", c.ok ? "met" : "MISSED", c.what.c_str());
   if (o.json_path) {
     nlohmann::ordered_json runs = nlohmann::json::array();
     for (const Episode& e : episodes) {
@@ -341,6 +370,8 @@ int run_soak_bench(const SoakBenchOptions& o) {
     for (const Check& c : checks) checks_json.push_back({{"check", c.what}, {"ok", c.ok}});
     std::ofstream out(*o.json_path);
     out << nlohmann::ordered_json{{"hours", o.hours}, {"seed", o.seed}, {"events", events}, {"episodes", runs}, {"memory", mem},
+                                  {"service", {{"mispointed_s", mispointed_s}, {"mispointing_outage_s", mispointing_outage_s},
+                                               {"end_loss_db", end_loss_db}, {"cause_remains", cause_remains}}},
                                   {"checks", checks_json}}.dump(2) << '\n';
   }
   return all_ok ? 0 : 1;
