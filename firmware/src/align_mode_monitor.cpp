@@ -77,12 +77,7 @@ void MonitorMode::update() {
   // differ in time as well as in angle: wait until it settles.
   if (!sudden && ctx_.levels.ago(2000) - filtered > AlignContext::kSettledFallCdb) return;
   ++ctx_.alignments;
-  if (!sudden && deep && ctx_.link_down()) {
-    // Deep, and the link down: the slope probe, flat on a peak in a fade and
-    // flat on a floor alike, cannot tell; the shape can, and its wider
-    // probes cost a link that is down nothing.
-    next_.to_verify(VerifyFor::deep_drop, "slow deep drop: probing the beam's shape");
-  } else if (!sudden) {
+  if (!sudden) {
     next_.to_verify(VerifyFor::slow_drop, "slow sustained drop: probing for mispointing");
   } else {
     next_.to_peak("sudden drop: the mount moved, peaking");

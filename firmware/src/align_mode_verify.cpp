@@ -143,10 +143,10 @@ void VerifyMode::update_shape_probe() {
       next_.to_monitor("the level moved during the probe: looking again once it settles");
       break;
     case Shape::not_main_beam:
-      if (!ctx_.sudden_start && !ctx_.started_far_below && !ctx_.searching && !ctx_.link_down()) {
+      if (!ctx_.sudden_start && !ctx_.started_far_below && !ctx_.searching) {
         // A slow drop is a fade or a drift; a drift never left the main beam
-        // unnoticed (the alarm is 0.8 dB). No blind search on a slow drop
-        // while the link is up; with the link down a search costs nothing.
+        // unnoticed (the alarm is 0.8 dB). No blind search on a slow drop:
+        // a rain fade below the threshold looks flat too.
         conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, "probe: no main-beam shape, the drop came slowly",
                          "probe: no main-beam shape, but the drop came slowly: a fade, no blind search",
                          "probe: no main-beam shape, but the drop came slowly: a fade, no blind search");

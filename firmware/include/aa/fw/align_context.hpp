@@ -99,11 +99,6 @@ class AlignContext {
 
   void note_best(int32_t cdbm, const int32_t (&q_mdeg)[2]);
   void save_last_good();
-  // The filtered level below the receiver threshold: the plan's clear-sky
-  // margin under the reference (false when the margin is unknown).
-  bool link_down() const {
-    return config.fade_margin_cdb > 0 && rsl.filtered_cdbm() < rsl.config().expected_rsl_cdbm - config.fade_margin_cdb;
-  }
   // How long the raw reading has been below the link-up threshold, ms.
   uint32_t link_down_for_ms() const;
   static constexpr int32_t kLinkUpGuardCdb = 300;  // "up": 3 dB above the threshold (the reading's accuracy)
