@@ -3,11 +3,6 @@
 #include "aa/fw/align_modes.hpp"
 
 namespace aa::fw {
-namespace {
-
-int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
-
-}  // namespace
 
 void AcquireMode::enter(bool resume) {
   stage_ = Stage::next_row;

@@ -5,12 +5,6 @@
 #include "aa/fw/isqrt.hpp"
 
 namespace aa::fw {
-namespace {
-
-constexpr hal::Axis other(hal::Axis axis) { return axis == hal::Axis::q1 ? hal::Axis::q2 : hal::Axis::q1; }
-int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
-
-}  // namespace
 
 void PeakMode::enter() {
   stage_ = Stage::to_sweep_start;
@@ -141,7 +135,7 @@ void PeakMode::update_at_axis_peak() {
   axis_sweeps_ = 0;
   if (!second_axis_) {
     second_axis_ = true;
-    axis_ = other(axis_);
+    axis_ = other_axis(axis_);
     stage_ = Stage::to_sweep_start;
     return;
   }

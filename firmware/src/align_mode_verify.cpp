@@ -4,12 +4,6 @@
 #include "aa/fw/isqrt.hpp"
 
 namespace aa::fw {
-namespace {
-
-constexpr hal::Axis other(hal::Axis axis) { return axis == hal::Axis::q1 ? hal::Axis::q2 : hal::Axis::q1; }
-int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
-
-}  // namespace
 
 void VerifyMode::enter(VerifyFor why) {
   why_ = why;
@@ -40,7 +34,7 @@ void VerifyMode::update_slope_probe() {
   int32_t average = 0;
   switch (stage_) {
     case Stage::start:
-      axis_ = second_pass_ ? other(axis_) : ctx_.motion.connected_axis();
+      axis_ = second_pass_ ? other_axis(axis_) : ctx_.motion.connected_axis();
       origin_mdeg_ = ctx_.motion.angle_mdeg(axis_);
       if (!second_pass_) start_level_cdbm_ = ctx_.rsl.filtered_cdbm();
       move_axis(origin_mdeg_ + probe);
@@ -110,7 +104,7 @@ void VerifyMode::update_shape_probe() {
   const uint32_t samples = ctx_.derived.shape_probe_samples;
   int32_t average = 0;
   if (stage_ == Stage::start) {
-    axis_ = second_pass_ ? other(axis_) : ctx_.motion.connected_axis();
+    axis_ = second_pass_ ? other_axis(axis_) : ctx_.motion.connected_axis();
     origin_mdeg_ = ctx_.motion.angle_mdeg(axis_);
     dwell_.here();  // the first mean where the mount is
     stage_ = Stage::centre;
