@@ -18,6 +18,7 @@
 #include "aa/plant/link_quality.hpp"
 #include "aa/sil/alignment_metrics.hpp"
 #include "aa/sil/firmware_host.hpp"
+#include "aa/sil/service_ledger.hpp"
 #include "aa/sim/fault_schedule.hpp"
 #include "aamsg/command_t.hpp"
 
@@ -27,6 +28,8 @@ namespace {
 constexpr const char* kKindNames[] = {"slip", "drift", "wind", "rain", "power_loss", "fault"};  // by sim::EventKind
 constexpr int kFaultTypes = 7;                // sim::FaultType stall .. overrun
 constexpr double kOperatorCheckS = 600.0;     // the NOC looks at the mount's faults this often
+constexpr double kFaultHoldS = 5.0;           // a transient fault's own hold after its cause (1 s) and the boot hold, with room
+constexpr double kControllerOutageBoundS = 60.0;  // a 99.99 % link has 53 min a year; the controller may take one of them a day
 constexpr double kFirstEventS = 600.0;  // the commissioned position is stored by then
 constexpr double kBaseBoundDeg = 20.0;  // the base's total offset stays within this, inside the soft limits
 
@@ -133,6 +136,48 @@ std::string modes_of(const Episode& e) {
   return out;
 }
 
+// Per kind of cause: how many, the longest fault mode after it, and the time
+// from its end (no cause left) to aligned service.
+void print_causes(const sil::ServiceLedger& ledger, double now_s) {
+  std::map<std::string, std::vector<const sil::CauseRecord*>> by_label;
+  for (const sil::CauseRecord& r : ledger.causes()) by_label[r.label].push_back(&r);
+  std::printf("back in service (from the cause's end to aligned, loss <= %.0f dB):\n", sil::ServiceLedger::kAlignedLossDb);
+  for (const auto& [label, records] : by_label) {
+    std::vector<double> service_s;
+    double outlast_s = 0.0;
+    int pending = 0;
+    for (const sil::CauseRecord* r : records) {
+      if (r->clear_s < 0.0) {
+        ++pending;
+        continue;
+      }
+      outlast_s = std::max(outlast_s, (r->out_of_fault_s >= 0.0 ? r->out_of_fault_s : now_s) - r->clear_s);
+      if (r->service_s >= 0.0) {
+        service_s.push_back(r->service_s - r->clear_s);
+      } else {
+        ++pending;
+      }
+    }
+    std::sort(service_s.begin(), service_s.end());
+    std::printf("  %-18s %2zu: fault mode after it at most %6.1f s; service after", label.c_str(), records.size(), outlast_s);
+    if (service_s.empty()) {
+      std::printf(" -");
+    } else {
+      std::printf(" median %.1f s, worst %.1f s", service_s[service_s.size() / 2], service_s.back());
+    }
+    std::printf("%s\n", pending > 0 ? (" (" + std::to_string(pending) + " not yet at the end)").c_str() : "");
+  }
+}
+
+nlohmann::ordered_json causes_json(const sil::ServiceLedger& ledger) {
+  nlohmann::ordered_json out = nlohmann::json::array();
+  for (const sil::CauseRecord& r : ledger.causes()) {
+    out.push_back({{"cause", r.label}, {"start_s", r.start_s}, {"end_s", r.end_s}, {"clear_s", r.clear_s},
+                   {"out_of_fault_s", r.out_of_fault_s}, {"service_s", r.service_s}});
+  }
+  return out;
+}
+
 }  // namespace
 
 int run_soak_bench(const SoakBenchOptions& o) {
@@ -185,6 +230,13 @@ int run_soak_bench(const SoakBenchOptions& o) {
   };
   double mispointed_s = 0.0;          // pointing loss over 1 dB
   double mispointing_outage_s = 0.0;  // below the receiver threshold only because of the pointing loss
+  // Every cause that stops the service: a part broken for a while, the supply lost.
+  sil::ServiceLedger ledger;
+  for (const sim::Event& e : config.events) {
+    if (e.kind == sim::EventKind::fault) ledger.add_cause(std::string("fault/") + sim::fault_type_name(e.fault), e.t_s, e.t_s + e.duration_s);
+    if (e.kind == sim::EventKind::power_loss) ledger.add_cause("power_loss", e.t_s, e.t_s + e.duration_s);
+  }
+  sil::HarmMeter harm;
   const auto wall_start = std::chrono::steady_clock::now();
 
   memory.push_back(sample_memory(0.0));
@@ -199,10 +251,25 @@ int run_soak_bench(const SoakBenchOptions& o) {
     const double loss_db = sil::pointing_loss_db(world);
     if (loss_db > 1.0) mispointed_s += world.step_s();
     const double rsl_dbm = world.truth().rsl_true_dbm;
-    if (rsl_dbm < config.link.rx_threshold_dbm && rsl_dbm + loss_db >= config.link.rx_threshold_dbm) {
-      mispointing_outage_s += world.step_s();
-    }
+    const bool down = rsl_dbm < config.link.rx_threshold_dbm;
+    if (down && rsl_dbm + loss_db >= config.link.rx_threshold_dbm) mispointing_outage_s += world.step_s();
     const bool off = !host.powered();
+    {
+      const fw::AlignMode mode = off ? fw::AlignMode::monitor : host.firmware().alignment().mode();
+      harm.observe(world, mode);
+      sil::ServiceSample sample;
+      sample.t_s = world.time_s();
+      sample.step_s = world.step_s();
+      sample.pointing_loss_db = loss_db;
+      sample.threshold_dbm = config.link.rx_threshold_dbm;
+      sample.rsl_dbm = rsl_dbm;
+      // The counterfactual costs a pattern evaluation: only when it can matter.
+      sample.hold_rsl_dbm = down ? world.rsl_at_joints_dbm(harm.q_hold_deg(0), harm.q_hold_deg(1)) : rsl_dbm;
+      sample.supervisor_idle = off || mode == fw::AlignMode::monitor || mode == fw::AlignMode::parked || mode == fw::AlignMode::fault;
+      sample.in_fault = off || mode == fw::AlignMode::fault;
+      sample.awaiting_look = !off && (host.firmware().faults().active() & fw::kLatchedFaults) != 0;
+      ledger.observe(sample);
+    }
     if ((off && !was_off) || host.restarts() != restarts_seen) {
       // The processor stopped (supply lost, or reset by the watchdog): the coil falls back.
       if (contact_before == hal::RelayContact::vertical) ++coil_drops;
@@ -296,11 +363,7 @@ int run_soak_bench(const SoakBenchOptions& o) {
   const double end_loss_db = sil::pointing_loss_db(world);
   const bool cause_remains = !host.powered() || host.firmware().faults().active() != 0 ||
                              config.sim.duration_s - last_slip_s < budget_s;
-  // The service goals (issue 11), measured and printed, not yet part of the
-  // exit code: a peak can still end 0.5-1 dB off (seed 3, first hour).
-  const std::vector<Check> service_goals = {
-      {"the day ends aligned (pointing loss at most 0.5 dB) unless a cause remains", end_loss_db <= 0.5 || cause_remains},
-  };
+  const double outlast_s = ledger.worst_fault_outlast_s(world.time_s());
   const std::vector<Check> checks = {
       {"no heap growth over the second half of the run", heap_growth <= 0},
       {"every alignment ended in a defined outcome (none open but one begun within a search budget of the end)", open_ok},
@@ -313,6 +376,10 @@ int run_soak_bench(const SoakBenchOptions& o) {
       {"zero hard-stop contacts", truth.hard_stop_contacts == 0},
       {"G.826: available + unavailable seconds = seconds counted", g826.available_s + g826.uas == seconds_fed},
       {"G.826: SES <= ES", g826.ses <= g826.es},
+      // The service (issue 11).
+      {"the day ends aligned (pointing loss at most 0.5 dB) unless a cause remains", end_loss_db <= 0.5 || cause_remains},
+      {"no fault mode outlasts its cause by more than one operator look (10 min)", outlast_s <= kOperatorCheckS + kFaultHoldS},
+      {"the controller's outage at most 60 s in the day", ledger.controller_outage_s() <= kControllerOutageBoundS},
   };
 
   std::printf("aa-bench soak: %.1f simulated hours, seed %llu, %.0f s wall (%.0fx real time)\n", o.hours,
@@ -335,6 +402,10 @@ int run_soak_bench(const SoakBenchOptions& o) {
   std::printf("service: pointing loss over 1 dB for %.0f s; link down only for the pointing loss %.0f s; "
               "at the end %.2f dB%s\n",
               mispointed_s, mispointing_outage_s, end_loss_db, cause_remains ? " (a cause remains)" : "");
+  std::printf("controller: link down %.1f s by its doing (%.1f s by its own motion, the rest idle with no cause left); "
+              "latched faults waited %.0f s for the operator's look\n",
+              ledger.controller_outage_s(), ledger.self_inflicted_s(), ledger.awaiting_look_s());
+  print_causes(ledger, world.time_s());
   std::printf("firmware worst tick work %u us (on this host, OS preemption included)\n", max_tick_work_us);
   std::printf("memory (hour: heap in use, RSS):");
   const std::size_t every = std::max<std::size_t>(1, memory.size() / 6);
@@ -352,7 +423,6 @@ int run_soak_bench(const SoakBenchOptions& o) {
     std::printf("  [%s] %s\n", c.ok ? "ok" : "FAIL", c.what.c_str());
     all_ok = all_ok && c.ok;
   }
-  for (const Check& c : service_goals) std::printf("  [%s] goal: %s\n", c.ok ? "met" : "MISSED", c.what.c_str());
   if (o.json_path) {
     nlohmann::ordered_json runs = nlohmann::json::array();
     for (const Episode& e : episodes) {
@@ -371,7 +441,13 @@ int run_soak_bench(const SoakBenchOptions& o) {
     std::ofstream out(*o.json_path);
     out << nlohmann::ordered_json{{"hours", o.hours}, {"seed", o.seed}, {"events", events}, {"episodes", runs}, {"memory", mem},
                                   {"service", {{"mispointed_s", mispointed_s}, {"mispointing_outage_s", mispointing_outage_s},
-                                               {"end_loss_db", end_loss_db}, {"cause_remains", cause_remains}}},
+                                               {"end_loss_db", end_loss_db}, {"cause_remains", cause_remains},
+                                               {"controller_outage_s", ledger.controller_outage_s()},
+                                               {"self_inflicted_s", ledger.self_inflicted_s()},
+                                               {"awaiting_look_s", ledger.awaiting_look_s()},
+                                               {"worst_fault_outlast_s", outlast_s},
+                                               {"relay_operations", truth.relay_transfers}}},
+                                  {"causes", causes_json(ledger)},
                                   {"checks", checks_json}}.dump(2) << '\n';
   }
   return all_ok ? 0 : 1;
