@@ -71,6 +71,12 @@ void AlignContext::tick() {
   if (rsl.latest_cdbm() >= link_up_threshold_cdbm + kLinkUpGuardCdb) link_up_tick = ticks;
 }
 
+int32_t AlignContext::beam_level_cdbm() const {
+  const int32_t reference = rsl.config().expected_rsl_cdbm;
+  if (!has_fade_level) return reference;
+  return std::clamp(fade_level_cdbm, reference - std::max<int32_t>(config.fade_margin_cdb, 0), reference);
+}
+
 AlignSample AlignContext::sample(const RslReading& reading) {
   noise.add(reading, !motion.moving());
   AlignSample s{};

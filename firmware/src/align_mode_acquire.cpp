@@ -54,7 +54,7 @@ void AcquireMode::on_sample(const AlignSample& s) {
   const bool near_rejected = ctx_.has_rejected && abs32(s.q_mdeg[0] - ctx_.rejected_q_mdeg[0]) < beam &&
                              abs32(s.q_mdeg[1] - ctx_.rejected_q_mdeg[1]) < beam;
   if (stage_ == Stage::sweeping && !detected_ && !near_rejected &&
-      s.cdbm >= ctx_.rsl.config().expected_rsl_cdbm - ctx_.config.detect_margin_cdb) {
+      s.cdbm >= ctx_.beam_level_cdbm() - ctx_.config.detect_margin_cdb) {
     detected_ = true;
     ctx_.detect_q_mdeg[0] = s.q_mdeg[0];
     ctx_.detect_q_mdeg[1] = s.q_mdeg[1];

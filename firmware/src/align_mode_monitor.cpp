@@ -22,6 +22,7 @@ void MonitorMode::enter() {
   // the step it is to call as noise).
   step_detector_.restart();
   step_detector_.set_noise(ctx_.reading_sigma_cdb());
+  below_reference_windows_ = 0;
 }
 
 void MonitorMode::on_sample(const AlignSample& sample) {
@@ -43,9 +44,11 @@ void MonitorMode::update() {
     ctx_.save_last_good();
   }
   // A step the fast path called starts the alignment without the alarm's hold.
-  const bool fast = fast_step_detected();
-  const bool sudden = step_detected() || fast;
-  ratchet_reference();
+  int32_t before_cdbm = filtered;  // the level before the step, if one was called
+  const bool fast = fast_step_detected(before_cdbm);
+  const bool sudden = step_detected(before_cdbm) || fast;
+  bool touch_up = false;
+  ratchet_reference(touch_up);
   if (!rsl.alarm()) {
     ctx_.beyond_mount = false;
     ctx_.futile_tries = 0;  // the link is back: the next drop is news
@@ -57,6 +60,13 @@ void MonitorMode::update() {
     const bool recheck = ctx_.mode_ticks >= ctx_.backed_off_ticks(ctx_.config.fade_recheck_s);
     if (!fast && !(rsl.alarm() && (sudden || recheck))) return;
   } else if (!rsl.alarm() && !fast) {
+    if (!touch_up) return;
+    ++ctx_.alignments;
+    ctx_.sudden_start = false;
+    ctx_.started_far_below = false;
+    ctx_.has_fade_level = false;
+    ctx_.trigger_level_cdbm = filtered;
+    next_.to_verify(VerifyFor::slow_drop, "a small loss that stays: probing for mispointing");
     return;
   }
   // Far below the reference just after a start (a power loss mid-move), or
@@ -67,6 +77,8 @@ void MonitorMode::update() {
   ctx_.sudden_start = sudden;
   ctx_.started_far_below = just_started && deep;
   ctx_.trigger_level_cdbm = filtered;
+  ctx_.has_fade_level = sudden && ctx_.fade;
+  ctx_.fade_level_cdbm = before_cdbm;
   if (deep && (just_started || sudden)) {
     ++ctx_.alignments;
     next_.to_verify(VerifyFor::deep_drop, just_started ? "started far below the reference: probing the beam's shape"
@@ -84,7 +96,7 @@ void MonitorMode::update() {
   }
 }
 
-void MonitorMode::ratchet_reference() {
+void MonitorMode::ratchet_reference(bool& touch_up_due) {
   // Mispointing only ever lowers the level: a link steadily above the
   // reference means the reference is low (a plan below the real link, a
   // reading with a positive offset, a peak measured in rain). Over windows of
@@ -94,6 +106,7 @@ void MonitorMode::ratchet_reference() {
   RslMonitor& rsl = ctx_.rsl;
   if (ctx_.motion.moving() || rsl.alarm()) {
     above_reference_ticks_ = 0;
+    below_reference_windows_ = 0;
     return;
   }
   if (above_reference_ticks_ == 0) {
@@ -104,9 +117,20 @@ void MonitorMode::ratchet_reference() {
   if (++above_reference_ticks_ < 5 * ctx_.config.tick_hz) return;
   const int64_t mean = above_reference_sum_cdbm_ / above_reference_ticks_;
   const int64_t readings = std::max<int64_t>(1, rsl.sample_count() - above_reference_first_sample_);
-  const int64_t margin = std::max<int64_t>(
-      50, 3 * ctx_.noise.rms_cdb() / static_cast<int64_t>(std::max<uint64_t>(isqrt(static_cast<uint64_t>(readings)), 1)));
+  const int64_t three_rms =
+      3 * ctx_.noise.rms_cdb() / static_cast<int64_t>(std::max<uint64_t>(isqrt(static_cast<uint64_t>(readings)), 1));
+  const int64_t margin = std::max<int64_t>(50, three_rms);
   above_reference_ticks_ = 0;
+  // The touch-up: under the reference by its margin and by 3 rms of the mean.
+  const int64_t touch_up_margin = std::max<int64_t>(kTouchUpCdb, three_rms);
+  if (mean < rsl.config().expected_rsl_cdbm - touch_up_margin) {
+    if (++below_reference_windows_ >= kTouchUpWindows) {
+      below_reference_windows_ = 0;
+      touch_up_due = true;
+    }
+  } else {
+    below_reference_windows_ = 0;
+  }
   if (mean > rsl.config().expected_rsl_cdbm + margin && rsl.set_expected(static_cast<int32_t>(mean)) == hal::Status::ok) {
     ctx_.reference_measured = true;
   } else if (mean >= rsl.config().expected_rsl_cdbm - margin) {
@@ -114,7 +138,7 @@ void MonitorMode::ratchet_reference() {
   }
 }
 
-bool MonitorMode::fast_step_detected() const {
+bool MonitorMode::fast_step_detected(int32_t& before_cdbm) const {
   const StepDetector::Verdict& v = step_detector_.verdict();
   if (!v.step) return false;
   // The filtered level before the fall: a level period older than the fall
@@ -123,10 +147,12 @@ bool MonitorMode::fast_step_detected() const {
   // is judged deep (probed before any search) on the level it fell to.
   const int32_t before = ctx_.levels.ago(v.ago_ms + ctx_.levels.every_ms());
   const int32_t margin = ctx_.rsl.config().alarm_margin_cdb;
-  return ctx_.rsl.filtered_cdbm() <= before - std::max(margin, v.drop_cdb - margin / 2);
+  if (ctx_.rsl.filtered_cdbm() > before - std::max(margin, v.drop_cdb - margin / 2)) return false;
+  before_cdbm = before;
+  return true;
 }
 
-bool MonitorMode::step_detected() const {
+bool MonitorMode::step_detected(int32_t& before_cdbm) const {
   // A slip: the level fell by the margin within sudden_drop_ms, more than its
   // trend before (rain building) explains, and has stayed on that trend for
   // the alarm's hold time. The end of a rain ramp is a bend, not a step, and
@@ -171,7 +197,9 @@ bool MonitorMode::step_detected() const {
     sudden_fall = std::max<int64_t>(sudden_fall, int64_t{levels.ago(newer_ms + sudden_ms)} - levels.ago(newer_ms));
   }
   sudden_fall -= trend * sudden_ms / span_before_ms;
-  return step >= margin && sudden_fall >= margin && stayed <= slack && stayed >= -slack && before - now >= margin;
+  if (step < margin || sudden_fall < margin || stayed > slack || stayed < -slack || before - now < margin) return false;
+  before_cdbm = static_cast<int32_t>(before);
+  return true;
 }
 
 }  // namespace aa::fw

@@ -67,7 +67,7 @@ void PeakMode::update_sweep_start() {
     // First round, or the peak lay beyond the last sweep's reach: sweep on
     // from where the axis is, at once, no further than the drop allows the
     // peak to be; the known curvature places it even behind the start.
-    const int32_t drop = ctx_.rsl.config().expected_rsl_cdbm - ctx_.rsl.filtered_cdbm();
+    const int32_t drop = ctx_.beam_level_cdbm() - ctx_.rsl.filtered_cdbm();
     if (round_ == 0 && !peak_beyond_[a] && drop < kNothingToGainCdb) {
       stage_ = Stage::at_axis_peak;  // this axis is on the beam already: a sweep would only take it off
       return;
@@ -151,12 +151,13 @@ void PeakMode::judge_round() {
   }
   const RslMonitor::Config& rc = ctx_.rsl.config();
   const int32_t expected = rc.expected_rsl_cdbm;
+  const int32_t beam_level = ctx_.beam_level_cdbm();
   const bool improved = average > round_start_cdbm_ + 30;
-  const bool main_beam = average >= expected - ctx_.config.accept_margin_cdb;
+  const bool main_beam = average >= beam_level - ctx_.config.accept_margin_cdb;
   // Within 0.3 dB of the fitted peak (or of plan): nothing left to gain.
   // The fitted peak counts only when both fits bracketed their peak.
   const bool bracketed = !peak_beyond_[0] && !peak_beyond_[1] && round_ >= 1;
-  const bool at_peak = average >= expected - 30 || (bracketed && average >= fitted_peak_cdbm_ - 30);
+  const bool at_peak = average >= beam_level - 30 || (bracketed && average >= fitted_peak_cdbm_ - 30);
   ++round_;
   const bool last_round = round_ >= ctx_.config.max_peak_rounds;
   const bool worse = average < round_start_cdbm_ - Sweep::kRiseCdb;

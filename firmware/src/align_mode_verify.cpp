@@ -120,7 +120,7 @@ void VerifyMode::update_shape_probe() {
                                                        : 5;
     levels_cdbm_[i] = average;
     stage_ = kNext[i];
-    if (i == 2 && near_drop_rules_out_main_beam()) {
+    if (i == 2 && (near_drop_rules_out_main_beam() || outer_pair_risks_link())) {
       move_axis(origin_mdeg_);
       stage_ = Stage::judge;
       cut_short_ = true;
@@ -131,6 +131,12 @@ void VerifyMode::update_shape_probe() {
   }
   if (cut_short_ && ctx_.motion.moving()) return;  // back at the centre first
   const Shape shape = cut_short_ ? Shape::not_main_beam : judge_shape();
+  // A peak that follows (now, or after a search that sees the beam at once)
+  // first sweeps this axis towards its higher side: the outer pair's, or
+  // the inner one's if the probe stopped there.
+  const bool outer = !cut_short_;
+  ctx_.sweep_direction[hal::index(axis_)] =
+      (outer ? levels_cdbm_[3] >= levels_cdbm_[4] : levels_cdbm_[1] >= levels_cdbm_[2]) ? 1 : -1;
   cut_short_ = false;
   switch (shape) {
     case Shape::level_moved:
@@ -151,7 +157,6 @@ void VerifyMode::update_shape_probe() {
       break;
     case Shape::mispointed:
       if (why_ == VerifyFor::peak_end) ctx_.shape_rechecked = true;
-      ctx_.sweep_direction[hal::index(axis_)] = levels_cdbm_[3] >= levels_cdbm_[4] ? 1 : -1;
       next_.to_peak("probe: on the main beam, mispointed: peaking");
       break;
     case Shape::on_peak:
@@ -174,6 +179,21 @@ bool VerifyMode::near_drop_rules_out_main_beam() const {
   const int64_t near_drop = int64_t{r[0]} - (int64_t{r[1]} + r[2]) / 2;
   const int64_t expected = ctx_.derived.shape_drop_cdb;
   return near_drop < -expected || near_drop > 4 * expected;
+}
+
+bool VerifyMode::outer_pair_risks_link() const {
+  // With the link up in a fade the margin left may be small: where an inner
+  // reading lies less than the main beam's further drop out to 2d (3 k d^2,
+  // the shape's own bound 6 k d^2 with room) above the receiver threshold,
+  // the outer reading on that side could take the link down (a null lies
+  // beyond). The probe ends there; its verdict is the cut-short one.
+  if (ctx_.config.fade_margin_cdb <= 0) return false;  // the plan's margin unknown: nothing to guard
+  const int32_t* r = levels_cdbm_;
+  const int64_t threshold = int64_t{ctx_.rsl.config().expected_rsl_cdbm} - ctx_.config.fade_margin_cdb;
+  const int64_t up = threshold + AlignContext::kLinkUpGuardCdb;
+  if (r[0] < up) return false;  // down already: nothing to lose
+  const int64_t lowest_inner = r[1] < r[2] ? r[1] : r[2];
+  return lowest_inner - 6 * int64_t{ctx_.derived.shape_drop_cdb} < up;
 }
 
 VerifyMode::Shape VerifyMode::judge_shape() const {

@@ -87,6 +87,7 @@ void AlignmentSupervisor::start_align() {
   if (mode_ == &fault_) return;
   ++ctx_.alignments;
   ctx_.fade = false;
+  ctx_.has_fade_level = false;
   if (ctx_.rsl.drop_cdb() > ctx_.config.in_lobe_drop_cdb) to_acquire(false, "operator: START_ALIGN, deep drop: searching");
   else to_peak("operator: START_ALIGN");
 }

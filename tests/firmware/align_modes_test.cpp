@@ -470,5 +470,94 @@ TEST(VerifyMode, ShapeProbeSendsAFloorToTheSearch) {
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
 }
 
+
+// ---- In a fade: the level the beam gives now --------------------------------
+
+TEST(AlignContext, BeamLevelIsTheFadeLevelButNeverBelowTheThreshold) {
+  ModeRig rig;
+  rig.config.fade_margin_cdb = 3000;
+  rig.ctx.configure(rig.config);
+  const int32_t reference = rig.rsl.config().expected_rsl_cdbm;
+  EXPECT_EQ(rig.ctx.beam_level_cdbm(), reference);  // no fade level: the reference
+  rig.ctx.has_fade_level = true;
+  rig.ctx.fade_level_cdbm = reference - 2000;
+  EXPECT_EQ(rig.ctx.beam_level_cdbm(), reference - 2000);
+  rig.ctx.fade_level_cdbm = reference - 4500;  // below the receiver threshold: the link was up, so not so
+  EXPECT_EQ(rig.ctx.beam_level_cdbm(), reference - 3000);
+  rig.ctx.fade_level_cdbm = reference + 500;  // above the reference: a slip never raises the level
+  EXPECT_EQ(rig.ctx.beam_level_cdbm(), reference);
+}
+
+TEST(MonitorMode, ASuddenDropInAJudgedFadeKeepsTheLevelBeforeIt) {
+  ModeRig rig;
+  rig.fade_db = 20.0;  // rain the supervisor had judged a fade
+  rig.ctx.fade = true;
+  rig.idle_s(7.0);
+  MonitorMode monitor(rig.ctx, rig.next);
+  ASSERT_TRUE(monitor.configure());
+  monitor.enter();
+  for (int i = 0; i < 300; ++i) rig.tick(monitor);
+  rig.peak_mdeg[0] = 1700;  // the slip: 0.9 HPBW, 9.7 dB more
+  ASSERT_TRUE(rig.run_until_transition(monitor, 10.0));
+  EXPECT_EQ(rig.next.to.back(), "verify(deep)") << rig.next.reasons.back();
+  EXPECT_TRUE(rig.ctx.sudden_start);
+  EXPECT_TRUE(rig.ctx.has_fade_level);
+  EXPECT_NEAR(rig.ctx.fade_level_cdbm, (kExpectedDbm - 20.0) * 100, 50);
+}
+
+TEST(AcquireMode, InAFadeTheBeamIsDetectedAtTheFadeLevel) {
+  // 26 dB of rain: the main beam peaks 26 dB under the clear-sky reference,
+  // out of reach of the detection margin. At the level the link had just
+  // before the slip it is found; without that level, it is not.
+  for (const bool fade_level_known : {true, false}) {
+    ModeRig rig;
+    rig.config.fade_margin_cdb = 5150;
+    rig.ctx.configure(rig.config);
+    rig.fade_db = 26.0;
+    rig.peak_mdeg[0] = 4000;
+    rig.peak_mdeg[1] = 1000;
+    rig.idle_s(7.0);
+    rig.ctx.has_fade_level = fade_level_known;
+    rig.ctx.fade_level_cdbm = static_cast<int32_t>((kExpectedDbm - 26.0) * 100);
+    AcquireMode acquire(rig.ctx, rig.next);
+    acquire.enter(false);
+    const bool moved_on = rig.run_until_transition(acquire, 120.0);
+    if (fade_level_known) {
+      ASSERT_TRUE(moved_on);
+      EXPECT_EQ(rig.next.to.back(), "peak");
+      EXPECT_EQ(rig.next.reasons.back(), std::string("main beam found: peaking"));
+      EXPECT_LT(rig.pointing_error_mdeg(), kHpbwDeg * 1000);
+    } else {
+      EXPECT_TRUE(!moved_on || rig.next.to.back() != "peak") << "a beam 26 dB under the reference was accepted";
+    }
+  }
+}
+
+TEST(VerifyMode, ShapeProbeStopsShortOfTakingAFadedLinkDown) {
+  // A slip of 0.9 HPBW in a fade that leaves the link 10 dB above its
+  // threshold: the inner reading away from the beam stays 3 dB above it,
+  // the outer one would fall 6 dB below.
+  ModeRig rig;
+  rig.config.fade_margin_cdb = 4000;
+  rig.ctx.configure(rig.config);
+  rig.fade_db = 20.0;
+  rig.peak_mdeg[0] = 1700;
+  rig.idle_s(7.0);
+  rig.ctx.sudden_start = true;
+  const int32_t d_mdeg = rig.ctx.derived.shape_probe_mdeg;
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
+  double lowest_dbm = 0.0;
+  bool moved_on = false;
+  for (int i = 0; i < 12000 && !moved_on; ++i) {
+    moved_on = rig.run_until_transition(verify, 0.01);
+    lowest_dbm = std::min(lowest_dbm, rig.rsl_dbm());
+  }
+  ASSERT_TRUE(moved_on);
+  EXPECT_GE(lowest_dbm, threshold_dbm) << "the probe took the link down; d = " << d_mdeg << " mdeg";
+  EXPECT_EQ(rig.ctx.sweep_direction[0], 1);  // the beam lies towards +q1: a peak sweeps that way first
+}
+
 }  // namespace
 }  // namespace aa::fw

@@ -155,6 +155,24 @@ def test_fault_during_search_takes_up_the_lost_beam_once_it_clears(aa_sim, tmp_p
     assert s["hard_stop_contacts"] == 0 and s["hot_switches"] == 0
 
 
+@pytest.mark.parametrize("seed", [21, 25, 27])
+def test_slip_in_a_fade_is_found_at_the_fade_level_without_taking_the_link_down(aa_sim, tmp_path, seed):
+    # Soak seed 1: three slips of about a beamwidth in rain of 22-73 mm/h, each
+    # searched for 720 s against the clear-sky reference the rain left out of
+    # reach, and parked, with the link down all that time though it was up.
+    s, events, _, stdout = run_scenario(aa_sim, tmp_path, "slip_in_rain", seed=seed)
+    why = f"\n{figures(s, 'outcome', 'final_loss_db', 'self_inflicted_outage_s', 'searches')}\n{timeline(events)}"
+    after_slip = [e for e in events if e[0] >= 150.0]
+    assert after_slip and after_slip[-1][2] == "monitor", why
+    assert "a fade" in after_slip[-1][3], why  # on its peak, below the clear-sky reference
+    assert after_slip[-1][0] < 150.0 + 20.0, why  # seconds, not the 720 s search budget
+    assert not any(e[2] == "parked" for e in events), why
+    assert s["outcome"] == "realigned", why
+    assert s["final_loss_db"] < 0.5, why
+    assert s["self_inflicted_outage_s"] < 0.5, why  # the shape probe stops short of the null beyond
+    assert s["hard_stop_contacts"] == 0 and s["hot_switches"] == 0
+
+
 # --- 4. slips: in the main lobe, into the first sidelobe, gross ------------------------------
 
 SLIPS = {

@@ -86,6 +86,12 @@ class AlignContext {
   AlignDerived derive() const;
   // The noise the averages must beat: the online estimate, floored.
   int32_t reading_sigma_cdb() const;
+  // The level the main beam gives in the present conditions: the reference,
+  // or lower, the fade level, though never below the receiver threshold (the
+  // reference less the plan's clear-sky margin: the link was up then). What
+  // a search detects and a peak accepts as the main beam is judged on it;
+  // the reference itself is only ever set from a clear-sky peak.
+  int32_t beam_level_cdbm() const;
   // Near the peak the loss is 12 (theta / HPBW)^2 dB: k in cdB/deg^2.
   int32_t curvature_cdb_per_deg2() const;
   uint32_t ms_to_ticks(uint32_t ms) const { return (ms * config.tick_hz + 999u) / 1000u; }
@@ -129,6 +135,11 @@ class AlignContext {
   bool sudden_start = false;        // a sudden drop
   bool started_far_below = false;   // or just after a start, far below the reference
   int32_t trigger_level_cdbm = 0;   // the filtered level when it began
+  // A sudden drop in a fade the supervisor had judged one (on its peak, below
+  // the reference): the level just before the drop. A slip does not change
+  // the weather, so this is what the main beam gives now.
+  bool has_fade_level = false;
+  int32_t fade_level_cdbm = 0;
   bool shape_rechecked = false;     // a peak that ended far below was probed once already
   bool searching = false;           // an acquisition is under way (peak may hand back to it)
 

@@ -54,8 +54,9 @@ class SupervisorMode {
 };
 
 // Watching: a step (StepDetector's fast path, or the slow rule on the level
-// history) or a sustained drop below the reference starts an alignment; the
-// reference follows the link up; the first position at plan is stored.
+// history) or a sustained drop below the reference starts an alignment, as
+// does a small loss that stays (the touch-up); the reference follows the link
+// up; the first position at plan is stored.
 class MonitorMode final : public SupervisorMode {
  public:
   using SupervisorMode::SupervisorMode;
@@ -67,13 +68,21 @@ class MonitorMode final : public SupervisorMode {
   void update() override;
 
  private:
-  bool step_detected() const;
+  bool step_detected(int32_t& before_cdbm) const;
   // The fast path: the StepDetector called a step on the raw readings and the
   // filtered level is the alarm margin below the level before it fell.
-  bool fast_step_detected() const;
-  void ratchet_reference();
+  bool fast_step_detected(int32_t& before_cdbm) const;  // before_cdbm: the level before it, when true
+  // Over the same 5 s windows: true once the level has sat below the
+  // reference by the touch-up margin for kTouchUpWindows of them in a row.
+  void ratchet_reference(bool& touch_up_due);
 
-  static constexpr uint32_t kCommissionS = 10;       // at plan this long with nothing stored: store it
+  static constexpr uint32_t kCommissionS = 10;
+  // A loss under the alarm margin (0.8 dB) that stays: the service goal is
+  // 0.5 dB, so a level 0.4 dB under the reference for a minute, beyond the
+  // noise of the windows' means, is probed for mispointing (the slope probe
+  // costs 0.05 dB and tells a fade; on the peak it measures the reference).
+  static constexpr int64_t kTouchUpCdb = 40;
+  static constexpr uint32_t kTouchUpWindows = 12;       // at plan this long with nothing stored: store it
   static constexpr int64_t kTrendDeadbandCdb = 20;   // a trend under 0.2 dB/s is none
 
   // Fed every raw reading with the mount still; restarted on entry and on a
@@ -84,6 +93,7 @@ class MonitorMode final : public SupervisorMode {
   uint32_t above_reference_ticks_ = 0;       // into the current 5 s window
   int64_t above_reference_sum_cdbm_ = 0;     // of the filtered level over it (|.| < 2^31 x 11000)
   uint32_t above_reference_first_sample_ = 0;  // the monitor's sample count when it began
+  uint32_t below_reference_windows_ = 0;     // windows in a row under the reference by the touch-up margin
 };
 
 // Probes where the mount points: slope probes after a slow drop, shape probes
@@ -105,6 +115,7 @@ class VerifyMode final : public SupervisorMode {
   void update_shape_probe();
   Shape judge_shape() const;
   bool near_drop_rules_out_main_beam() const;
+  bool outer_pair_risks_link() const;
   void move_axis(int32_t q_mdeg);  // axis_ to q, then a dwell
 
   VerifyFor why_ = VerifyFor::slow_drop;
@@ -147,7 +158,9 @@ class PeakMode final : public SupervisorMode {
   void judge_round();
   int32_t offset_for_drop_mdeg(int32_t drop_cdb) const;
 
-  static constexpr int32_t kNothingToGainCdb = 50;  // a drop this small: within 0.2 beamwidth of the peak (0.39 deg)
+  // A drop this small: within 0.14 beamwidth of the peak (12 x 0.14^2 = 0.25 dB),
+  // half the service goal (0.5 dB): an axis is left alone only then.
+  static constexpr int32_t kNothingToGainCdb = 25;
   static constexpr int32_t kSweepMarginMdeg = 300;  // a first sweep reaches this far past the offset the drop implies
   static constexpr int32_t kMinSweepMdeg = 450;     // enough span for the fit (a third of it) above the noise
   static constexpr uint32_t kMaxAxisSweeps = 3;     // per axis and round, while the peak lies beyond reach
