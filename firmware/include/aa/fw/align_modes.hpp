@@ -116,6 +116,8 @@ class VerifyMode final : public SupervisorMode {
   Shape judge_shape() const;
   bool near_drop_rules_out_main_beam() const;
   bool outer_pair_risks_link() const;
+  // "The level moved": back to monitor, or, after a deep fall, a shape probe.
+  void after_level_moved(int32_t start_cdbm);
   void move_axis(int32_t q_mdeg);  // axis_ to q, then a dwell
 
   VerifyFor why_ = VerifyFor::slow_drop;
