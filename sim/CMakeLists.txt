@@ -34,9 +34,20 @@ add_executable(aa-bench ${aa_bench_sources})
 target_link_libraries(aa-bench PRIVATE aa_cli aa_sil aa_world CLI11::CLI11 nlohmann_json::nlohmann_json)
 aa_strict_warnings(aa-bench)
 
+# Processor in the loop: the host's end of the UART link to the Cortex-M4
+# image under QEMU (docs/pil.md), and the link's wire format it shares with it.
+add_library(aa_hal_pil_wire STATIC ${PROJECT_SOURCE_DIR}/hal/pil/src/wire.cpp)
+target_include_directories(aa_hal_pil_wire PUBLIC ${PROJECT_SOURCE_DIR}/hal/pil/include)
+target_link_libraries(aa_hal_pil_wire PUBLIC aa_hal)
+aa_firmware_flags(aa_hal_pil_wire)
+add_library(aa_pil STATIC ${CMAKE_CURRENT_SOURCE_DIR}/pil/src/pil_link.cpp ${CMAKE_CURRENT_SOURCE_DIR}/pil/src/qemu_process.cpp)
+target_include_directories(aa_pil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pil/include)
+target_link_libraries(aa_pil PUBLIC aa_hal_pil_wire aa_hal_sim aa_firmware)
+aa_strict_warnings(aa_pil)
+
 # Software in the loop: the firmware on the simulator's board.
 file(GLOB aa_sil_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sil/src/*.cpp)
 add_library(aa_sil STATIC ${aa_sil_sources})
 target_include_directories(aa_sil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sil/include)
-target_link_libraries(aa_sil PUBLIC aa_firmware aa_hal_sim aa_world aa_lcmtypes_cpp)
+target_link_libraries(aa_sil PUBLIC aa_firmware aa_hal_sim aa_pil aa_world aa_lcmtypes_cpp)
 aa_strict_warnings(aa_sil)

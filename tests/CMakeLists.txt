@@ -65,6 +65,17 @@ add_test(NAME firmware.cmsis_pid_crosscheck
                  $<TARGET_FILE:pid_reference>)
 aa_pytest(goto_combined test_goto_combined.py)
 add_subdirectory(cortex_m4)
+# Processor in the loop (docs/pil.md): the Cortex-M4 image under QEMU against
+# the host plant. One short scenario compared with the host build bit for bit
+# (CSV, timeline, summary, the firmware's LCM records); and the link's
+# checks: damaged frames are detected, counted and reported.
+add_test(NAME pil.identity_goto_combined
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/pil-compare ${PROJECT_SOURCE_DIR}/scenarios/goto_combined.toml)
+set_tests_properties(pil.identity_goto_combined PROPERTIES
+  ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_LCMGEN=${PROJECT_BINARY_DIR}/lcmgen"
+  LABELS pil FIXTURES_REQUIRED cortex_m4_image TIMEOUT 180)
+aa_pytest(pil_link test_pil_link.py)
+set_tests_properties(py.pil_link PROPERTIES LABELS pil FIXTURES_REQUIRED cortex_m4_image TIMEOUT 180)
 aa_pytest(alignment_scenarios test_alignment_scenarios.py)
 aa_pytest(fault_scenarios test_fault_scenarios.py)
 # The fault campaign, small: exits 1 unless every seen fault is detected within

@@ -2,12 +2,14 @@
 //   aa-sim [SCENARIO.toml] [--set key=value]... [--seed N] [--duration S]
 //          [--realtime] [--lcm-url URL] [--log FILE] [--csv FILE] [--csv-hz N]
 //          [--summary-json FILE] [--random-faults N] [--list-keys]
+//          [--board sim|qemu] [--image FW_PIL_ELF] [--qemu PROGRAM] [--pil-corrupt-every N]
 // Exit codes: 0 ran, 2 bad scenario or arguments, 1 other failure (a write
 // error among them), 130 / 143 stopped by SIGINT / SIGTERM (outputs complete).
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -50,7 +52,18 @@ struct Options {
   int random_faults = 0;
   bool list_keys = false;
   bool quiet = false;
+  std::string board = "sim";                  // sim: the firmware in this process; qemu: on the Cortex-M4 image
+  std::optional<std::string> image;           // fw-pil.elf (default: next to this build's aa-sim)
+  std::string qemu = "qemu-system-arm";
+  uint32_t pil_corrupt_every = 0;
 };
+
+// build/bin/aa-sim -> build/cortex-m4/fw-pil.elf, where tools/build-cortex-m4.sh puts it.
+std::string default_pil_image() {
+  std::error_code error;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  return (exe.parent_path().parent_path() / "cortex-m4" / "fw-pil.elf").string();
+}
 
 void print_keys() {
   for (const auto& k : aa::sim::list_keys()) {
@@ -100,7 +113,15 @@ int run(const Options& o) {
   // [[drive]] entries identify the plant open loop; otherwise the firmware runs.
   std::optional<aa::sil::FirmwareHost> firmware;
   if (!open_loop.active()) {
-    firmware.emplace(world, aa::sil::firmware_config_for(config));
+    if (o.board == "qemu") {
+      aa::sil::FirmwareHost::Pil pil;
+      pil.qemu.image = o.image ? *o.image : default_pil_image();
+      pil.qemu.qemu = o.qemu;
+      pil.corrupt_every = o.pil_corrupt_every;
+      firmware.emplace(world, aa::sil::firmware_config_for(config), pil);
+    } else {
+      firmware.emplace(world, aa::sil::firmware_config_for(config));
+    }
     // A configuration the firmware cannot serve is a bad scenario: the keys it came from, and why.
     if (!firmware->ok()) throw aa::sim::ScenarioError(located_refusal(config, aa::sil::scenario_refusal(firmware->init_error())));
   }
@@ -179,6 +200,7 @@ int run(const Options& o) {
     const auto& port = firmware->board().commands();
     summary.set_command_losses(port.lost_frames(), port.pending_frames(), drops_reported);
     summary.set_alignment(metrics.finish(world, *firmware));
+    if (firmware->pil() != nullptr) summary.set_pil(firmware->pil()->stats());
   }
   summary.set_quality(quality.flush());
   const int stopped_by = aa::sim::stop_signal();
@@ -210,6 +232,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 10000));
   app.add_flag("--list-keys", o.list_keys, "list every scenario key: key, default, unit, meaning");
   app.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
+  app.add_option("--board", o.board, "sim: the firmware in this process (software in the loop); qemu: the Cortex-M4 image "
+                                     "under qemu-system-arm, over a UART link (processor in the loop, docs/pil.md)")
+      ->check(CLI::IsMember({"sim", "qemu"}));
+  app.add_option("--image", o.image, "with --board qemu: the firmware image (default: build/cortex-m4/fw-pil.elf)");
+  app.add_option("--qemu", o.qemu, "with --board qemu: the QEMU program");
+  app.add_option("--pil-corrupt-every", o.pil_corrupt_every, "with --board qemu: damage every Nth tick request (0: none)")
+      ->check(CLI::Range(0u, 1000000u));
   if (const auto code = aa::cli::parse(app, argc, argv, "aa-sim")) return *code;
   if (o.list_keys) {
     print_keys();

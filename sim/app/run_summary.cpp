@@ -114,6 +114,45 @@ void RunSummary::finish(const World& world, double wall_s) {
   };
 }
 
+namespace {
+
+// Worst, median and 99th percentile of a task's work per run, in cycle-counter units.
+nlohmann::ordered_json work_figures(std::vector<uint32_t> runs) {
+  if (runs.empty()) return {{"runs", 0}};
+  std::sort(runs.begin(), runs.end());
+  const auto at = [&](double q) { return runs[static_cast<std::size_t>(q * static_cast<double>(runs.size() - 1))]; };
+  return {{"runs", runs.size()}, {"median", at(0.5)}, {"p99", at(0.99)}, {"worst", runs.back()}};
+}
+
+}  // namespace
+
+void RunSummary::set_pil(const pil::LinkStats& s) {
+  static constexpr const char* kTasks[hal_pil::kTaskSlots] = {"servo", "align", "commands", "telemetry"};
+  nlohmann::ordered_json tasks;
+  for (std::size_t i = 0; i < hal_pil::kTaskSlots; ++i) tasks[kTasks[i]] = work_figures(s.task_cycles[i]);
+  json_["pil"] = {
+      {"requests", s.requests},
+      {"replies", s.replies},
+      {"telemetry_frames", s.telemetry_frames},
+      {"bytes_to_image", s.bytes_to_image},
+      {"bytes_from_image", s.bytes_from_image},
+      {"lost_requests", s.lost_requests},
+      {"lost_replies", s.lost_replies},
+      {"host_rx_errors", s.host_rx_errors},
+      {"image_rx_errors", s.image_rx_errors},
+      {"sequence_errors", s.sequence_errors},
+      {"telemetry_missing", s.telemetry_missing},
+      {"corrupted_on_purpose", s.corrupted_on_purpose},
+      {"link_ok", s.lost_requests + s.lost_replies + s.host_rx_errors + s.image_rx_errors + s.sequence_errors +
+                      s.telemetry_missing == 0},
+      {"wall_s", s.wall_s},
+      {"requests_per_s", s.wall_s > 0 ? static_cast<double>(s.requests) / s.wall_s : 0.0},
+      // The image's timer: 25 counts per virtual us; one count = 40 instructions (qemu -icount shift=0).
+      {"task_work_timer_counts", tasks},
+      {"timer_counts_per_us", s.image_cycles_per_us},
+  };
+}
+
 void RunSummary::print(std::FILE* out) const {
   std::fprintf(out, "summary:\n");
   for (const auto& [key, value] : json_.items()) std::fprintf(out, "  %-26s %s\n", key.c_str(), value.dump().c_str());

@@ -8,6 +8,7 @@
 #include "aa/sim/scenario.hpp"
 #include "aa/hal_sim/sim_board.hpp"
 #include "aa/plant/link_quality.hpp"
+#include "aa/pil/pil_link.hpp"
 #include "aa/sil/alignment_metrics.hpp"
 #include "aa/sim/world.hpp"
 
@@ -25,6 +26,8 @@ class RunSummary {
   // the datagrams the LCM socket dropped.
   void set_command_losses(uint32_t commands_lost, std::size_t commands_unread, uint64_t lcm_datagrams_dropped);
   void finish(const World& world, double wall_s);
+  // Under --board qemu: the link's counts, and the image's work per task.
+  void set_pil(const pil::LinkStats& stats);
   // A run stopped by SIGINT or SIGTERM: outcome "interrupted", whatever the alignment's was.
   void mark_interrupted();
   void print(std::FILE* out) const;

@@ -8,4 +8,5 @@ list(GET aa_lcm_include 0 aa_lcm_include)
 add_test(NAME firmware.cortex_m4_build
          COMMAND ${PROJECT_SOURCE_DIR}/tools/build-cortex-m4.sh ${PROJECT_BINARY_DIR}/cortex-m4
                  --lcm-gen $<TARGET_FILE:lcm-gen> --lcm-include ${aa_lcm_include})
-set_tests_properties(firmware.cortex_m4_build PROPERTIES TIMEOUT 300 LABELS cross)
+# It also builds fw-pil.elf, which the pil.* tests run (tests/CMakeLists.txt).
+set_tests_properties(firmware.cortex_m4_build PROPERTIES TIMEOUT 300 LABELS cross FIXTURES_SETUP cortex_m4_image)

@@ -89,3 +89,14 @@ function(cm4_image name main_source)
 endfunction()
 cm4_image(fw main.cpp)
 cm4_image(fw-selftest selftest.cpp)
+
+# ---- Processor in the loop (docs/pil.md) ---------------------------------------
+#   fw-pil.elf  the same firmware on PilBoard: every HAL interface backed by
+#               the UART link to the host's simulated plant (aa-sim --board qemu)
+add_library(cm4_pil OBJECT pil_board.cpp ${AA_ROOT}/hal/pil/src/wire.cpp)
+target_include_directories(cm4_pil PUBLIC ${AA_ROOT}/hal/pil/include)
+target_link_libraries(cm4_pil PUBLIC cm4_firmware)
+aa_firmware_flags(cm4_pil)
+target_compile_options(cm4_pil PRIVATE ${cm4_opt} -fstack-usage)
+cm4_image(fw-pil pil_main.cpp)
+target_link_libraries(fw-pil PRIVATE cm4_pil)

@@ -35,10 +35,10 @@ bool HarmMeter::harmed(const sim::World& world) const {
 }
 
 void AlignmentMetrics::observe(const sim::World& world, const FirmwareHost& host) {
-  const auto& fw = host.firmware();
-  harm_.observe(world, fw.alignment().mode());
+  const hal_pil::Probe probe = host.probe();
+  const auto mode = static_cast<fw::AlignMode>(probe.align_mode);
+  harm_.observe(world, mode);
   const double t = world.time_s();
-  const fw::AlignMode mode = fw.alignment().mode();
   const bool own_mode = mode != fw::AlignMode::monitor && mode != fw::AlignMode::hold && mode != fw::AlignMode::manual;
   if (own_mode && t < armed_from_s_ && last_mode_ == fw::AlignMode::monitor) ++early_triggers_;
   if (!trigger_s_ && own_mode && t >= armed_from_s_) trigger_s_ = t;
@@ -51,8 +51,7 @@ void AlignmentMetrics::observe(const sim::World& world, const FirmwareHost& host
   }
   have_q_ = true;
   for (int a = 0; a < 2; ++a) {
-    const auto& servo = fw.servo(a == 0 ? hal::Axis::q1 : hal::Axis::q2);
-    const double target = servo.target_deg().raw() / 65536.0;
+    const double target = probe.target_raw[a] / 65536.0;
     const double q = world.truth().q_deg[a];
     if (!have_target_[a] || target != target_deg_[a]) {
       have_target_[a] = true;
@@ -60,7 +59,9 @@ void AlignmentMetrics::observe(const sim::World& world, const FirmwareHost& host
       move_start_deg_[a] = q;
     }
     const double direction = target_deg_[a] >= move_start_deg_[a] ? 1.0 : -1.0;
-    if (servo.wants_drive() || servo.in_position()) {
+    const bool wants_drive = (probe.flags & (hal_pil::kProbeWantsDrive << a)) != 0;
+    const bool in_position = (probe.flags & (hal_pil::kProbeInPosition << a)) != 0;
+    if (wants_drive || in_position) {
       max_overshoot_deg_ = std::max(max_overshoot_deg_, (q - target_deg_[a]) * direction);
     }
   }
@@ -68,14 +69,15 @@ void AlignmentMetrics::observe(const sim::World& world, const FirmwareHost& host
 
 AlignmentOutcome AlignmentMetrics::finish(const sim::World& world, const FirmwareHost& host) const {
   AlignmentOutcome r;
-  const auto& fw = host.firmware();
+  const hal_pil::Probe probe = host.probe();
+  const auto mode = static_cast<fw::AlignMode>(probe.align_mode);
   r.trigger_time_s = trigger_s_;
   r.early_triggers = early_triggers_;
   r.final_loss_db = pointing_loss_db(world);
   r.final_loss_vs_best_db = r.final_loss_db;
   r.far_end_loss_db = world.truth().far_loss_db;
-  r.beyond_mount_alarm = fw.alignment().status().beyond_mount;
-  r.fade = fw.alignment().status().fade;
+  r.beyond_mount_alarm = (probe.flags & hal_pil::kProbeBeyondMount) != 0;
+  r.fade = (probe.flags & hal_pil::kProbeFade) != 0;
   const double best_rsl_dbm = world.link().rsl_dbm(world.antenna().gain_dbi(0.0), world.truth().rain_rate_mm_h, world.truth().far_loss_db);
   r.rsl_shortfall_db = best_rsl_dbm - world.truth().rsl_true_dbm;
   r.self_inflicted_outage_s = harm_.self_inflicted_outage_s();
@@ -84,17 +86,17 @@ AlignmentOutcome AlignmentMetrics::finish(const sim::World& world, const Firmwar
   r.q_hold_deg[1] = harm_.q_hold_deg(1);
   r.harmed = harm_.harmed(world);
   r.max_overshoot_deg = max_overshoot_deg_;
-  r.alignments = static_cast<int>(fw.alignment().status().alignments);
+  r.alignments = static_cast<int>(probe.alignments);
   r.searches = searches_;
   r.travel_deg = travel_deg_;
-  const bool settled = fw.alignment().mode() == fw::AlignMode::monitor;
+  const bool settled = mode == fw::AlignMode::monitor;
   r.sidelobe_lock = settled && world.truth().pointing_error_deg > world.antenna().first_null_deg();
   if (trigger_s_ && r.final_loss_db <= tolerance_db_ && settled) {
     r.realign_time_s = std::max(0.0, last_outside_s_ - *trigger_s_);
   }
   if (r.harmed) {
     r.outcome = "harmed";
-  } else if (fw.alignment().mode() == fw::AlignMode::fault) {
+  } else if (mode == fw::AlignMode::fault) {
     r.outcome = "fault";
   } else if (!trigger_s_) {
     r.outcome = "no_trigger";

@@ -7,6 +7,7 @@
 #include "aa/plant/antenna.hpp"
 #include "aa/plant/link.hpp"
 #include "aa/plant/motor.hpp"
+#include "aa/hal_pil/probe.hpp"
 
 namespace aa::sil {
 namespace {
@@ -131,12 +132,17 @@ aamsg::command_t to_command(const sim::CommandEntry& entry, int32_t seq) {
 
 FirmwareHost::FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks,
                            uint32_t start_cycles)
+    : FirmwareHost(world, config, start_ticks, start_cycles, nullptr) {}
+
+FirmwareHost::FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, const Pil& pil)
+    : FirmwareHost(world, config, 0, 0, &pil) {}
+
+FirmwareHost::FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks,
+                           uint32_t start_cycles, const Pil* pil)
     : world_(world),
       board_(world, start_ticks, start_cycles),
       hal_board_(board_.board()),
       config_(config),
-      firmware_(std::in_place, hal_board_),
-      init_error_(firmware_->init(config)),
       steps_per_tick_(static_cast<uint64_t>(std::llround(1.0 / (world.step_s() * fw::kTickHz)))),
       scheduled_(world.config().commands) {
   std::stable_sort(scheduled_.begin(), scheduled_.end(),
@@ -150,14 +156,27 @@ FirmwareHost::FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, 
   const auto by_time = [](const sim::Event& a, const sim::Event& b) { return a.t_s < b.t_s; };
   std::stable_sort(power_losses_.begin(), power_losses_.end(), by_time);
   std::stable_sort(overruns_.begin(), overruns_.end(), by_time);
+  if (pil != nullptr) pil_ = std::make_unique<pil::PilLink>(pil->qemu, config, pil->corrupt_every);
+  boot();
+}
+
+hal_pil::Probe FirmwareHost::probe() const { return pil_ ? pil_->probe() : hal_pil::probe_of(*firmware_); }
+
+// Power-on (the board's reset cause: power_on) and every restart after.
+void FirmwareHost::boot() {
+  if (pil_) {
+    init_error_ = pil_->reset(board_);
+    return;
+  }
+  firmware_.reset();
+  firmware_.emplace(hal_board_);
+  init_error_ = firmware_->init(config_);
 }
 
 // A cold start: everything but NV storage (and the board's reset flags) is new.
 void FirmwareHost::restart(hal::ResetCause cause) {
   board_.watchdog().reset(cause);
-  firmware_.reset();
-  firmware_.emplace(hal_board_);
-  init_error_ = firmware_->init(config_);
+  boot();
   ++restarts_;
 }
 
@@ -234,7 +253,12 @@ void FirmwareHost::before_step() {
     ++watchdog_resets_;
     restart(hal::ResetCause::watchdog);
   }
-  if (!hung_) firmware_->tick();
+  if (hung_) return;
+  if (pil_) {
+    pil_->tick(board_);
+  } else {
+    firmware_->tick();
+  }
 }
 
 }  // namespace aa::sil

@@ -22,7 +22,7 @@ struct FirmwareConfig {
   RslMonitor::Config rsl{};
   AlignmentSupervisor::Config align{};
   FaultMonitor::Config faults{};
-  std::size_t nv_position_offset = 0;  // where the last good position lives in NV storage
+  uint32_t nv_position_offset = 0;  // where the last good position lives in NV storage (fixed width: the PIL link sends the config as bytes)
 };
 
 // Defaults for the paper's positioner with 65536-count encoders on the motor

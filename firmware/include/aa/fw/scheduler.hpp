@@ -24,6 +24,7 @@ struct TaskStats {
   uint32_t runs = 0;
   uint32_t max_us = 0;
   uint32_t overruns = 0;
+  uint32_t last_cycles = 0;  // the latest run's work, in cycle-counter units (per-task cost figures)
 };
 
 template <typename Owner, std::size_t N>
@@ -42,8 +43,10 @@ class Scheduler {
       if (tick_ % task.period_ticks != task.offset_ticks % task.period_ticks) continue;
       const uint32_t start = cycles_.cycles();
       (owner_.*task.run)();
-      const uint32_t used_us = (cycles_.cycles() - start) / cycles_.cycles_per_us();
+      const uint32_t used = cycles_.cycles() - start;
+      const uint32_t used_us = used / cycles_.cycles_per_us();
       TaskStats& s = stats_[i];
+      s.last_cycles = used;
       ++s.runs;
       if (used_us > s.max_us) s.max_us = used_us;
       if (used_us > task.budget_us) ++s.overruns;

@@ -39,11 +39,16 @@ class SimCycleCounter final : public hal::CycleCounter {
   explicit SimCycleCounter(uint32_t start_cycles);
   uint32_t cycles() const override;
   uint32_t cycles_per_us() const override { return 1000; }
-  void set_extra_us_per_read(uint32_t extra_us) { extra_ns_ = uint64_t{extra_us} * 1000u; }
+  void set_extra_us_per_read(uint32_t extra_us) {
+    extra_us_ = extra_us;
+    extra_ns_ = uint64_t{extra_us} * 1000u;
+  }
+  uint32_t extra_us_per_read() const { return extra_us_; }
 
  private:
   uint32_t start_cycles_;  // the value at construction (wrap tests start near 2^32)
   int64_t start_ns_;
+  uint32_t extra_us_ = 0;
   uint64_t extra_ns_ = 0;          // added at every read: an overrun fault's slow task
   mutable uint64_t offset_ns_ = 0;
 };

@@ -5,12 +5,15 @@
 // port as LCM-encoded aamsg.command_t, and hands out what the firmware sends.
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "aa/fw/config.hpp"
 #include "aa/fw/firmware.hpp"
+#include "aa/hal_pil/wire.hpp"
 #include "aa/hal_sim/sim_board.hpp"
+#include "aa/pil/pil_link.hpp"
 #include "aa/sim/scenario.hpp"
 #include "aa/sim/world.hpp"
 #include "aamsg/command_t.hpp"
@@ -30,6 +33,14 @@ class FirmwareHost {
  public:
   // start_ticks, start_cycles: the board's counters at power-on (SimBoard).
   FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks = 0, uint32_t start_cycles = 0);
+  // Processor in the loop: the same, with the firmware on the Cortex-M4
+  // image under QEMU (aa-sim --board qemu), served this host's board over
+  // the link; everything else (commands, power, faults, watchdog) as above.
+  struct Pil {
+    pil::QemuOptions qemu;
+    uint32_t corrupt_every = 0;  // damage every Nth tick request (tests of the link's checks)
+  };
+  FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, const Pil& pil);
 
   // false if the firmware refused its configuration (it then never drives).
   bool ok() const { return init_error_.ok(); }
@@ -58,7 +69,12 @@ class FirmwareHost {
   std::deque<hal_sim::Frame>& telemetry() { return board_.telemetry().pending(); }
 
   // The running firmware (during a power loss: the one that ran before it).
+  // SIL only: under PIL it runs on the image.
   const fw::Firmware& firmware() const { return *firmware_; }
+  // What the judge reads of it, on either board.
+  hal_pil::Probe probe() const;
+  // The link, under PIL (nullptr under SIL).
+  const pil::PilLink* pil() const { return pil_.get(); }
   hal_sim::SimBoard& board() { return board_; }
 
  private:
@@ -66,7 +82,8 @@ class FirmwareHost {
   hal_sim::SimBoard board_;
   hal::Board hal_board_;
   fw::FirmwareConfig config_;
-  std::optional<fw::Firmware> firmware_;
+  std::optional<fw::Firmware> firmware_;  // SIL
+  std::unique_ptr<pil::PilLink> pil_;     // PIL
   fw::ConfigError init_error_;
   std::vector<sim::Event> power_losses_;  // sorted by time
   std::size_t next_power_loss_ = 0;
@@ -83,6 +100,9 @@ class FirmwareHost {
   int32_t next_seq_ = 1;
   std::vector<uint8_t> buffer_;
 
+  FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks, uint32_t start_cycles,
+               const Pil* pil);
+  void boot();
   void restart(hal::ResetCause cause);
   void run_overruns(double now_s, double half_step_s);
 };
