@@ -200,7 +200,10 @@ int run(const Options& o) {
     const auto& port = firmware->board().commands();
     summary.set_command_losses(port.lost_frames(), port.pending_frames(), drops_reported);
     summary.set_alignment(metrics.finish(world, *firmware));
-    if (firmware->pil() != nullptr) summary.set_pil(firmware->pil()->stats());
+    if (aa::pil::PilLink* link = firmware->pil()) {
+      link->read_status();
+      summary.set_pil(link->stats());
+    }
   }
   summary.set_quality(quality.flush());
   const int stopped_by = aa::sim::stop_signal();

@@ -130,6 +130,7 @@ void RunSummary::set_pil(const pil::LinkStats& s) {
   static constexpr const char* kTasks[hal_pil::kTaskSlots] = {"servo", "align", "commands", "telemetry"};
   nlohmann::ordered_json tasks;
   for (std::size_t i = 0; i < hal_pil::kTaskSlots; ++i) tasks[kTasks[i]] = work_figures(s.task_cycles[i]);
+  tasks["tick"] = work_figures(s.tick_cycles);  // all tasks of one tick together
   json_["pil"] = {
       {"requests", s.requests},
       {"replies", s.replies},
@@ -150,6 +151,8 @@ void RunSummary::set_pil(const pil::LinkStats& s) {
       // The image's timer: 25 counts per virtual us; one count = 40 instructions (qemu -icount shift=0).
       {"task_work_timer_counts", tasks},
       {"timer_counts_per_us", s.image_cycles_per_us},
+      {"stack_high_water_bytes", s.stack_high_water_bytes},
+      {"stack_size_bytes", s.stack_size_bytes},
   };
 }
 

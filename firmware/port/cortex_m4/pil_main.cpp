@@ -14,6 +14,7 @@
 #include "cmsdk_uart.hpp"
 #include "forever.hpp"
 #include "pil_board.hpp"
+#include "stack_paint.hpp"
 
 namespace {
 
@@ -90,6 +91,7 @@ void deliver_commands(PilBoard& board, aa::hal_pil::Reader& r) {
 
 int main() {
   using namespace aa::port::cm4;
+  paint_stack();
   disable_irq();  // nothing runs from interrupts here: the UART's only ends wfi
   g_uart.start();
   PilBoard& board = g_board.emplace(g_uart);
@@ -145,6 +147,14 @@ int main() {
         for (std::size_t i = 0; i < stats.size() && i < aa::hal_pil::kTaskSlots; ++i) runs_before[i] = stats[i].runs;
         firmware->tick();
         reply(board, m.seq, reader.errors(), *firmware, runs_before, nullptr);
+        break;
+      }
+      case MessageType::status: {
+        uint8_t payload[8];
+        aa::hal_pil::Writer w(payload, sizeof payload);
+        w.u32(stack_high_water());
+        w.u32(stack_size());
+        board.tx().send(MessageType::status, m.seq, payload, w.size());
         break;
       }
       default:

@@ -24,21 +24,21 @@
 #include "board.hpp"
 #include "forever.hpp"
 #include "core_m4.hpp"
-
-extern "C" uint32_t __stack_limit[];  // cortex_m4.ld
-extern "C" uint32_t __stack_top[];
+#include "stack_paint.hpp"
 
 namespace {
 
 using namespace aa;
 using port::cm4::g_io;
+using port::cm4::paint_stack;
+using port::cm4::stack_high_water;
+using port::cm4::stack_size;
 
 constexpr uint32_t kTicks = 1000;
 constexpr uint32_t kGotoTick = 100;
 constexpr uint32_t kStopTick = 600;
 constexpr int32_t kGotoSeq = 7;
 constexpr int32_t kStopSeq = 8;
-constexpr uint32_t kStackPaint = 0x5AA5C33Cu;
 
 // ---- Arm semihosting (bkpt 0xAB on M-profile) ----------------------------------
 constexpr uint32_t kSysWrite0 = 0x04;
@@ -119,30 +119,6 @@ struct ConstructorProbe {
   ConstructorProbe() { g_ctor_probe = g_data_probe + 1u; }
 };
 ConstructorProbe g_constructor_probe;
-
-uint32_t stack_size() {
-  return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(__stack_top) - reinterpret_cast<uintptr_t>(__stack_limit));
-}
-
-uint32_t stack_pointer() {
-  uint32_t sp = 0;
-  __asm volatile("mov %0, sp" : "=r"(sp));
-  return sp;
-}
-
-// Fills the unused stack below the current frame with kStackPaint.
-void paint_stack() {
-  volatile uint32_t* p = __stack_limit;
-  volatile uint32_t* const end = reinterpret_cast<volatile uint32_t*>(stack_pointer() - 64);
-  while (p < end) *p++ = kStackPaint;
-}
-
-// Bytes of stack ever used: from the top down to the lowest overwritten word.
-uint32_t stack_high_water() {
-  const volatile uint32_t* p = __stack_limit;
-  while (*p == kStackPaint) ++p;
-  return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(__stack_top) - reinterpret_cast<uintptr_t>(p));
-}
 
 void post_command(int8_t kind, int32_t seq, int32_t q1_mdeg, int32_t q2_mdeg) {
   aamsg_command_t c{};

@@ -119,6 +119,16 @@ void PilLink::tick(hal_sim::SimBoard& board) {
   }
 }
 
+void PilLink::read_status() {
+  payload_.clear();
+  hal_pil::Actuators ignored;
+  std::vector<uint8_t> tail;
+  if (!request(MessageType::status, nullptr, ignored, &tail)) return;
+  hal_pil::Reader r(tail.data(), tail.size());
+  stats_.stack_high_water_bytes = r.u32();
+  stats_.stack_size_bytes = r.u32();
+}
+
 void PilLink::apply(const hal_pil::Actuators& a, hal_sim::SimBoard& board) {
   hal::Board hb = board.board();
   if ((a.written & hal_pil::kWroteBridge) != 0) hb.motor.set_output(static_cast<hal::DriveMode>(a.bridge_mode), a.bridge_duty_q15);
@@ -129,9 +139,13 @@ void PilLink::apply(const hal_pil::Actuators& a, hal_sim::SimBoard& board) {
   probe_ = a.probe;
   stats_.image_rx_errors = a.rx_errors;
   stats_.image_cycles_per_us = a.cycles_per_us;
+  uint32_t tick = 0;
   for (std::size_t i = 0; i < hal_pil::kTaskSlots; ++i) {
-    if ((a.tasks_ran & (1u << i)) != 0) stats_.task_cycles[i].push_back(a.task_cycles[i]);
+    if ((a.tasks_ran & (1u << i)) == 0) continue;
+    stats_.task_cycles[i].push_back(a.task_cycles[i]);
+    tick += a.task_cycles[i];
   }
+  if (a.tasks_ran != 0) stats_.tick_cycles.push_back(tick);
 }
 
 void PilLink::set_low_water(std::size_t bytes) {
@@ -144,7 +158,7 @@ void PilLink::set_low_water(std::size_t bytes) {
 void PilLink::send(MessageType type) {
   out_.resize(hal_pil::kMaxMessageBytes);
   const std::size_t n = hal_pil::encode(type, seq_, payload_.data(), payload_.size(), out_.data());
-  if (type != MessageType::config) ++stats_.requests;
+  if (type == MessageType::tick || type == MessageType::reset) ++stats_.requests;
   if (corrupt_every_ != 0 && stats_.requests % corrupt_every_ == 0 && type == MessageType::tick) {
     out_[hal_pil::kHeaderBytes] ^= 0x01;  // a payload bit: the image sees a bad CRC
     ++stats_.corrupted_on_purpose;
@@ -172,7 +186,8 @@ bool PilLink::request(MessageType type, hal_sim::SimBoard* board, hal_pil::Actua
   // A reply is at least its actuators message: wake up once for that many
   // bytes, not once per byte as QEMU's UART writes them.
   // Shorter replies (config_ok, a refusal) end the wait at kLowWaterMs.
-  set_low_water(type == MessageType::config ? 1 : hal_pil::kHeaderBytes + hal_pil::kActuatorsBytes + hal_pil::kCrcBytes);
+  const bool short_reply = type == MessageType::config || type == MessageType::status;
+  set_low_water(short_reply ? 1 : hal_pil::kHeaderBytes + hal_pil::kActuatorsBytes + hal_pil::kCrcBytes);
   int silent_ms = 0;
   for (;;) {
     pollfd p{qemu_.fd(), POLLIN, 0};
@@ -225,6 +240,9 @@ bool PilLink::request(MessageType type, hal_sim::SimBoard* board, hal_pil::Actua
           break;
         case MessageType::config_ok:
           return finish(type == MessageType::config);
+        case MessageType::status:
+          if (tail != nullptr) tail->assign(m.payload, m.payload + m.len);
+          return finish(type == MessageType::status);
         case MessageType::refused:
           return finish(false);
         case MessageType::actuators: {

@@ -41,6 +41,9 @@ enum class MessageType : uint8_t {
   actuators = 0x82,  // payload: Actuators (+ the init() result after a reset): the end of a request
   refused = 0x83,    // payload: RefusalReason (1): a request the image could not take
   config_ok = 0x84,  // payload: none: the configuration is stored
+  // Both ways: the host asks (no payload), the image answers with its
+  // stack's high-water mark (4) and the stack's size (4), bytes.
+  status = 0x05,
 };
 // One request is in flight at a time, so a refusal of a bad frame answers
 // the request that was sent last.

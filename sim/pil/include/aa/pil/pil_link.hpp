@@ -38,7 +38,11 @@ struct LinkStats {
   // Per scheduler task (servo, align, commands, telemetry): work per run,
   // in the image's cycle-counter units (image_cycles_per_us per us).
   std::vector<uint32_t> task_cycles[hal_pil::kTaskSlots];
+  std::vector<uint32_t> tick_cycles;  // per tick, the work of every task that ran in it
   uint32_t image_cycles_per_us = 0;
+  // The image's main stack (painted at start), from read_status().
+  uint32_t stack_high_water_bytes = 0;
+  uint32_t stack_size_bytes = 0;
 };
 
 class PilLink {
@@ -50,6 +54,8 @@ class PilLink {
   fw::ConfigError reset(hal_sim::SimBoard& board);
   // One firmware tick.
   void tick(hal_sim::SimBoard& board);
+  // Asks the image for its stack's high-water mark (into stats()).
+  void read_status();
 
   const hal_pil::Probe& probe() const { return probe_; }
   const LinkStats& stats() const { return stats_; }

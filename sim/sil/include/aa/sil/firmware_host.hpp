@@ -75,6 +75,7 @@ class FirmwareHost {
   hal_pil::Probe probe() const;
   // The link, under PIL (nullptr under SIL).
   const pil::PilLink* pil() const { return pil_.get(); }
+  pil::PilLink* pil() { return pil_.get(); }
   hal_sim::SimBoard& board() { return board_; }
 
  private:
