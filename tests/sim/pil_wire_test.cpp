@@ -32,11 +32,13 @@ TEST(PilWire, SensorsRoundTripInTheirDocumentedSize) {
   s.reset_cause = hal::ResetCause::watchdog;
   uint8_t buf[64];
   Writer w(buf, sizeof buf);
-  put(w, s);
-  ASSERT_EQ(w.size(), kSensorsBytes);
+  put(w, s, Sensors{}, kSensorsFull);
+  ASSERT_EQ(w.size(), kFullSensorsBytes);
   Reader r(buf, w.size());
-  const Sensors t = get_sensors(r);
+  uint8_t flags = 0;
+  const Sensors t = get_sensors(r, Sensors{}, flags);
   EXPECT_TRUE(r.ok());
+  EXPECT_EQ(flags, kSensorsFull);
   EXPECT_EQ(t.ticks, s.ticks);
   EXPECT_EQ(t.encoder_counts[0], -123456);
   EXPECT_EQ(t.encoder_counts[1], 0x7FFFFFFF);
@@ -51,9 +53,43 @@ TEST(PilWire, SensorsRoundTripInTheirDocumentedSize) {
   EXPECT_EQ(t.telemetry_room, 256);
   EXPECT_EQ(t.overrun_extra_us, 900u);
   EXPECT_EQ(t.reset_cause, hal::ResetCause::watchdog);
-  // Little-endian on the wire: the first field's low byte first.
-  EXPECT_EQ(buf[0], 0xF0);
-  EXPECT_EQ(buf[3], 0xFF);
+  // Little-endian on the wire: after the bits, the first field's low byte first.
+  EXPECT_EQ(buf[1], 0xF0);
+  EXPECT_EQ(buf[4], 0xFF);
+}
+
+TEST(PilWire, ATickAtRestCarriesNoField) {
+  Sensors before;
+  before.ticks = 41;
+  before.encoder_counts[0] = 5;
+  before.rsl_seq = 9;
+  before.reset_cause = hal::ResetCause::brownout;
+  Sensors now = before;
+  now.ticks = 42;
+  uint8_t buf[64];
+  Writer w(buf, sizeof buf);
+  put(w, now, before, 0);
+  ASSERT_EQ(w.size(), 1u);
+  Reader r(buf, w.size());
+  uint8_t flags = 0xFF;
+  const Sensors t = get_sensors(r, before, flags);
+  EXPECT_EQ(flags, 0);
+  EXPECT_EQ(t.ticks, 42u);
+  EXPECT_EQ(t.encoder_counts[0], 5);
+  EXPECT_EQ(t.rsl_seq, 9u);
+  EXPECT_EQ(t.reset_cause, hal::ResetCause::brownout);
+
+  // A moved encoder and a tick skipped (a lost request): only those go.
+  now.encoder_counts[1] = -3;
+  now.ticks = 44;
+  Writer w2(buf, sizeof buf);
+  put(w2, now, before, 0);
+  EXPECT_EQ(w2.size(), 1u + 4u + 10u);
+  Reader r2(buf, w2.size());
+  const Sensors t2 = get_sensors(r2, before, flags);
+  EXPECT_EQ(t2.ticks, 44u);
+  EXPECT_EQ(t2.encoder_counts[1], -3);
+  EXPECT_EQ(t2.encoder_counts[0], 5);
 }
 
 TEST(PilWire, ActuatorsCarryOnlyTheTasksThatRan) {
@@ -74,10 +110,11 @@ TEST(PilWire, ActuatorsCarryOnlyTheTasksThatRan) {
   a.cycles_per_us = 25;
   uint8_t buf[128];
   Writer w(buf, sizeof buf);
-  put(w, a);
-  ASSERT_EQ(w.size(), kActuatorsBytes + 2 * 4);
+  put(w, a, Actuators{}, true);
+  // bits, bridge 3, telemetry 2, link status 9, probe 14, rate 4, tasks 1 + 2 x 4
+  ASSERT_EQ(w.size(), 1u + 3 + 2 + 9 + 14 + 4 + 1 + 8);
   Reader r(buf, w.size());
-  const Actuators b = get_actuators(r);
+  const Actuators b = get_actuators(r, Actuators{});
   EXPECT_TRUE(r.ok());
   EXPECT_EQ(r.remaining(), 0u);
   EXPECT_EQ(b.written, a.written);
@@ -88,6 +125,22 @@ TEST(PilWire, ActuatorsCarryOnlyTheTasksThatRan) {
   EXPECT_EQ(b.task_cycles[1], 0u);
   EXPECT_EQ(b.task_cycles[3], 91u);
   EXPECT_EQ(b.cycles_per_us, 25u);
+
+  // The next reply, nothing new but the servo's work: the groups kept.
+  Actuators next = a;
+  next.written = 0;
+  next.telemetry_frames = 0;
+  next.tasks_ran = 1;
+  Writer w2(buf, sizeof buf);
+  put(w2, next, a, false);
+  ASSERT_EQ(w2.size(), 1u + 1 + 4);
+  Reader r2(buf, w2.size());
+  const Actuators c = get_actuators(r2, b);
+  EXPECT_EQ(c.written, 0);
+  EXPECT_EQ(c.probe.target_raw[0], -65536);
+  EXPECT_EQ(c.command_slots_free, 8);
+  EXPECT_EQ(c.cycles_per_us, 25u);
+  EXPECT_EQ(c.task_cycles[0], 74u);
 }
 
 TEST(PilWire, ReaderPastTheEndReadsZerosAndSaysSo) {

@@ -178,6 +178,8 @@ class PilBoard {
   hal::Board& hal() { return board_; }
   // Before a request: its inputs, and a fresh set of outputs to latch.
   void begin(uint16_t seq, const hal_pil::Sensors& in);
+  // The inputs of the last request taken (what the next one's absent fields keep).
+  const hal_pil::Sensors& inputs() const { return in_; }
   hal_pil::Actuators& outputs() { return out_; }
   LinkSerialPort& serial() { return serial_; }
   LinkTx& tx() { return tx_; }

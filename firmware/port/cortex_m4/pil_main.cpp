@@ -32,6 +32,7 @@ aa::port::cm4::Forever<aa::fw::Firmware> g_firmware;
 aa::port::cm4::Forever<aa::hal_pil::FrameReader> g_reader;
 aa::fw::FirmwareConfig g_config;
 uint8_t g_reply[aa::hal_pil::kMaxPayloadBytes];
+aa::hal_pil::Actuators g_last_reply;  // what the host holds: the groups the next reply may leave out
 
 void refuse(PilBoard& board, uint16_t seq, RefusalReason reason) {
   const auto r = static_cast<uint8_t>(reason);
@@ -53,7 +54,7 @@ void put_init_result(aa::hal_pil::Writer& w, const aa::fw::ConfigError& e) {
 
 // The request's outputs, the firmware's state and, per task that ran in
 // this tick, its work.
-void reply(PilBoard& board, uint16_t seq, uint32_t rx_errors, const aa::fw::Firmware& firmware,
+void reply(PilBoard& board, uint16_t seq, bool full, uint32_t rx_errors, const aa::fw::Firmware& firmware,
            const uint32_t* runs_before, const aa::fw::ConfigError* init) {
   aa::hal_pil::Actuators& out = board.outputs();
   out.command_slots_free = static_cast<uint8_t>(board.serial().free_frames());
@@ -68,7 +69,8 @@ void reply(PilBoard& board, uint16_t seq, uint32_t rx_errors, const aa::fw::Firm
     out.task_cycles[i] = stats[i].last_cycles;
   }
   aa::hal_pil::Writer w(g_reply, sizeof g_reply);
-  aa::hal_pil::put(w, out);
+  aa::hal_pil::put(w, out, g_last_reply, full);
+  g_last_reply = out;
   if (init != nullptr) put_init_result(w, *init);
   board.tx().send(MessageType::actuators, seq, g_reply, w.size());
 }
@@ -127,12 +129,13 @@ int main() {
           refuse(board, m.seq, RefusalReason::no_config);
           break;
         }
-        board.begin(m.seq, aa::hal_pil::get_sensors(r));
+        uint8_t flags = 0;
+        board.begin(m.seq, aa::hal_pil::get_sensors(r, board.inputs(), flags));
         // A cold start: a new firmware object over the old one (never
         // destroyed: nothing it owns outlives it), board and NV kept.
         firmware = &g_firmware.emplace(board.hal());
         const aa::fw::ConfigError init = firmware->init(g_config);
-        reply(board, m.seq, reader.errors(), *firmware, nullptr, &init);
+        reply(board, m.seq, true, reader.errors(), *firmware, nullptr, &init);
         break;
       }
       case MessageType::tick: {
@@ -140,13 +143,14 @@ int main() {
           refuse(board, m.seq, RefusalReason::no_config);
           break;
         }
-        board.begin(m.seq, aa::hal_pil::get_sensors(r));
+        uint8_t flags = 0;
+        board.begin(m.seq, aa::hal_pil::get_sensors(r, board.inputs(), flags));
         deliver_commands(board, r);
         uint32_t runs_before[aa::hal_pil::kTaskSlots] = {};
         const auto& stats = firmware->scheduler().stats();
         for (std::size_t i = 0; i < stats.size() && i < aa::hal_pil::kTaskSlots; ++i) runs_before[i] = stats[i].runs;
         firmware->tick();
-        reply(board, m.seq, reader.errors(), *firmware, runs_before, nullptr);
+        reply(board, m.seq, (flags & aa::hal_pil::kSensorsFullReply) != 0, reader.errors(), *firmware, runs_before, nullptr);
         break;
       }
       case MessageType::status: {

@@ -54,79 +54,146 @@ hal::Status get_status(Reader& r) { return static_cast<hal::Status>(static_cast<
 
 }  // namespace
 
-void put(Writer& w, const Sensors& s) {
-  w.u32(s.ticks);
-  for (int32_t c : s.encoder_counts) w.i32(c);
-  for (hal::Status st : s.encoder_status) put_status(w, st);
-  w.u16(s.rsl_code);
-  w.u32(s.rsl_seq);
-  put_status(w, s.rsl_status);
-  w.u8(static_cast<uint8_t>(s.relay_contact));
-  w.u8(s.limits_pressed);
-  w.u32(s.commands_lost);
-  w.u16(s.telemetry_room);
-  w.u32(s.overrun_extra_us);
-  w.u8(static_cast<uint8_t>(s.reset_cause));
+namespace {
+
+bool same_encoders(const Sensors& a, const Sensors& b) {
+  return a.encoder_counts[0] == b.encoder_counts[0] && a.encoder_counts[1] == b.encoder_counts[1] &&
+         a.encoder_status[0] == b.encoder_status[0] && a.encoder_status[1] == b.encoder_status[1];
+}
+bool same_rsl(const Sensors& a, const Sensors& b) {
+  return a.rsl_code == b.rsl_code && a.rsl_seq == b.rsl_seq && a.rsl_status == b.rsl_status;
+}
+bool same_probe(const Probe& a, const Probe& b) {
+  return a.align_mode == b.align_mode && a.flags == b.flags && a.target_raw[0] == b.target_raw[0] &&
+         a.target_raw[1] == b.target_raw[1] && a.alignments == b.alignments;
+}
+bool same_status(const Actuators& a, const Actuators& b) {
+  return a.command_slots_free == b.command_slots_free && a.rx_errors == b.rx_errors && a.commands_lost == b.commands_lost;
 }
 
-Sensors get_sensors(Reader& r) {
-  Sensors s;
-  s.ticks = r.u32();
-  for (int32_t& c : s.encoder_counts) c = r.i32();
-  for (hal::Status& st : s.encoder_status) st = get_status(r);
-  s.rsl_code = r.u16();
-  s.rsl_seq = r.u32();
-  s.rsl_status = get_status(r);
-  s.relay_contact = static_cast<hal::RelayContact>(r.u8());
-  s.limits_pressed = r.u8();
-  s.commands_lost = r.u32();
-  s.telemetry_room = r.u16();
-  s.overrun_extra_us = r.u32();
-  s.reset_cause = static_cast<hal::ResetCause>(r.u8());
+}  // namespace
+
+void put(Writer& w, const Sensors& s, const Sensors& before, uint8_t flags) {
+  const bool full = (flags & kSensorsFull) != 0;
+  uint8_t present = flags & (kSensorsFull | kSensorsFullReply);
+  if (full || s.ticks != before.ticks + 1u) present |= kHasTicks;
+  if (full || !same_encoders(s, before)) present |= kHasEncoders;
+  if (full || !same_rsl(s, before)) present |= kHasRsl;
+  if (full || s.relay_contact != before.relay_contact || s.limits_pressed != before.limits_pressed) present |= kHasSwitches;
+  if (full || s.commands_lost != before.commands_lost) present |= kHasCommandsLost;
+  if (full || s.telemetry_room != before.telemetry_room) present |= kHasTelemetryRoom;
+  if (full || s.overrun_extra_us != before.overrun_extra_us) present |= kHasOverrun;
+  w.u8(present);
+  if ((present & kHasTicks) != 0) w.u32(s.ticks);
+  if ((present & kHasEncoders) != 0) {
+    for (int32_t c : s.encoder_counts) w.i32(c);
+    for (hal::Status st : s.encoder_status) put_status(w, st);
+  }
+  if ((present & kHasRsl) != 0) {
+    w.u16(s.rsl_code);
+    w.u32(s.rsl_seq);
+    put_status(w, s.rsl_status);
+  }
+  if ((present & kHasSwitches) != 0) {
+    w.u8(static_cast<uint8_t>(s.relay_contact));
+    w.u8(s.limits_pressed);
+  }
+  if ((present & kHasCommandsLost) != 0) w.u32(s.commands_lost);
+  if ((present & kHasTelemetryRoom) != 0) w.u16(s.telemetry_room);
+  if ((present & kHasOverrun) != 0) w.u32(s.overrun_extra_us);
+  if (full) w.u8(static_cast<uint8_t>(s.reset_cause));
+}
+
+Sensors get_sensors(Reader& r, const Sensors& before, uint8_t& flags) {
+  Sensors s = before;
+  s.ticks = before.ticks + 1u;
+  const uint8_t present = r.u8();
+  flags = present & (kSensorsFull | kSensorsFullReply);
+  if ((present & kHasTicks) != 0) s.ticks = r.u32();
+  if ((present & kHasEncoders) != 0) {
+    for (int32_t& c : s.encoder_counts) c = r.i32();
+    for (hal::Status& st : s.encoder_status) st = get_status(r);
+  }
+  if ((present & kHasRsl) != 0) {
+    s.rsl_code = r.u16();
+    s.rsl_seq = r.u32();
+    s.rsl_status = get_status(r);
+  }
+  if ((present & kHasSwitches) != 0) {
+    s.relay_contact = static_cast<hal::RelayContact>(r.u8());
+    s.limits_pressed = r.u8();
+  }
+  if ((present & kHasCommandsLost) != 0) s.commands_lost = r.u32();
+  if ((present & kHasTelemetryRoom) != 0) s.telemetry_room = r.u16();
+  if ((present & kHasOverrun) != 0) s.overrun_extra_us = r.u32();
+  if ((present & kSensorsFull) != 0) s.reset_cause = static_cast<hal::ResetCause>(r.u8());
   return s;
 }
 
-void put(Writer& w, const Actuators& a) {
-  w.u8(a.written);
-  w.u8(a.bridge_mode);
-  w.u16(a.bridge_duty_q15);
-  w.u8(a.coil);
-  w.u8(a.brake_released);
-  w.u8(a.command_slots_free);
-  w.u16(a.telemetry_frames);
-  w.u32(a.rx_errors);
-  w.u32(a.commands_lost);
-  w.u8(static_cast<uint8_t>(a.probe.align_mode));
-  w.u8(a.probe.flags);
-  for (int32_t t : a.probe.target_raw) w.i32(t);
-  w.u32(a.probe.alignments);
+void put(Writer& w, const Actuators& a, const Actuators& before, bool full) {
+  uint8_t present = a.written;  // kWrote*, kKickedWatchdog
+  if (a.telemetry_frames != 0) present |= kHasTelemetryFrames;
+  if (full || !same_status(a, before)) present |= kHasLinkStatus;
+  if (full || !same_probe(a.probe, before.probe)) present |= kHasProbe;
+  if (full || a.cycles_per_us != before.cycles_per_us) present |= kHasCyclesPerUs;
+  w.u8(present);
+  if ((present & kWroteBridge) != 0) {
+    w.u8(a.bridge_mode);
+    w.u16(a.bridge_duty_q15);
+  }
+  if ((present & kWroteCoil) != 0) w.u8(a.coil);
+  if ((present & kWroteBrake) != 0) w.u8(a.brake_released);
+  if ((present & kHasTelemetryFrames) != 0) w.u16(a.telemetry_frames);
+  if ((present & kHasLinkStatus) != 0) {
+    w.u8(a.command_slots_free);
+    w.u32(a.rx_errors);
+    w.u32(a.commands_lost);
+  }
+  if ((present & kHasProbe) != 0) {
+    w.u8(static_cast<uint8_t>(a.probe.align_mode));
+    w.u8(a.probe.flags);
+    for (int32_t t : a.probe.target_raw) w.i32(t);
+    w.u32(a.probe.alignments);
+  }
+  if ((present & kHasCyclesPerUs) != 0) w.u32(a.cycles_per_us);
   w.u8(a.tasks_ran);
   for (std::size_t i = 0; i < kTaskSlots; ++i) {
     if ((a.tasks_ran & (1u << i)) != 0) w.u32(a.task_cycles[i]);  // only the tasks that ran: most ticks run one
   }
-  w.u32(a.cycles_per_us);
 }
 
-Actuators get_actuators(Reader& r) {
+Actuators get_actuators(Reader& r, const Actuators& before) {
   Actuators a;
-  a.written = r.u8();
-  a.bridge_mode = r.u8();
-  a.bridge_duty_q15 = r.u16();
-  a.coil = r.u8();
-  a.brake_released = r.u8();
-  a.command_slots_free = r.u8();
-  a.telemetry_frames = r.u16();
-  a.rx_errors = r.u32();
-  a.commands_lost = r.u32();
-  a.probe.align_mode = static_cast<int8_t>(r.u8());
-  a.probe.flags = r.u8();
-  for (int32_t& t : a.probe.target_raw) t = r.i32();
-  a.probe.alignments = r.u32();
+  a.command_slots_free = before.command_slots_free;
+  a.rx_errors = before.rx_errors;
+  a.commands_lost = before.commands_lost;
+  a.probe = before.probe;
+  a.cycles_per_us = before.cycles_per_us;
+  const uint8_t present = r.u8();
+  a.written = present & (kWroteBridge | kWroteCoil | kWroteBrake | kKickedWatchdog);
+  if ((present & kWroteBridge) != 0) {
+    a.bridge_mode = r.u8();
+    a.bridge_duty_q15 = r.u16();
+  }
+  if ((present & kWroteCoil) != 0) a.coil = r.u8();
+  if ((present & kWroteBrake) != 0) a.brake_released = r.u8();
+  if ((present & kHasTelemetryFrames) != 0) a.telemetry_frames = r.u16();
+  if ((present & kHasLinkStatus) != 0) {
+    a.command_slots_free = r.u8();
+    a.rx_errors = r.u32();
+    a.commands_lost = r.u32();
+  }
+  if ((present & kHasProbe) != 0) {
+    a.probe.align_mode = static_cast<int8_t>(r.u8());
+    a.probe.flags = r.u8();
+    for (int32_t& t : a.probe.target_raw) t = r.i32();
+    a.probe.alignments = r.u32();
+  }
+  if ((present & kHasCyclesPerUs) != 0) a.cycles_per_us = r.u32();
   a.tasks_ran = r.u8();
   for (std::size_t i = 0; i < kTaskSlots; ++i) {
     if ((a.tasks_ran & (1u << i)) != 0) a.task_cycles[i] = r.u32();
   }
-  a.cycles_per_us = r.u32();
   return a;
 }
 

@@ -66,12 +66,16 @@ hal_pil::Sensors PilLink::sample(hal_sim::SimBoard& board) const {
 }
 
 fw::ConfigError PilLink::reset(hal_sim::SimBoard& board) {
-  payload_.assign(hal_pil::kSensorsBytes, 0);
+  payload_.assign(hal_pil::kFullSensorsBytes, 0);
   hal_pil::Writer w(payload_.data(), payload_.size());
-  hal_pil::put(w, sample(board));
+  const hal_pil::Sensors in = sample(board);
+  hal_pil::put(w, in, last_sent_, hal_pil::kSensorsFull);
+  last_sent_ = in;
+  need_full_ = false;
   hal_pil::Actuators a;
   std::vector<uint8_t> tail;
   if (!request(MessageType::reset, &board, a, &tail)) {
+    need_full_ = true;
     return {"pil", "reset", "was lost on the link", 0, 0, false};
   }
   apply(a, board);
@@ -94,7 +98,10 @@ fw::ConfigError PilLink::reset(hal_sim::SimBoard& board) {
 void PilLink::tick(hal_sim::SimBoard& board) {
   payload_.assign(hal_pil::kMaxPayloadBytes, 0);
   hal_pil::Writer w(payload_.data(), payload_.size());
-  hal_pil::put(w, sample(board));
+  const hal_pil::Sensors in = sample(board);
+  hal_pil::put(w, in, last_sent_, need_full_ ? hal_pil::kSensorsFull : 0);
+  last_sent_ = in;
+  need_full_ = false;
   // The command frames waiting on the host, as many as the image's queue
   // has room for and the message can carry.
   const std::size_t count_at = w.size();
@@ -115,6 +122,7 @@ void PilLink::tick(hal_sim::SimBoard& board) {
   if (request(MessageType::tick, &board, a, nullptr)) {
     apply(a, board);
   } else {
+    need_full_ = true;
     board.commands().add_lost(count);  // they went with the lost request
   }
 }
@@ -187,7 +195,8 @@ bool PilLink::request(MessageType type, hal_sim::SimBoard* board, hal_pil::Actua
   // bytes, not once per byte as QEMU's UART writes them.
   // Shorter replies (config_ok, a refusal) end the wait at kLowWaterMs.
   const bool short_reply = type == MessageType::config || type == MessageType::status;
-  set_low_water(short_reply ? 1 : hal_pil::kHeaderBytes + hal_pil::kActuatorsBytes + hal_pil::kCrcBytes);
+  // (the servo task runs in every tick of a configured firmware: its work is in every reply).
+  set_low_water(short_reply ? 1 : hal_pil::kHeaderBytes + hal_pil::kMinActuatorsBytes + 4 + hal_pil::kCrcBytes);
   int silent_ms = 0;
   for (;;) {
     pollfd p{qemu_.fd(), POLLIN, 0};
@@ -247,7 +256,8 @@ bool PilLink::request(MessageType type, hal_sim::SimBoard* board, hal_pil::Actua
           return finish(false);
         case MessageType::actuators: {
           hal_pil::Reader r(m.payload, m.len);
-          out = hal_pil::get_actuators(r);
+          out = hal_pil::get_actuators(r, last_reply_);
+          last_reply_ = out;
           if (tail != nullptr) tail->assign(r.here(), r.here() + r.remaining());
           ++stats_.replies;
           if (out.telemetry_frames > telemetry) stats_.telemetry_missing += out.telemetry_frames - telemetry;

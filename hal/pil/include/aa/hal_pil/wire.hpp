@@ -105,16 +105,40 @@ struct Sensors {
   uint32_t commands_lost = 0;               // CommandPort::lost_frames() upstream of the image (the host's queue)
   uint16_t telemetry_room = 0;              // TelemetryPort::room_frames() on the host before the tick
   uint32_t overrun_extra_us = 0;            // fault injection: each cycle-counter read adds this (as SimCycleCounter)
-  hal::ResetCause reset_cause = hal::ResetCause::power_on;  // Watchdog::reset_cause()
+  hal::ResetCause reset_cause = hal::ResetCause::power_on;  // Watchdog::reset_cause(): sent in full requests only
 };
-inline constexpr std::size_t kSensorsBytes = 34;
 
-// Bits of Actuators::written: the outputs the firmware wrote during the
-// request (the host applies only those, with the last value written).
-inline constexpr uint8_t kWroteBridge = 1u << 0;
-inline constexpr uint8_t kWroteCoil = 1u << 1;
-inline constexpr uint8_t kWroteBrake = 1u << 2;
-inline constexpr uint8_t kKickedWatchdog = 1u << 3;
+// The Sensors on the wire: a byte of these bits, then only the groups that
+// differ from the previous request the image took (ticks: when not one more);
+// a full request (every reset, and every request after a lost one) has them
+// all, and the reset cause. At rest a tick request carries no field at all.
+inline constexpr uint8_t kHasTicks = 1u << 0;          // ticks (4)
+inline constexpr uint8_t kHasEncoders = 1u << 1;       // counts (4 + 4), status (1 + 1)
+inline constexpr uint8_t kHasRsl = 1u << 2;            // code (2), seq (4), status (1)
+inline constexpr uint8_t kHasSwitches = 1u << 3;       // relay contact (1), limit switches (1)
+inline constexpr uint8_t kHasCommandsLost = 1u << 4;   // (4)
+inline constexpr uint8_t kHasTelemetryRoom = 1u << 5;  // (2)
+inline constexpr uint8_t kHasOverrun = 1u << 6;        // (4)
+inline constexpr uint8_t kSensorsFull = 1u << 7;       // all of the above and the reset cause (1)
+// A request's flag, not a field: "answer with every Actuators group" (after
+// a lost reply the host's copy may be stale). Carried in a full request's
+// byte: every request after a loss is full.
+inline constexpr uint8_t kSensorsFullReply = kSensorsFull;
+inline constexpr std::size_t kFullSensorsBytes = 35;
+
+// What the firmware did during a request. On the wire: a byte of these
+// bits, then the groups present: the outputs it wrote (the host applies only
+// those, with the last value written), the telemetry count when not 0, the
+// link status, the probe and the counter rate when they changed since the
+// last reply (or all in a full reply), then the tasks that ran.
+inline constexpr uint8_t kWroteBridge = 1u << 0;         // bridge mode (1), duty (2)
+inline constexpr uint8_t kWroteCoil = 1u << 1;           // coil (1)
+inline constexpr uint8_t kWroteBrake = 1u << 2;          // brake released (1)
+inline constexpr uint8_t kKickedWatchdog = 1u << 3;      // no field
+inline constexpr uint8_t kHasTelemetryFrames = 1u << 4;  // (2)
+inline constexpr uint8_t kHasLinkStatus = 1u << 5;       // command slots free (1), rx errors (4), commands lost (4)
+inline constexpr uint8_t kHasProbe = 1u << 6;            // Probe (14)
+inline constexpr uint8_t kHasCyclesPerUs = 1u << 7;      // (4)
 
 // Bits of Probe::flags.
 inline constexpr uint8_t kProbeBeyondMount = 1u << 0;
@@ -148,13 +172,15 @@ struct Actuators {
   uint32_t task_cycles[kTaskSlots] = {};    // their work, in the image's cycle counter's units (on the wire: only theirs)
   uint32_t cycles_per_us = 0;
 };
-// On the wire: kActuatorsBytes + 4 per task that ran.
-inline constexpr std::size_t kActuatorsBytes = 36;
+// The shortest reply: the bits and the tasks-ran byte.
+inline constexpr std::size_t kMinActuatorsBytes = 2;
 
-void put(Writer& w, const Sensors& s);
-Sensors get_sensors(Reader& r);
-void put(Writer& w, const Actuators& a);
-Actuators get_actuators(Reader& r);
+// flags: kSensorsFull (every group), which also asks for a full reply.
+void put(Writer& w, const Sensors& s, const Sensors& before, uint8_t flags);
+Sensors get_sensors(Reader& r, const Sensors& before, uint8_t& flags);
+void put(Writer& w, const Actuators& a, const Actuators& before, bool full);
+// Groups not present keep before's values; outputs not written are 0.
+Actuators get_actuators(Reader& r, const Actuators& before);
 
 // Writes one whole message into out (kMaxMessageBytes); returns its size.
 std::size_t encode(MessageType type, uint16_t seq, const uint8_t* payload, std::size_t len, uint8_t* out);

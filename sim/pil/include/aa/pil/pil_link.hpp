@@ -67,6 +67,9 @@ class PilLink {
   uint8_t slots_free_ = 0;
   hal_pil::FrameReader reader_;
   hal_pil::Probe probe_{};
+  hal_pil::Sensors last_sent_{};     // the inputs the image holds (absent fields keep them)
+  hal_pil::Actuators last_reply_{};  // the groups a reply may leave out
+  bool need_full_ = true;            // after a loss: every field, and a full reply
   LinkStats stats_;
   std::vector<uint8_t> out_;
   std::vector<uint8_t> payload_;
