@@ -198,7 +198,10 @@ int run(const Options& o) {
   if (firmware) {
     report_drops();
     const auto& port = firmware->board().commands();
-    summary.set_command_losses(port.lost_frames(), port.pending_frames(), drops_reported);
+    // Under PIL this queue feeds the image's (never more than its room, so
+    // the image loses none); frames still unread may wait on either end.
+    const std::size_t unread = port.pending_frames() + (firmware->pil() != nullptr ? firmware->pil()->commands_queued() : 0);
+    summary.set_command_losses(port.lost_frames(), unread, drops_reported);
     summary.set_alignment(metrics.finish(world, *firmware));
     if (aa::pil::PilLink* link = firmware->pil()) {
       link->read_status();

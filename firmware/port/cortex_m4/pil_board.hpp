@@ -142,7 +142,7 @@ class RamNvStorage final : public hal::NvStorage, StaticOnly {
 // (it sends no more than command_slots_free, so the queue never overflows).
 class LinkSerialPort final : public hal::TelemetryPort, public hal::CommandPort, StaticOnly {
  public:
-  static constexpr std::size_t kQueueFrames = 8;
+  static constexpr std::size_t kQueueFrames = hal_pil::kCommandQueueFrames;
   LinkSerialPort(LinkTx& tx, const hal_pil::Sensors& in, hal_pil::Actuators& out) : tx_(tx), in_(in), out_(out) {}
   hal::Status send(uint8_t channel, const uint8_t* data, std::size_t len) override;
   // The host's queue room before this request, less what went out since.

@@ -156,6 +156,8 @@ struct Probe {
 };
 
 inline constexpr std::size_t kTaskSlots = 4;
+// The image's receive queue of command frames (the host fills it up to its room).
+inline constexpr std::size_t kCommandQueueFrames = 8;
 
 struct Actuators {
   uint8_t written = 0;                      // kWrote* and kKickedWatchdog

@@ -6,6 +6,7 @@
 // has room for, and on the reply applies the outputs the firmware wrote
 // (through the same HAL calls), forwards its telemetry frames, and keeps the
 // firmware state the judge reads. Lockstep: one request in flight.
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -58,6 +59,8 @@ class PilLink {
   void read_status();
 
   const hal_pil::Probe& probe() const { return probe_; }
+  // Command frames waiting in the image's queue, as its last reply said.
+  std::size_t commands_queued() const { return hal_pil::kCommandQueueFrames - std::min<std::size_t>(slots_free_, hal_pil::kCommandQueueFrames); }
   const LinkStats& stats() const { return stats_; }
 
  private:
