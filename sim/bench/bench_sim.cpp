@@ -4,10 +4,12 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "aa/sil/firmware_host.hpp"
 #include "aa/sim/scenario.hpp"
 #include "aa/sim/world.hpp"
 
@@ -41,13 +43,25 @@ struct Speeds {
   double checksum = 0.0;         // keeps the work observable
 };
 
-Speeds measure(const sim::ScenarioConfig& config, const SimBenchOptions& options) {
+// The world alone, or with the firmware on its board (software in the loop:
+// aa-sim's loop without its outputs; the telemetry frames are drained unread).
+Speeds measure(const sim::ScenarioConfig& config, const SimBenchOptions& options, bool with_firmware) {
   Speeds out;
   for (int r = 0; r < options.repeats; ++r) {
     sim::World world(config);
+    std::optional<sil::FirmwareHost> firmware;
+    if (with_firmware) firmware.emplace(world, sil::firmware_config_for(config));
     const auto steps = static_cast<uint64_t>(options.simulated_s / config.sim.step_s);
     const auto start = std::chrono::steady_clock::now();
-    for (uint64_t i = 0; i < steps; ++i) world.step();
+    if (firmware) {
+      for (uint64_t i = 0; i < steps; ++i) {
+        firmware->before_step();
+        world.step();
+        firmware->telemetry().clear();
+      }
+    } else {
+      for (uint64_t i = 0; i < steps; ++i) world.step();
+    }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.checksum += world.truth().rsl_meas_dbm;
     out.speeds_x.push_back(options.simulated_s / wall_s);
@@ -64,29 +78,35 @@ int run_sim_bench(const SimBenchOptions& options) {
   auto crowded = config;
   const auto slips = many_slips(options.simulated_s);
   crowded.events.insert(crowded.events.end(), slips.begin(), slips.end());
-  const Speeds plain = measure(config, options);
-  const Speeds many = measure(crowded, options);
+  const Speeds plain = measure(config, options, false);
+  const Speeds many = measure(crowded, options, false);
+  const Speeds sil = measure(config, options, true);
   const double med = median(plain.speeds_x);
   const double med_many = median(many.speeds_x);
+  const double med_sil = median(sil.speeds_x);
   const auto range = [](const std::vector<double>& v) {
     return std::to_string(static_cast<long>(*std::min_element(v.begin(), v.end()))) + " .. " +
            std::to_string(static_cast<long>(*std::max_element(v.begin(), v.end())));
   };
-  std::printf("aa-bench sim: default scenario world (plant, relay, kinematics, link, RSL sensor), 1 kHz step\n");
-  std::printf("  %-28s %14s %14s\n", "", "its 3 events", "+ 100000 slips");
-  std::printf("  %-28s %14s %14s\n", "repeats x simulated s",
-              (std::to_string(options.repeats) + " x " + std::to_string(static_cast<int>(options.simulated_s))).c_str(), "");
-  std::printf("  %-28s %14.0f %14.0f\n", "median sim s / wall s", med, med_many);
-  std::printf("  %-28s %14s %14s\n", "range", range(plain.speeds_x).c_str(), range(many.speeds_x).c_str());
-  std::printf("  %-28s %14.2f %14.2f\n", "median us per step", 1e6 * config.sim.step_s / med, 1e6 * config.sim.step_s / med_many);
+  std::printf("aa-bench sim: default scenario, 1 kHz step; world = plant, relay, kinematics, link, RSL sensor;\n"
+              "  SIL = the world and the firmware on its board (aa-sim's loop without outputs)\n");
+  std::printf("  %-28s %14s %14s %14s\n", "", "world", "world+1e5 slips", "SIL");
+  std::printf("  %-28s %14s %14s %14s\n", "repeats x simulated s",
+              (std::to_string(options.repeats) + " x " + std::to_string(static_cast<int>(options.simulated_s))).c_str(), "", "");
+  std::printf("  %-28s %14.0f %14.0f %14.0f\n", "median sim s / wall s", med, med_many, med_sil);
+  std::printf("  %-28s %14s %14s %14s\n", "range", range(plain.speeds_x).c_str(), range(many.speeds_x).c_str(),
+              range(sil.speeds_x).c_str());
+  std::printf("  %-28s %14.3f %14.3f %14.3f\n", "median us per step", 1e6 * config.sim.step_s / med,
+              1e6 * config.sim.step_s / med_many, 1e6 * config.sim.step_s / med_sil);
   std::printf("  %-28s %14s %14.2f\n", "slowdown by the events", "", med / med_many);
-  std::printf("  (checksum %.3f)\n", plain.checksum + many.checksum);
+  std::printf("  (checksum %.3f)\n", plain.checksum + many.checksum + sil.checksum);
   if (options.json_path) {
     std::ofstream out(*options.json_path);
     out << nlohmann::json{{"step_s", config.sim.step_s}, {"simulated_s", options.simulated_s},
                           {"repeats", options.repeats}, {"speeds_x", plain.speeds_x}, {"median_speed_x", med},
                           {"extra_events", kManyEvents}, {"speeds_x_with_events", many.speeds_x},
-                          {"median_speed_x_with_events", med_many}}
+                          {"median_speed_x_with_events", med_many}, {"speeds_x_sil", sil.speeds_x},
+                          {"median_speed_x_sil", med_sil}}
                .dump(2)
         << '\n';
   }

@@ -11,7 +11,8 @@ struct SimBenchOptions {
 };
 
 // Steps the default scenario's world at 1 kHz and prints its speed, with its
-// own events and with 10^5 slips added (the cost of a long event list).
+// own events, with 10^5 slips added (the cost of a long event list), and with
+// the firmware in the loop.
 int run_sim_bench(const SimBenchOptions& options);
 
 }  // namespace aa::bench
