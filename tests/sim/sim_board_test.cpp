@@ -15,6 +15,12 @@ sim::ScenarioConfig config_with_step(double step_s) {
   return config;
 }
 
+void busy_wait_us(int us) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(us);
+  while (std::chrono::steady_clock::now() < until) {
+  }
+}
+
 TEST(SimBoard, ClockCountsMillisecondsAndWrapsModulo2To32) {
   sim::World world(config_with_step(0.0005));
   SimBoard sim_board(world, 0xFFFFFFFEu);
@@ -31,14 +37,30 @@ TEST(SimBoard, CycleCounterStartsAtItsValueAndWrapsModulo2To32) {
   constexpr uint32_t kStart = 0xFFFFFFFFu - 999;  // 1 us of host time before the wrap
   SimBoard sim_board(world, 0, kStart);
   hal::Board board = sim_board.board();
-  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(20);
-  while (std::chrono::steady_clock::now() < until) {
-  }
+  busy_wait_us(20);
   const uint32_t now = board.cycles.cycles();
   EXPECT_LT(now, kStart);  // wrapped
   const uint32_t elapsed_us = (now - kStart) / board.cycles.cycles_per_us();
   EXPECT_GE(elapsed_us, 20u);
   EXPECT_LT(elapsed_us, 1'000'000u);
+}
+
+// Paused, the counter stands still but for the injected work per read;
+// resumed, it counts host time again.
+TEST(SimBoard, PausedCycleCounterCountsOnlyTheInjectedWork) {
+  SimCycleCounter counter(0);
+  counter.set_host_timed(false);
+  const uint32_t paused = counter.cycles();
+  busy_wait_us(50);
+  EXPECT_EQ(counter.cycles(), paused);
+  counter.set_extra_us_per_read(7);
+  EXPECT_EQ(counter.cycles() - paused, 7000u);
+  EXPECT_EQ(counter.cycles() - paused, 14000u);
+  counter.set_extra_us_per_read(0);
+  counter.set_host_timed(true);
+  const uint32_t resumed = counter.cycles();
+  busy_wait_us(20);
+  EXPECT_GE(counter.cycles() - resumed, 20'000u);
 }
 
 TEST(SimBoard, MotorDriverRejectsBadDutyAndCoasts) {

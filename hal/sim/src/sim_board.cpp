@@ -8,10 +8,14 @@
 
 namespace aa::hal_sim {
 
+SimClock::SimClock(const sim::World& world, uint32_t start_ticks)
+    : world_(world),
+      start_ticks_(start_ticks),
+      steps_per_tick_(static_cast<uint64_t>(std::llround(1.0 / (world.step_s() * kFirmwareTickHz)))) {}
+
 uint32_t SimClock::ticks() const {
-  const auto steps_per_tick = static_cast<uint64_t>(std::llround(1.0 / (world_.step_s() * kFirmwareTickHz)));
   // Modulo 2^32, as the hardware counter wraps.
-  return static_cast<uint32_t>(start_ticks_ + world_.steps() / steps_per_tick);
+  return static_cast<uint32_t>(start_ticks_ + world_.steps() / steps_per_tick_);
 }
 
 namespace {
@@ -25,10 +29,22 @@ int64_t steady_ns() {
 
 SimCycleCounter::SimCycleCounter(uint32_t start_cycles) : start_cycles_(start_cycles), start_ns_(steady_ns()) {}
 
+int64_t SimCycleCounter::host_ns() const { return host_timed_ ? steady_ns() - start_ns_ : paused_at_ns_; }
+
+void SimCycleCounter::set_host_timed(bool timed) {
+  if (timed == host_timed_) return;
+  if (timed) {
+    start_ns_ = steady_ns() - paused_at_ns_;  // the pause does not count
+  } else {
+    paused_at_ns_ = host_ns();
+  }
+  host_timed_ = timed;
+}
+
 uint32_t SimCycleCounter::cycles() const {
   // Modulo 2^32, as DWT->CYCCNT wraps.
   offset_ns_ += extra_ns_;
-  return static_cast<uint32_t>(start_cycles_ + static_cast<uint64_t>(steady_ns() - start_ns_) + offset_ns_);
+  return static_cast<uint32_t>(start_cycles_ + static_cast<uint64_t>(host_ns()) + offset_ns_);
 }
 
 hal::Status SimEncoders::read_counts(hal::Axis axis, int32_t& counts) {

@@ -234,7 +234,15 @@ void FirmwareHost::before_step() {
     ++watchdog_resets_;
     restart(hal::ResetCause::watchdog);
   }
-  if (!hung_) firmware_->tick();
+  if (hung_) return;
+  // The firmware times its tasks with the host clock on one tick in
+  // kHostTimedEveryTicks only: reading that clock six times a tick cost more
+  // than the tick's work. The other ticks measure the injected overrun work
+  // alone (and so judge an overrun fault as before); a prime period samples
+  // every phase of the 10 ms and 50 ms tasks.
+  const uint64_t tick = world_.steps() / steps_per_tick_;
+  board_.cycles().set_host_timed(tick % kHostTimedEveryTicks == 0);
+  firmware_->tick();
 }
 
 }  // namespace aa::sil

@@ -22,28 +22,38 @@ struct Frame {
 
 class SimClock final : public hal::TickClock {
  public:
-  SimClock(const sim::World& world, uint32_t start_ticks) : world_(world), start_ticks_(start_ticks) {}
+  SimClock(const sim::World& world, uint32_t start_ticks);
   uint32_t ticks() const override;
   uint32_t tick_hz() const override { return kFirmwareTickHz; }
 
  private:
   const sim::World& world_;
   uint32_t start_ticks_;  // a board may boot with any counter value (wrap tests start near 2^32)
+  uint64_t steps_per_tick_;  // the world's step is fixed
 };
 
 // The host's monotonic clock in nanoseconds: tick work measured in real time.
 // Fault injection (overrun): every read adds extra_us, as if the work between
 // two reads had taken that much longer.
+// The clock can be paused (set_host_timed(false)): it then stands still but
+// for the injected extra, and a read costs no clock_gettime (20-50 ns, as
+// much as a whole plant step). Resumed, it goes on from where it stood.
 class SimCycleCounter final : public hal::CycleCounter {
  public:
   explicit SimCycleCounter(uint32_t start_cycles);
   uint32_t cycles() const override;
   uint32_t cycles_per_us() const override { return 1000; }
   void set_extra_us_per_read(uint32_t extra_us) { extra_ns_ = uint64_t{extra_us} * 1000u; }
+  void set_host_timed(bool timed);
+  bool host_timed() const { return host_timed_; }
 
  private:
+  int64_t host_ns() const;  // host time counted so far (less the pauses)
+
   uint32_t start_cycles_;  // the value at construction (wrap tests start near 2^32)
-  int64_t start_ns_;
+  int64_t start_ns_;       // steady clock at construction, plus every pause
+  bool host_timed_ = true;
+  int64_t paused_at_ns_ = 0;       // host_ns() when paused
   uint64_t extra_ns_ = 0;          // added at every read: an overrun fault's slow task
   mutable uint64_t offset_ns_ = 0;
 };

@@ -28,6 +28,10 @@ aamsg::command_t to_command(const sim::CommandEntry& entry, int32_t seq);
 
 class FirmwareHost {
  public:
+  // The firmware's tick work is measured in host time on one tick in this
+  // many (the summary's host.firmware_tick_work_max_us is their worst).
+  static constexpr uint64_t kHostTimedEveryTicks = 61;
+
   // start_ticks, start_cycles: the board's counters at power-on (SimBoard).
   FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks = 0, uint32_t start_cycles = 0);
 
