@@ -140,6 +140,8 @@ void StepDetector::derive_thresholds() {
 void StepDetector::restart() {
   next_ = 0;
   count_ = 0;
+  pushed_ = 0;
+  q_h_[0] = q_kh_[0] = q_kkh_[0] = q_hh_[0] = 0;
   block_sum_ = 0;
   block_fill_ = 0;
   verdict_ = {};
@@ -157,16 +159,76 @@ void StepDetector::add(int32_t cdbm, bool still) {
 }
 
 void StepDetector::push(int32_t block_cdbm) {
+  if (pushed_ >= kRenumberBlocks) renumber();
   history_[next_] = block_cdbm;
   next_ = (next_ + 1) % kCapacity;
   if (count_ < kCapacity) ++count_;
+  append_prefix(block_cdbm);
 }
 
-StepDetector::Window StepDetector::window(std::size_t lo, std::size_t n) const {
-  const int64_t sy = p_y_[lo + n] - p_y_[lo];
-  const int64_t sjy = p_jy_[lo + n] - p_jy_[lo];
+void StepDetector::append_prefix(int32_t block_cdbm) {
+  const std::size_t at = pushed_ % kRing;
+  const std::size_t to = (pushed_ + 1) % kRing;
+  const int64_t h = block_cdbm;
+  const int64_t k = pushed_;
+  q_h_[to] = q_h_[at] + h;
+  q_kh_[to] = q_kh_[at] + k * h;
+  q_kkh_[to] = q_kkh_[at] + k * k * h;
+  q_hh_[to] = q_hh_[at] + h * h;
+  ++pushed_;
+}
+
+// Block numbers restart at the oldest block of the history, before K^2 h
+// could overflow.
+void StepDetector::renumber() {
+  const std::size_t oldest = (next_ + kCapacity - count_) % kCapacity;
+  pushed_ = 0;
+  q_h_[0] = q_kh_[0] = q_kkh_[0] = q_hh_[0] = 0;
+  for (std::size_t j = 0; j < count_; ++j) append_prefix(history_[(oldest + j) % kCapacity]);
+}
+
+// The prefix entry of relative block lo (0 .. count_), without a division:
+// first_ is the oldest block's entry (evaluate() sets it).
+std::size_t StepDetector::entry(std::size_t lo) const {
+  const std::size_t i = first_ + lo;
+  return i >= kRing ? i - kRing : i;
+}
+
+// With K = off + j (off: the oldest block's number) and y = h - base:
+//   sum y = S_h - n base, sum j y = (S_Kh - off S_h) - base sum j,
+//   sum j^2 y = (S_KKh - 2 off S_Kh + off^2 S_h) - base sum j^2,
+//   sum y^2 = S_hh - 2 base S_h + n base^2.
+// All integers: equal to the sums taken over y directly.
+StepDetector::Sums StepDetector::sums(std::size_t lo, std::size_t n) const {
+  const std::size_t a = entry(lo), b = entry(lo + n);
+  const int64_t off = static_cast<int64_t>(pushed_) - static_cast<int64_t>(count_);
+  const int64_t s_h = q_h_[b] - q_h_[a];
+  const int64_t s_kh = q_kh_[b] - q_kh_[a];
+  const int64_t s_kkh = q_kkh_[b] - q_kkh_[a];
   const int64_t nn = static_cast<int64_t>(n);
-  return {nn, sy, 2 * sjy - (2 * static_cast<int64_t>(lo) + nn - 1) * sy};
+  const int64_t l = static_cast<int64_t>(lo);
+  const auto squares_below = [](int64_t x) { return (x - 1) * x * (2 * x - 1) / 6; };  // sum j^2, j < x
+  const int64_t sum_j = nn * l + nn * (nn - 1) / 2;
+  const int64_t sum_jj = squares_below(l + nn) - squares_below(l);
+  return {s_h - nn * base_, (s_kh - off * s_h) - base_ * sum_j,
+          (s_kkh - 2 * off * s_kh + off * off * s_h) - base_ * sum_jj,
+          (q_hh_[b] - q_hh_[a]) - 2 * base_ * s_h + nn * base_ * base_};
+}
+
+int64_t StepDetector::sum_y(std::size_t lo, std::size_t n) const {
+  return q_h_[entry(lo + n)] - q_h_[entry(lo)] - static_cast<int64_t>(n) * base_;
+}
+
+// sum y and sum j y only, as sums() takes them.
+StepDetector::Window StepDetector::window(std::size_t lo, std::size_t n) const {
+  const std::size_t a = entry(lo), b = entry(lo + n);
+  const int64_t off = static_cast<int64_t>(pushed_) - static_cast<int64_t>(count_);
+  const int64_t s_h = q_h_[b] - q_h_[a];
+  const int64_t nn = static_cast<int64_t>(n);
+  const int64_t l = static_cast<int64_t>(lo);
+  const int64_t sy = s_h - nn * base_;
+  const int64_t sjy = (q_kh_[b] - q_kh_[a] - off * s_h) - base_ * (nn * l + nn * (nn - 1) / 2);
+  return {nn, sy, 2 * sjy - (2 * l + nn - 1) * sy};
 }
 
 // A level: the slope's significance, s^2 Sxx = 3 cxy2^2 / spread, within
@@ -191,9 +253,8 @@ bool StepDetector::stays(const Window& w, int64_t r_q8, std::size_t m) const {
 bool StepDetector::is_straight(std::size_t lo, std::size_t n) const {
   const int64_t nn = static_cast<int64_t>(n);
   const int64_t c = 2 * static_cast<int64_t>(lo) + nn - 1;
-  const int64_t sy = p_y_[lo + n] - p_y_[lo];
-  const int64_t sjy = p_jy_[lo + n] - p_jy_[lo];
-  const int64_t sjjy = p_jjy_[lo + n] - p_jjy_[lo];
+  const Sums w = sums(lo, n);
+  const int64_t sy = w.sy, sjy = w.sjy, sjjy = w.sjjy;
   const int64_t p2y12 = 3 * (4 * sjjy - 4 * c * sjy + c * c * sy) - (nn * nn - 1) * sy;  // |.| <= 1e12
   const int64_t p2y12_sq = (p2y12 / 16) * (p2y12 / 16);  // < 4e21 / 256: int64
   // (12 kCurveSigmas)^2 sigma_b^2 sum P2^2, over 256 (the /16 above).
@@ -221,17 +282,8 @@ void StepDetector::evaluate() {
   const std::size_t n_pre = pre_;
   const std::size_t gap = gap_;
   if (count < 2 * n_pre + gap + kMinPost) return;
-  const std::size_t oldest = (next_ + kCapacity - count) % kCapacity;
-  const int32_t base = history_[(next_ + kCapacity - 1) % kCapacity];
-  p_y_[0] = p_jy_[0] = p_jjy_[0] = p_yy_[0] = 0;
-  for (std::size_t j = 0; j < count; ++j) {
-    const int64_t y = int64_t{history_[(oldest + j) % kCapacity]} - base;  // |y| <= 10^4
-    const int64_t jj = static_cast<int64_t>(j);
-    p_y_[j + 1] = p_y_[j] + y;
-    p_jy_[j + 1] = p_jy_[j] + jj * y;
-    p_jjy_[j + 1] = p_jjy_[j] + jj * jj * y;
-    p_yy_[j + 1] = p_yy_[j] + y * y;
-  }
+  base_ = history_[(next_ + kCapacity - 1) % kCapacity];
+  first_ = (pushed_ - count_) % kRing;
   const int64_t n = static_cast<int64_t>(n_pre);
   const int64_t spread_b = spread12(n);
   // The fastest fade's fall per block, R / f_b, Q8 cdB: over the whole span
@@ -245,12 +297,17 @@ void StepDetector::evaluate() {
   for (std::size_t m = kMinPost; m <= last_m; ++m) {
     const int64_t mm = static_cast<int64_t>(m);
     const std::size_t lo_b = count - m - gap - n_pre;
+    const int64_t sigma_q8 = sigma_r_q8_[m];
+    // The drop test below first, bounded without a division (most splits
+    // fail it): r_q8 = trunc(A / N) - trunc(B / m) < A / N - B / m + 2, so
+    // where that bound is short of the threshold, r_q8 is too.
+    const int64_t need_q8 = std::max(kDetectSigmas * sigma_q8, d_min_q8);
+    if (sum_y(lo_b, n_pre) * 256 * mm - sum_y(count - m, m) * 256 * n + 2 * n * mm <= need_q8 * n * mm) continue;
     const Window after = window(count - m, m);
     const Window before = window(lo_b, n_pre);
     const Window trend = window(lo_b - n_pre, 2 * n_pre);
     if (!is_level(before) || !is_level(trend)) continue;
     const int64_t r_q8 = before.sy * 256 / n - after.sy * 256 / mm;
-    const int64_t sigma_q8 = sigma_r_q8_[m];
     // Below the trend's line at the centre of "after": its level plus s h,
     // s h = 3 cxy2 (2N + m + 2g) / spread(2N).
     const int64_t r_trend_q8 = trend.sy * 256 / trend.n +
@@ -260,7 +317,7 @@ void StepDetector::evaluate() {
       continue;
     }
     // "before" fits its line: SSR = Syy - Sy^2 / N - 3 cxy2^2 / spread <= kFitSigmas^2 sigma_b^2 (N - 2).
-    const int64_t syy = p_yy_[lo_b + n_pre] - p_yy_[lo_b];
+    const int64_t syy = sums(lo_b, n_pre).syy;
     const int64_t ssr = syy - before.sy * before.sy / n - 3 * before.cxy2 * before.cxy2 / spread_b;
     if (ssr * 4 * 16 > kFitSigmasX2 * kFitSigmasX2 * sigma_b2_q4_ * (n - 2)) continue;
     // "before" and "trend" are straight: their Legendre P2 coefficients.
@@ -294,11 +351,11 @@ void StepDetector::evaluate() {
   // holds the fall inside "after" passes too).
   const std::size_t lo = count - best_m - gap - n_pre;
   const int64_t span = static_cast<int64_t>(count - lo);
-  const int64_t total = p_y_[count] - p_y_[lo];
+  const int64_t total = sum_y(lo, count - lo);
   std::size_t fall = count - best_m;
   int64_t peak = 0;
   for (std::size_t p = lo + 1; p < count; ++p) {
-    const int64_t c = (p_y_[p] - p_y_[lo]) * span - static_cast<int64_t>(p - lo) * total;  // span x C_p
+    const int64_t c = sum_y(lo, p - lo) * span - static_cast<int64_t>(p - lo) * total;  // span x C_p
     if (c > peak) {
       peak = c;
       fall = p;

@@ -16,6 +16,7 @@
 #include <numbers>
 #include <optional>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -208,6 +209,41 @@ TEST(StepDetector, AMoveRestartsTheHistory) {
     d.add(-5000 + (i % 2) * 30, true);
     EXPECT_FALSE(d.verdict().step);
   }
+}
+
+// The verdict depends on the history alone, not on how many blocks came
+// before it: a detector 65 436 blocks in (its prefix sums renumbered at 2^16
+// blocks, during the comparison) and a new one given only the last kCapacity
+// of them agree on every verdict after, through level drops of 1.5 dB every 7 s.
+TEST(StepDetector, AVerdictDependsOnTheHistoryNotOnTheBlocksBeforeIt) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 30.0);
+  // A drop 30 blocks before the renumbering: it is called on sums from both sides of it.
+  constexpr int kPhase = 1400 - (static_cast<int>(StepDetector::kRenumberBlocks) - 30) % 700;
+  const auto reading = [&](int i) {
+    const int level_cdbm = ((i + kPhase) / 700) % 2 == 0 ? -4000 : -4150;
+    return level_cdbm + static_cast<int32_t>(std::lround(noise(rng)));
+  };
+  constexpr int kLongRun = static_cast<int>(StepDetector::kRenumberBlocks) - 100;
+  std::vector<int32_t> readings;
+  for (int i = 0; i < kLongRun + 3000; ++i) readings.push_back(reading(i));
+  StepDetector old_one, new_one;
+  ASSERT_TRUE(old_one.configure({}));
+  ASSERT_TRUE(new_one.configure({}));
+  for (int i = 0; i < kLongRun; ++i) old_one.add(readings[static_cast<std::size_t>(i)], true);
+  for (int i = kLongRun - static_cast<int>(StepDetector::kCapacity); i < kLongRun; ++i) {
+    new_one.add(readings[static_cast<std::size_t>(i)], true);
+  }
+  int steps = 0;
+  for (std::size_t i = kLongRun; i < readings.size(); ++i) {
+    old_one.add(readings[i], true);
+    new_one.add(readings[i], true);
+    ASSERT_EQ(old_one.verdict().step, new_one.verdict().step) << i;
+    ASSERT_EQ(old_one.verdict().drop_cdb, new_one.verdict().drop_cdb) << i;
+    ASSERT_EQ(old_one.verdict().ago_ms, new_one.verdict().ago_ms) << i;
+    steps += old_one.verdict().step ? 1 : 0;
+  }
+  EXPECT_GT(steps, 0);  // the drops were called: the verdicts compared were not all "no step"
 }
 
 }  // namespace

@@ -72,10 +72,17 @@
 // 0.3 dB rms, and at 30 Hz and 0.15 dB rms.
 //
 // Formats and overflow: readings are clamped to [kMinCdbm, kMaxCdbm] (the ADC
-// range) and held relative to the newest reading, |y| <= 10^4 cdB. Prefix sums
-// over at most kCapacity = 300 blocks: sum y <= 3e6, sum j y <= 9e8, sum j^2 y
-// <= 2.7e11, sum y^2 <= 3e10: all well inside int64. Drops and rms in Q8 cdB
-// (1/256 cdB) in int64. Block sums of up to 10 readings in int32.
+// range) and judged relative to the newest reading, |y| <= 10^4 cdB. Window
+// sums over at most kCapacity = 300 blocks: sum y <= 3e6, sum j y <= 9e8,
+// sum j^2 y <= 2.7e11, sum y^2 <= 3e10: all well inside int64. Drops and rms
+// in Q8 cdB (1/256 cdB) in int64. Block sums of up to 10 readings in int32.
+// The window sums come from running prefix sums of the blocks themselves
+// (h, cdBm, |h| <= 11000) over the block number K since the last renumbering,
+// kept up with each block (O(1)) instead of rebuilt at each one (O(300)):
+// sum h <= 2^16 x 11000 = 7.2e8, sum K h <= 4.8e13, sum K^2 h <= 1.1e18 (K <
+// kRenumberBlocks = 2^16), sum h^2 <= 8e12: inside int64 (9.2e18). A window's
+// sums relative to the newest reading follow exactly (integers) from the
+// differences of those; the products in that step stay below 3e16.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -91,6 +98,7 @@ class StepDetector {
   static constexpr std::size_t kMaxPre = 100;   // kPreMs at kMaxBlockHz
   static constexpr std::size_t kMaxGap = 20;    // 2 tau of a 0.1 s AGC at kMaxBlockHz
   static constexpr std::size_t kCapacity = 2 * kMaxPre + kMaxGap + kMaxPost;
+  static constexpr uint32_t kRenumberBlocks = 1u << 16;  // the prefix sums restart from the oldest block
   static constexpr uint32_t kPreMs = 1000;
   static constexpr uint32_t kBudgetMs = 500;    // the goal: a slip called within 0.5 s
   static constexpr int64_t kDetectSigmas = 5;
@@ -147,16 +155,26 @@ class StepDetector {
   uint32_t block_ms() const { return (1000u * block_ + config_.update_hz / 2) / config_.update_hz; }
 
  private:
-  // Sums over blocks [lo, lo + n) of the history, y relative to the newest.
+  // Sums over blocks [lo, lo + n) of the history (j = 0 the oldest), y
+  // relative to the newest block.
+  struct Sums {
+    int64_t sy, sjy, sjjy, syy;  // sum y, sum j y, sum j^2 y, sum y^2
+  };
   struct Window {
     int64_t n, sy, cxy2;  // count, sum y, 2 sum (j - mean j) y
   };
+  static constexpr std::size_t kRing = kCapacity + 1;  // prefix entries
+  std::size_t entry(std::size_t lo) const;
+  Sums sums(std::size_t lo, std::size_t n) const;
+  int64_t sum_y(std::size_t lo, std::size_t n) const;
   Window window(std::size_t lo, std::size_t n) const;
   bool is_level(const Window& w) const;
   bool is_straight(std::size_t lo, std::size_t n) const;
   bool stays(const Window& w, int64_t r_q8, std::size_t m) const;
   bool flat_after(std::size_t count, std::size_t m, int64_t r_q8) const;
   void push(int32_t block_cdbm);
+  void append_prefix(int32_t block_cdbm);
+  void renumber();
   void evaluate();
   void derive_thresholds();
 
@@ -184,10 +202,15 @@ class StepDetector {
   std::array<int64_t, kMaxPost + 1> third_tail_q16_;
 
   std::array<int32_t, kCapacity> history_{};  // blocks, cdBm, ring
-  // Prefix sums of the history (oldest first), y relative to the newest:
-  // sum y, sum j y, sum j^2 y, sum y^2 over blocks [0, j); evaluate() fills
-  // them before each use.
-  std::array<int64_t, kCapacity + 1> p_y_, p_jy_, p_jjy_, p_yy_;
+  // Prefix sums over the blocks K < pushed_ since the last renumbering: sum h,
+  // sum K h, sum K^2 h, sum h^2, at [K % (kCapacity + 1)]; those of the
+  // blocks in the history (K >= pushed_ - count_) are kept.
+  std::array<int64_t, kRing> q_h_{}, q_kh_{}, q_kkh_{}, q_hh_{};
+  uint32_t pushed_ = 0;
+  // Set by evaluate() for the sums it takes: the newest block, cdBm (y = h -
+  // base_), and the oldest block's prefix entry.
+  int64_t base_ = 0;
+  std::size_t first_ = 0;
   std::size_t next_ = 0;
   std::size_t count_ = 0;
   int32_t block_sum_ = 0;
