@@ -94,8 +94,8 @@ constexpr uint64_t magnitude(int64_t v) {
 // shift (long division on 64-bit magnitudes, no wider type needed), so this
 // is the one place where coefficients are computed from integer ratios.
 // den == 0: INT64_MAX for num > 0, INT64_MIN for num < 0, 0 for num == 0.
-// Costs one 64-bit division plus one iteration per shift bit: meant for
-// set-up code, or for shift == 0 at run time.
+// Costs one 64-bit division where |num| 2^shift < 2^63 (counts_to_deg every
+// tick), else one more iteration per shift bit (set-up code).
 constexpr int64_t sat_div_shifted(int64_t num, int64_t den, int shift) {
   if (num == 0) return 0;
   if (den == 0) return num > 0 ? kInt64Max : kInt64Min;
@@ -103,15 +103,25 @@ constexpr int64_t sat_div_shifted(int64_t num, int64_t den, int shift) {
   const int64_t saturated = negative ? kInt64Min : kInt64Max;
   const uint64_t limit = detail::magnitude(saturated);  // 2^63 or 2^63 - 1
   const uint64_t d = detail::magnitude(den);
-  uint64_t q = detail::magnitude(num) / d;
-  uint64_t r = detail::magnitude(num) % d;
-  for (int i = 0; i < shift; ++i) {
-    if (q > limit / 2) return saturated;
-    q *= 2;
-    r *= 2;  // r < d <= 2^63, no wrap
-    if (r >= d) {
-      r -= d;
-      ++q;
+  const uint64_t n = detail::magnitude(num);
+  uint64_t q = 0;
+  uint64_t r = 0;
+  if (shift >= 0 && shift < 63 && n < (uint64_t{1} << (63 - shift))) {
+    // n 2^shift < 2^63: one division gives the quotient and remainder the
+    // loop below builds bit by bit (and no step of it could saturate).
+    q = (n << shift) / d;
+    r = (n << shift) % d;
+  } else {
+    q = n / d;
+    r = n % d;
+    for (int i = 0; i < shift; ++i) {
+      if (q > limit / 2) return saturated;
+      q *= 2;
+      r *= 2;  // r < d <= 2^63, no wrap
+      if (r >= d) {
+        r -= d;
+        ++q;
+      }
     }
   }
   if (r >= d - r) ++q;  // remainder >= d/2: round the magnitude up
