@@ -220,4 +220,37 @@ TEST(World, WindSwaysTheBaseAroundZeroAndStops) {
 }
 
 }  // namespace
+// The link's evaluation is kept while its inputs stand still (at rest, a
+// steady base): it still follows every change. Through a move, a rest, wind
+// sway, a rain ramp and a far-end drift, every step's truth matches the
+// pattern and link evaluated afresh from that step's pointing.
+TEST(World, TheKeptLinkEvaluationFollowsEveryChange) {
+  ScenarioConfig config = quiet_scenario(R"(
+event = [{ kind = "wind", t_s = 3.0, amplitude_deg = 0.3, frequency_hz = 0.5, direction_deg = 30.0, duration_s = 2.0 },
+         { kind = "rain", t_s = 4.0, rate_mm_h = 40.0, duration_s = 3.0, ramp_s = 1.0 },
+         { kind = "far_slip", t_s = 6.0, az_deg = 0.3 }]
+)");
+  config.drives = {{0.5, DriveAxis::az, 7.2, 0}, {1.5, DriveAxis::az, 0.0, 0}};
+  World world(config);
+  OpenLoopDrive drive(config.drives);
+  const plant::AntennaPattern far(config.link.remote_antenna, config.link.frequency_ghz * 1e9);
+  int moving_steps = 0;
+  double last_q1_deg = world.truth().q_deg[0];
+  while (world.time_s() < 8.0) {
+    drive.apply(world);
+    world.step();
+    const PlantTruth& t = world.truth();
+    if (t.q_deg[0] != last_q1_deg) ++moving_steps;
+    last_q1_deg = t.q_deg[0];
+    const double gain_dbi = world.antenna().gain_dbi(t.pointing_error_deg * kDegToRad);
+    const double far_loss_db = far.gain_dbi(0.0) - far.gain_dbi(t.far_pointing_error_deg * kDegToRad);
+    ASSERT_NEAR(t.rx_gain_dbi, gain_dbi, 1e-9) << t.t_s;
+    ASSERT_NEAR(t.rx_gain_dbi, world.rx_gain_at_joints_dbi(t.q_deg[0], t.q_deg[1]), 1e-9) << t.t_s;
+    ASSERT_NEAR(t.far_loss_db, far_loss_db, 1e-9) << t.t_s;
+    ASSERT_DOUBLE_EQ(t.rain_loss_db, world.link().rain_loss_db(t.rain_rate_mm_h)) << t.t_s;
+    ASSERT_DOUBLE_EQ(t.rsl_true_dbm, world.link().rsl_dbm(t.rx_gain_dbi, t.rain_rate_mm_h, t.far_loss_db)) << t.t_s;
+  }
+  EXPECT_GT(moving_steps, 1000);  // the joint moved (and coasted) for a good part of the run
+}
+
 }  // namespace aa::sim

@@ -15,6 +15,10 @@ QuadratureEncoderModel::QuadratureEncoderModel(const EncoderParams& params) : pa
 
 int32_t QuadratureEncoderModel::counts(double motor_angle_rad) const {
   if (!std::isfinite(motor_angle_rad)) throw std::domain_error("QuadratureEncoderModel: angle not finite");
+  return last_counts_({motor_angle_rad}, [&] { return counts_uncached(motor_angle_rad); });
+}
+
+int32_t QuadratureEncoderModel::counts_uncached(double motor_angle_rad) const {
   const double whole = std::floor(motor_angle_rad / (2.0 * std::numbers::pi) * params_.counts_per_rev);
   // Reduce to [0, 2^32) in double (exact for integer values), then let the
   // unsigned -> signed conversion (modular since C++20) give the register value.

@@ -49,7 +49,11 @@ double LinkBudget::rain_loss_db(double rain_rate_mm_h) const {
 }
 
 double LinkBudget::rsl_dbm(double rx_gain_dbi, double rain_rate_mm_h, double far_loss_db) const {
-  return rsl_without_rx_gain_dbm_ + rx_gain_dbi - rain_loss_db(rain_rate_mm_h) - far_loss_db;
+  return rsl_dbm_after_rain(rx_gain_dbi, rain_loss_db(rain_rate_mm_h), far_loss_db);
+}
+
+double LinkBudget::rsl_dbm_after_rain(double rx_gain_dbi, double rain_loss_db, double far_loss_db) const {
+  return rsl_without_rx_gain_dbm_ + rx_gain_dbi - rain_loss_db - far_loss_db;
 }
 
 }  // namespace aa::plant

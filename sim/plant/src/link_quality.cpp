@@ -202,7 +202,7 @@ void LinkQualityMonitor::accumulate(double dt_s, double rsl_dbm) {
     below_run_s_ += dt_s;
     if (below_run_s_ + kTimeTolerance >= monitor_.defect_persistence_s) defect_in_second_ = true;
   } else {
-    p_time_sum_ += dt_s * model_.block_error_probability(rsl_dbm);
+    p_time_sum_ += dt_s * block_error_({rsl_dbm}, [&] { return model_.block_error_probability(rsl_dbm); });
     below_run_s_ = 0.0;
   }
 }

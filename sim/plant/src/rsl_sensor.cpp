@@ -34,7 +34,7 @@ void RslSensorModel::step(double dt_s, double rsl_true_dbm) {
     return;
   }
   // Exact discretisation of the first-order lag for an input held over dt.
-  const double decay = params_.agc_tau_s > 0.0 ? std::exp(-dt_s / params_.agc_tau_s) : 0.0;
+  const double decay = decay_({dt_s}, [&] { return params_.agc_tau_s > 0.0 ? std::exp(-dt_s / params_.agc_tau_s) : 0.0; });
   detector_dbm_ = rsl_true_dbm + (detector_dbm_ - rsl_true_dbm) * decay;
   since_reading_s_ += dt_s;
   if (since_reading_s_ + kPeriodTolerance * period_s_ < period_s_) return;

@@ -213,26 +213,36 @@ void World::update_truth() {
 
   disturbances_.advance_to(t.t_s);
   t.base = disturbances_.base_rotation();
-  const double error_rad = pointing_error_rad(axis_h_.load_angle_rad(), axis_v_.load_angle_rad());
+  const double q1_rad = axis_h_.load_angle_rad();
+  const double q2_rad = axis_v_.load_angle_rad();
+  const double error_rad = pointing_error_({q1_rad, q2_rad, t.base.az_deg, t.base.el_deg},
+                                           [&] { return pointing_error_rad(q1_rad, q2_rad); });
   t.pointing_error_deg = error_rad * kRadToDeg;
-  t.rx_gain_dbi = antenna_.gain_dbi(error_rad);
-  // The far dish turns on its own mount: the line of sight stays put, so its
-  // turn is its pointing error (same kinematics as our base, about its axes).
+  t.rx_gain_dbi = rx_gain_({error_rad}, [&] { return antenna_.gain_dbi(error_rad); });
   const BaseRotation far_slip = disturbances_.far_rotation();
   t.far_rotation = {config_.link.far_pointing_az_deg + far_slip.az_deg, config_.link.far_pointing_el_deg + far_slip.el_deg};
-  const double far_error_rad = plant::angle_between_rad(
-      plant::base_rotation(t.far_rotation.az_deg * kDegToRad, t.far_rotation.el_deg * kDegToRad) * kFarEndDirection,
-      kFarEndDirection);
-  t.far_pointing_error_deg = far_error_rad * kRadToDeg;
-  t.far_loss_db = far_antenna_.gain_dbi(0.0) - far_antenna_.gain_dbi(far_error_rad);
+  const FarEnd far = far_end_({t.far_rotation.az_deg, t.far_rotation.el_deg}, [&] { return far_end(t.far_rotation); });
+  t.far_pointing_error_deg = far.error_rad * kRadToDeg;
+  t.far_loss_db = far.loss_db;
   t.rain_rate_mm_h = disturbances_.rain_rate_mm_h();
-  t.rain_loss_db = link_.rain_loss_db(t.rain_rate_mm_h);
-  t.rsl_true_dbm = link_.rsl_dbm(t.rx_gain_dbi, t.rain_rate_mm_h, t.far_loss_db);
+  t.rain_loss_db = rain_loss_({t.rain_rate_mm_h}, [&] { return link_.rain_loss_db(t.rain_rate_mm_h); });
+  t.rsl_true_dbm = link_.rsl_dbm_after_rain(t.rx_gain_dbi, t.rain_loss_db, t.far_loss_db);
+}
+
+// The far dish turns on its own mount: the line of sight stays put, so its
+// turn is its pointing error (same kinematics as our base, about its axes).
+World::FarEnd World::far_end(const BaseRotation& far_rotation) const {
+  const double error_rad = plant::angle_between_rad(
+      plant::base_rotation(far_rotation.az_deg * kDegToRad, far_rotation.el_deg * kDegToRad) * kFarEndDirection,
+      kFarEndDirection);
+  return {error_rad, far_antenna_.gain_dbi(0.0) - far_antenna_.gain_dbi(error_rad)};
 }
 
 double World::pointing_error_rad(double q1_rad, double q2_rad) const {
-  const Eigen::Vector3d boresight = plant::base_rotation(truth_.base.az_deg * kDegToRad, truth_.base.el_deg * kDegToRad) *
-                                    plant::boresight_base(q1_rad, q2_rad);
+  const BaseRotation& base = truth_.base;
+  const Eigen::Matrix3d& rotation = base_matrix_(
+      {base.az_deg, base.el_deg}, [&] { return plant::base_rotation(base.az_deg * kDegToRad, base.el_deg * kDegToRad); });
+  const Eigen::Vector3d boresight = rotation * plant::boresight_base(q1_rad, q2_rad);
   return plant::angle_between_rad(boresight, kFarEndDirection);
 }
 

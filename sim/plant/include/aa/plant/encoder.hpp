@@ -2,6 +2,8 @@
 // Quadrature encoder on a motor shaft, decoded x4 by a timer peripheral.
 #include <cstdint>
 
+#include "aa/plant/last_call.hpp"
+
 namespace aa::plant {
 
 // A 16384-line encoder (or a 16-bit magnetic one with an ABI output) decoded
@@ -35,7 +37,10 @@ class QuadratureEncoderModel {
   const EncoderParams& params() const { return params_; }
 
  private:
+  int32_t counts_uncached(double motor_angle_rad) const;
+
   EncoderParams params_;
+  mutable LastCall<1, int32_t> last_counts_;  // the firmware reads a shaft at rest over and over
 };
 
 }  // namespace aa::plant

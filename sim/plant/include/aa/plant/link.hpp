@@ -74,6 +74,8 @@ class LinkBudget {
   // gain minus its gain towards us; 0 with the far end on boresight). Rain and
   // both ends' mispointing simply add (in dB).
   double rsl_dbm(double rx_gain_dbi, double rain_rate_mm_h, double far_loss_db = 0.0) const;
+  // The same, for a rain loss already taken from rain_loss_db() [dB].
+  double rsl_dbm_after_rain(double rx_gain_dbi, double rain_loss_db, double far_loss_db) const;
   // [dB] RSL above the receiver threshold (negative: link down).
   double margin_db(double rsl_dbm) const { return rsl_dbm - params_.rx_threshold_dbm; }
   const LinkParams& params() const { return params_; }

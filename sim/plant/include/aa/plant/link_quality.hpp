@@ -27,6 +27,8 @@
 #include <random>
 #include <vector>
 
+#include "aa/plant/last_call.hpp"
+
 namespace aa::plant {
 
 // The radio and its payload. The defaults are a QPSK 28 MHz link carrying
@@ -260,6 +262,7 @@ class LinkQualityMonitor {
   double in_second_s_ = 0.0;   // [s] time accumulated in the current second
   double rsl_time_sum_ = 0.0;  // [dBm s]
   double p_time_sum_ = 0.0;    // [s] integral of the block error probability
+  LastCall<1, double> block_error_;  // RSL -> block error probability (pow, erfc, log1p; at rest it repeats)
   double below_run_s_ = 0.0;   // [s] current run below the defect level
   bool defect_in_second_ = false;
 };

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "aa/hal/rsl_adc.hpp"
+#include "aa/plant/last_call.hpp"
 
 namespace aa::plant {
 
@@ -80,6 +81,7 @@ class RslSensorModel {
   std::mt19937_64 rng_;
   std::normal_distribution<double> unit_noise_{0.0, 1.0};
   bool started_ = false;
+  LastCall<1, double> decay_;     // dt -> the AGC's decay over it (the step is fixed)
   double detector_dbm_ = 0.0;     // AGC/detector output: the lagged true RSL
   double since_reading_s_ = 0.0;  // time since the latest reading
   double measured_dbm_;

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "aa/hal/limit_switches.hpp"
 #include "aa/hal/motor_driver.hpp"
 #include "aa/hal/relay.hpp"
@@ -13,6 +15,7 @@
 #include "aa/hal/status.hpp"
 #include "aa/plant/antenna.hpp"
 #include "aa/plant/encoder.hpp"
+#include "aa/plant/last_call.hpp"
 #include "aa/plant/link.hpp"
 #include "aa/plant/motor.hpp"
 #include "aa/plant/relay.hpp"
@@ -103,6 +106,13 @@ class World {
   double bridge_volts() const;
   // [rad] Off-axis angle of the far end for these joint angles, base rotation of truth_.
   double pointing_error_rad(double q1_rad, double q2_rad) const;
+  // What the far dish's turn does to the link: its off-axis angle towards us
+  // and its loss (its peak gain less its gain towards us).
+  struct FarEnd {
+    double error_rad;
+    double loss_db;
+  };
+  FarEnd far_end(const BaseRotation& far_rotation) const;
   void update_truth();
   void apply_brake();
   void inject_faults();
@@ -142,6 +152,13 @@ class World {
   hal::DriveMode drive_mode_ = hal::DriveMode::coast;
   uint16_t duty_q15_ = 0;
   PlantTruth truth_;
+  // The link's trigonometry and logarithms evaluated every step, kept while
+  // their inputs stand still (at rest, a steady base, steady rain): exact.
+  mutable plant::LastCall<2, Eigen::Matrix3d> base_matrix_;  // (base az, el) -> rotation
+  plant::LastCall<4, double> pointing_error_;                 // (q1, q2, base az, el) -> rad
+  plant::LastCall<1, double> rx_gain_;                        // pointing error -> dBi
+  plant::LastCall<2, FarEnd> far_end_;                        // far rotation -> its error, loss
+  plant::LastCall<1, double> rain_loss_;                      // rain rate -> dB
 };
 
 }  // namespace aa::sim
