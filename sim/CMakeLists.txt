@@ -32,6 +32,8 @@ aa_strict_warnings(aa-sim)
 file(GLOB aa_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 add_executable(aa-bench ${aa_bench_sources})
 target_link_libraries(aa-bench PRIVATE aa_cli aa_sil aa_world CLI11::CLI11 nlohmann_json::nlohmann_json)
+# --compare-python runs tools/servo_loop_python.py with the project's .venv.
+target_compile_definitions(aa-bench PRIVATE AA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 aa_strict_warnings(aa-bench)
 
 # Software in the loop: the firmware on the simulator's board.

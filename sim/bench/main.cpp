@@ -1,5 +1,5 @@
 // aa-bench: benchmarks that print figures (never pass/fail on time).
-//   aa-bench sim [--seconds S] [--repeats N] [--json FILE]
+//   aa-bench sim [--seconds S] [--repeats N] [--json FILE] [--compare-python [--python-seconds S] [--python EXE]]
 //   aa-bench servo [--json FILE] [--cap S]
 //   aa-bench soak [--hours H] [--seed N] [--json FILE]
 //   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME]
@@ -7,12 +7,15 @@
 //   aa-bench envelope [--runs N] [--seed N] [--class NAME] [--jobs N] [--json FILE]
 // Every option is checked as aa-sim's are (aa/cli/checks.hpp): finite numbers
 // in a range, seeds in 0 .. 9e15, one-line errors with exit code 2.
+#include <algorithm>
+
 #include <CLI/CLI.hpp>
 
 #include "aa/cli/checks.hpp"
 #include "bench_align.hpp"
 #include "bench_envelope.hpp"
 #include "bench_faults.hpp"
+#include "bench_python.hpp"
 #include "bench_servo.hpp"
 #include "bench_sim.hpp"
 #include "bench_soak.hpp"
@@ -26,6 +29,13 @@ int main(int argc, char** argv) {
       ->check(aa::cli::finite_range(0.01, 7 * 86400.0));
   sim->add_option("--repeats", sim_options.repeats, "repeats (the median is reported)")->check(CLI::Range(1, 100));
   sim->add_option("--json", sim_options.json_path, "also write the figures as JSON");
+  bool compare_python = false;
+  aa::bench::PythonCompareOptions python_options;
+  sim->add_flag("--compare-python", compare_python,
+                "also time the paper's closed servo loop here and in python-control, side by side");
+  sim->add_option("--python-seconds", python_options.simulated_s, "simulated seconds of that loop")
+      ->check(aa::cli::finite_range(1.0, 3600.0));
+  sim->add_option("--python", python_options.python, "the Python with python-control (default: the project's .venv)");
   aa::bench::ServoBenchOptions servo_options;
   auto* servo = app.add_subcommand("servo", "rest-to-rest moves: firmware vs textbook PID vs the paper's controllers");
   servo->add_option("--json", servo_options.json_path, "also write the results as JSON");
@@ -67,7 +77,12 @@ int main(int argc, char** argv) {
   if (soak->parsed()) return aa::bench::run_soak_bench(soak_options);
   if (faults->parsed()) return aa::bench::run_fault_bench(fault_options);
   if (align->parsed()) return aa::bench::run_align_bench(align_options);
-  if (sim->parsed()) return aa::bench::run_sim_bench(sim_options);
+  if (sim->parsed()) {
+    const int code = aa::bench::run_sim_bench(sim_options);
+    if (code != 0 || !compare_python) return code;
+    python_options.repeats = std::min(sim_options.repeats, 3);
+    return aa::bench::run_python_compare(python_options);
+  }
   if (servo->parsed()) return aa::bench::run_servo_bench(servo_options);
   return 2;
 }
