@@ -67,6 +67,7 @@ hal::Status AxisServo::configure(const ServoConfig& config) {
   guard_curve_.configure(guard_curve_config(config));
   count_deg_ = counts_to_deg(1, config.encoder) - counts_to_deg(0, config.encoder);
   config_ = config;
+  deg_stale_ = true;
   trajectory_ = trajectory;
   pid_ = pid;
   kd_v_per_dps_ = config.pid.gain * Q16_16::from_ratio(config.pid.derivative_time_us, 1000000);
@@ -80,6 +81,7 @@ hal::Status AxisServo::configure(const ServoConfig& config) {
 }
 
 void AxisServo::sense(int32_t encoder_counts) {
+  const int32_t counts_before = position_counts_;
   if (has_counts_) {
     // The counter wraps modulo 2^32 like the hardware's: difference in unsigned.
     const auto delta = static_cast<int32_t>(static_cast<uint32_t>(encoder_counts) - static_cast<uint32_t>(last_counts_));
@@ -88,7 +90,12 @@ void AxisServo::sense(int32_t encoder_counts) {
     position_counts_ = encoder_counts;  // the counter's zero is the joint's zero (set when homed)
   }
   last_counts_ = encoder_counts;
-  encoder_deg_ = counts_to_deg(position_counts_, config_.encoder);
+  // A shaft at rest reads the same counts tick after tick: the conversion (a
+  // 64-bit division) only when they, or the encoder's scale, changed.
+  if (deg_stale_ || !has_counts_ || position_counts_ != counts_before) {
+    encoder_deg_ = counts_to_deg(position_counts_, config_.encoder);
+    deg_stale_ = false;
+  }
   if (!has_counts_) {
     angle_w_ = to_wide(encoder_deg_);  // first reading: start the observer on it, at rest
     rate_w_ = 0;

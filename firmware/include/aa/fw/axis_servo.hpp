@@ -142,6 +142,7 @@ class AxisServo {
   int32_t last_counts_ = 0;
   int32_t position_counts_ = 0;   // counts from the joint zero: first reading, then wrap-safe differences
   Q16_16 encoder_deg_{};
+  bool deg_stale_ = true;         // encoder_deg_ is not of position_counts_ at the configured scale
   int64_t angle_w_ = 0;           // observer state, Q31.32 deg
   int64_t rate_w_ = 0;            // observer state, Q31.32 deg/s
   Q1_31 observer_l1_{};           // 2 wo h
