@@ -241,10 +241,17 @@ int run_soak_bench(const SoakBenchOptions& o) {
 
   memory.push_back(sample_memory(0.0));
   while (world.time_s() < config.sim.duration_s) {
-    const hal::RelayContact contact_before = world.truth().relay_contact;
+    const bool coil_before = world.truth().relay_coil;
     host.before_step();
     world.step();
     host.telemetry().clear();
+    // Before this step's operator look: the hours fall on looks, and a
+    // CLEAR_FAULT waiting in the command queue for the next command cycle is
+    // no leak.
+    if (world.time_s() >= next_sample_s) {
+      memory.push_back(sample_memory(next_sample_s / 3600.0));
+      next_sample_s += sample_every_s;
+    }
     (void)quality.step(world.step_s(), world.truth().rsl_true_dbm);
     // The service, not the bookkeeping: time mispointed, and time the link
     // was down that a mount on its peak would have kept up.
@@ -272,7 +279,7 @@ int run_soak_bench(const SoakBenchOptions& o) {
     }
     if ((off && !was_off) || host.restarts() != restarts_seen) {
       // The processor stopped (supply lost, or reset by the watchdog): the coil falls back.
-      if (contact_before == hal::RelayContact::vertical) ++coil_drops;
+      if (coil_before) ++coil_drops;
       if (previous != fw::AlignMode::monitor && !episodes.empty() && episodes.back().end_s < 0) {
         close_episode(previous, true);
       }
@@ -317,10 +324,6 @@ int run_soak_bench(const SoakBenchOptions& o) {
         previous = mode;
       }
     }
-    if (world.time_s() >= next_sample_s) {
-      memory.push_back(sample_memory(next_sample_s / 3600.0));
-      next_sample_s += sample_every_s;
-    }
   }
   end_life();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -355,22 +358,24 @@ int run_soak_bench(const SoakBenchOptions& o) {
   const long heap_growth = static_cast<long>(memory.back().heap_in_use_bytes) - static_cast<long>(half.heap_in_use_bytes);
   const long rss_growth = static_cast<long>(memory.back().rss_bytes) - static_cast<long>(half.rss_bytes);
   // The day ends aligned unless a cause remains: a fault still active, the
-  // power off, or a slip too recent for a search to have ended.
+  // power off, a slip too recent for a search to have ended, or wind still
+  // swaying the mount (its loss at the last instant is the sway's).
   double last_slip_s = -1e300;
+  bool windy_at_end = false;
   for (const sim::Event& e : config.events) {
     if (e.kind == sim::EventKind::slip) last_slip_s = std::max(last_slip_s, e.t_s);
+    if (e.kind == sim::EventKind::wind && e.t_s + e.duration_s > config.sim.duration_s) windy_at_end = true;
   }
   const double end_loss_db = sil::pointing_loss_db(world);
   const bool cause_remains = !host.powered() || host.firmware().faults().active() != 0 ||
-                             config.sim.duration_s - last_slip_s < budget_s;
+                             config.sim.duration_s - last_slip_s < budget_s || windy_at_end;
   const double outlast_s = ledger.worst_fault_outlast_s(world.time_s());
   const std::vector<Check> checks = {
       {"no heap growth over the second half of the run", heap_growth <= 0},
       {"every alignment ended in a defined outcome (none open but one begun within a search budget of the end)", open_ok},
       {"no episode longer than the search budget", longest_s <= budget_s},
-      {"plant relay transfers + requests a weld held - transfers after a weld = firmware switches + coil drops at power loss",
-       static_cast<uint64_t>(truth.relay_transfers + truth.relay_transfers_refused_by_weld - truth.relay_transfers_after_weld) ==
-           firmware_switches + coil_drops},
+      {"plant coil changes = firmware switches + coil drops at power loss or reset",
+       static_cast<uint64_t>(truth.relay_coil_changes) == firmware_switches + coil_drops},
       {"the supervisor's alignment count = alignments observed", alignments_counted == episodes.size()},
       {"zero hot switches", truth.hot_switches == 0},
       {"zero hard-stop contacts", truth.hard_stop_contacts == 0},
@@ -391,9 +396,10 @@ int run_soak_bench(const SoakBenchOptions& o) {
   std::printf("; open at end %d; longest %.1f s\n", open_at_end, longest_s);
   std::printf("faults: %d restarts (%d by the watchdog), %d CLEAR_FAULT sent by the operator's 10-min look\n",
               host.restarts(), host.watchdog_resets(), clear_faults_sent);
-  std::printf("relay: %d plant transfers (%d requests held by a weld, %d transfers after one), %llu by the firmware, "
-              "%llu coil drops at power loss; hot switches %d; hard-stop contacts %d\n",
+  std::printf("relay: %d plant transfers (%d requests held by a weld, %d transfers after one) of %d coil changes, "
+              "%llu by the firmware, %llu coil drops at power loss or reset; hot switches %d; hard-stop contacts %d\n",
               truth.relay_transfers, truth.relay_transfers_refused_by_weld, truth.relay_transfers_after_weld,
+              truth.relay_coil_changes,
               static_cast<unsigned long long>(firmware_switches),
               static_cast<unsigned long long>(coil_drops), truth.hot_switches, truth.hard_stop_contacts);
   std::printf("G.826: ES %lld  SES %lld  BBE %lld  UAS %lld  available %lld of %lld s\n", static_cast<long long>(g826.es),

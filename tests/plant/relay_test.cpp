@@ -214,6 +214,10 @@ TEST(RelayModel, ARequestWithdrawnUnderAWeldCostsNoTransfer) {
   EXPECT_EQ(b.relay.transfers(), 0);
   EXPECT_EQ(b.relay.transfers_refused_by_weld(), 1);
   EXPECT_EQ(b.relay.transfers_after_weld(), 0);
+  // Two coil changes, one held request, no transfer: transfers + held -
+  // late counts 1 where the firmware counts 2 switches (soak seeds 4, 6,
+  // 10, 14 were off by such cases). The coil changes count them exactly.
+  EXPECT_EQ(b.relay.coil_changes(), 2);
 }
 
 TEST(RelayModel, RejectsBadParameters) {

@@ -50,10 +50,27 @@ Disturbances::Disturbances(const std::vector<Event>& events, uint64_t seed) {
   std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.event->t_s < b.event->t_s; });
   queue_.reserve(entries.size());
   gust_seed_.reserve(entries.size());
+  std::size_t counts[4] = {0, 0, 0, 0};  // drift, wind, rain, gusty wind
   for (const Entry& entry : entries) {
     queue_.push_back(*entry.event);
     gust_seed_.push_back(entry.gust_seed);
+    const EventKind kind = entry.event->kind;
+    if (kind == EventKind::drift) ++counts[0];
+    if (kind == EventKind::wind) ++counts[1];
+    if (kind == EventKind::rain) ++counts[2];
+    if (kind == EventKind::wind && has_gusts(*entry.event)) ++counts[3];
   }
+  // Everything a run can have under way at once is allocated now, not when
+  // events first overlap: a long run's heap must not step up in its second
+  // half (aa-bench soak checks it) because two winds blew at once for the
+  // first time (a gust stream carries a 2.5 kB generator). Gusts overlap
+  // within a stream as a Poisson count of mean rate x gust duration (0.3 at
+  // 2/min and 8 s); 16 per stream is never reached in practice.
+  drifts_.reserve(counts[0]);
+  winds_.reserve(counts[1]);
+  rains_.reserve(counts[2]);
+  streams_.reserve(counts[3]);
+  gusts_.reserve(16 * counts[3]);
 }
 
 void Disturbances::start(std::size_t index) {

@@ -198,6 +198,7 @@ void World::update_truth() {
   t.relay_transfers = relay_.transfers();
   t.relay_transfers_refused_by_weld = relay_.transfers_refused_by_weld();
   t.relay_transfers_after_weld = relay_.transfers_after_weld();
+  t.relay_coil_changes = relay_.coil_changes();
   t.hot_switches = relay_.hot_switches();
   t.hard_stop_contacts = axis_h_.hard_stop_contacts() + axis_v_.hard_stop_contacts();
   t.limit_switches = limit_switches();

@@ -146,6 +146,10 @@ class G826Counters {
   static constexpr int kTransitionSeconds = 10;  // consecutive (non-)SES for a state change
   static constexpr int kSepMinSes = 3;           // G.828: SEP is 3..9 consecutive SES
 
+  // The pending run never exceeds kTransitionSeconds - 1: held from the start,
+  // so a long run's heap does not step up at its first unavailable period.
+  G826Counters() { pending_.reserve(kTransitionSeconds); }
+
   // ES: errored_blocks > 0 or defect. SES: errored_blocks >= 30 % of blocks
   // (exactly: 10 errored >= 3 blocks) or defect. A second with no blocks and no
   // defect is neither. Throws std::invalid_argument on blocks < 0 or

@@ -36,7 +36,10 @@ class RelayModel {
 
   // Takes effect in the next step().
   void set_coil(bool energized) {
-    if (energized != coil_) weld_held_request_ = false;  // a new request: not yet refused
+    if (energized != coil_) {
+      weld_held_request_ = false;  // a new request: not yet refused
+      ++coil_changes_;
+    }
     coil_ = energized;
   }
 
@@ -62,6 +65,10 @@ class RelayModel {
   int transfers_refused_by_weld() const { return transfers_refused_by_weld_; }
   int transfers_after_weld() const { return transfers_after_weld_; }
   int hot_switches() const { return hot_switches_; }
+  // Every change of the coil, whoever made it (the firmware, or its supply
+  // lost): what the firmware's switch count plus its coil drops must equal,
+  // transfers or not (a weld, a request reversed in transit).
+  int coil_changes() const { return coil_changes_; }
 
  private:
   // Bounce phase: even = closed, odd = open gap; 2*bounce_count = settled.
@@ -80,6 +87,7 @@ class RelayModel {
   int transfers_after_weld_ = 0;
   bool weld_held_request_ = false;  // the coil's present request was refused by a weld
   int hot_switches_ = 0;
+  int coil_changes_ = 0;
   bool transfer_hot_ = false;
 };
 

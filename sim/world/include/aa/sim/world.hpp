@@ -38,6 +38,7 @@ struct PlantTruth {
   int relay_transfers = 0;
   int relay_transfers_refused_by_weld = 0;  // coil requests a welded contact held (RelayModel)
   int relay_transfers_after_weld = 0;       // transfers once a weld released towards such a request
+  int relay_coil_changes = 0;               // every change of the coil (RelayModel::coil_changes)
   int hot_switches = 0;
   int hard_stop_contacts = 0;
   uint8_t limit_switches = 0;
