@@ -1,6 +1,6 @@
 #include "bench_soak.hpp"
+#include "heap_counter.hpp"
 
-#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
@@ -106,7 +106,7 @@ struct MemorySample {
 MemorySample sample_memory(double hour) {
   MemorySample m;
   m.hour = hour;
-  m.heap_in_use_bytes = mallinfo2().uordblks;
+  m.heap_in_use_bytes = heap_live_bytes();
   long pages = 0;
   long resident = 0;
   if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {

@@ -156,15 +156,17 @@ class SimNvStorage final : public hal::NvStorage {
 // Frames the firmware sends, queued until the host drains them to LCM.
 class SimTelemetryPort final : public hal::TelemetryPort {
  public:
-  explicit SimTelemetryPort(std::size_t capacity_frames = 256) : capacity_(capacity_frames) {}
+  // The frames' vector is sized once: a step that sends more frames than any
+  // before must not step the heap up for good (a deque's map would grow).
+  explicit SimTelemetryPort(std::size_t capacity_frames = 256) : capacity_(capacity_frames) { frames_.reserve(capacity_); }
   hal::Status send(uint8_t channel, const uint8_t* data, std::size_t len) override;
   std::size_t room_frames() const override { return capacity_ - std::min(capacity_, frames_.size()); }
-  std::deque<Frame>& pending() { return frames_; }
+  std::vector<Frame>& pending() { return frames_; }
   uint64_t dropped() const { return dropped_; }
 
  private:
   std::size_t capacity_;
-  std::deque<Frame> frames_;
+  std::vector<Frame> frames_;
   uint64_t dropped_ = 0;
 };
 

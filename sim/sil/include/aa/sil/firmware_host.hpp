@@ -70,7 +70,7 @@ class FirmwareHost {
   void send_bytes(const uint8_t* data, std::size_t len);
 
   // Frames the firmware sent since the last drain (channel, LCM bytes).
-  std::deque<hal_sim::Frame>& telemetry() { return board_.telemetry().pending(); }
+  std::vector<hal_sim::Frame>& telemetry() { return board_.telemetry().pending(); }
 
   // The running firmware (during a power loss: the one that ran before it).
   // SIL only: under PIL it runs on the image.
