@@ -47,9 +47,22 @@ void ParkedMode::update() {
   }
 }
 
+void FaultMode::enter(bool interrupted) {
+  interrupted_ = interrupted;
+  entry_level_valid_ = ctx_.rsl.valid();
+  entry_level_cdbm_ = ctx_.rsl.filtered_cdbm();
+}
+
 void FaultMode::update() {
   if (ctx_.motion.fault()) return;
-  const bool resume = interrupted_ && ctx_.rsl.valid() && ctx_.rsl.alarm();
+  // A deep fall while the fault lasted (a slip during it) is a step the
+  // monitor never saw: back there, the dead link would look like a slow
+  // drop, and a slow drop is never searched.
+  const bool fell_deep = entry_level_valid_ && ctx_.rsl.valid() &&
+                         entry_level_cdbm_ - ctx_.rsl.filtered_cdbm() > ctx_.config.in_lobe_drop_cdb &&
+                         ctx_.rsl.drop_cdb() > ctx_.config.in_lobe_drop_cdb;
+  const bool was_interrupted = interrupted_;
+  const bool resume = (was_interrupted || fell_deep) && ctx_.rsl.valid() && ctx_.rsl.alarm();
   interrupted_ = false;
   if (!resume) {
     next_.to_monitor("motion layer recovered");
@@ -58,11 +71,15 @@ void FaultMode::update() {
   // Where the mount points now is unknown to the interrupted alignment: the
   // shape tells. A search under way had ruled out the main beam where it
   // began, so its verdict "not here" searches again (afresh: the fault's
-  // time is not the search's).
-  ctx_.started_far_below = ctx_.started_far_below || ctx_.searching;
+  // time is not the search's); so does a fall during the fault.
+  ctx_.started_far_below = ctx_.started_far_below || ctx_.searching || fell_deep;
+  if (fell_deep) ctx_.sudden_start = true;
+  ctx_.has_fade_level = false;
   ctx_.searching = false;
   ++ctx_.alignments;
-  next_.to_verify(VerifyFor::deep_drop, "motion layer recovered, the loss remains: probing the beam's shape");
+  next_.to_verify(VerifyFor::deep_drop, fell_deep && !was_interrupted
+                                            ? "motion layer recovered, the level fell deep during the fault: probing the beam's shape"
+                                            : "motion layer recovered, the loss remains: probing the beam's shape");
 }
 
 }  // namespace aa::fw

@@ -71,7 +71,7 @@ void VerifyMode::update_slope_probe() {
       const auto slope = static_cast<int32_t>(isqrt(static_cast<uint64_t>(g_probed * g_probed + g_other * g_other)));
       const bool level_moved = abs32(ctx_.rsl.filtered_cdbm() - start_level_cdbm_) > 2 * AlignContext::kSettledFallCdb;
       if (level_moved) {
-        after_level_moved(start_level_cdbm_);
+        next_.to_monitor("the level moved during the probe: looking again once it settles");
       } else if (slope >= ctx_.derived.slope_needed_cdb_per_deg) {
         next_.to_peak("probe slope shows mispointing: peaking");
       } else if (!second_pass_) {
@@ -140,7 +140,7 @@ void VerifyMode::update_shape_probe() {
   cut_short_ = false;
   switch (shape) {
     case Shape::level_moved:
-      after_level_moved(levels_cdbm_[0]);
+      next_.to_monitor("the level moved during the probe: looking again once it settles");
       break;
     case Shape::not_main_beam:
       if (!ctx_.sudden_start && !ctx_.started_far_below && !ctx_.searching) {
@@ -170,24 +170,6 @@ void VerifyMode::update_shape_probe() {
                        "probe: on our own peak after a sudden drop: the loss lies beyond this mount (far end?)");
       break;
   }
-}
-
-void VerifyMode::after_level_moved(int32_t start_cdbm) {
-  // A fall deeper than an in-lobe slip within one probe is a step, not
-  // weather drifting (a slip, or a rain cell's edge, while the mount
-  // probed): the monitor would never see it as one, its history being of
-  // the probe. It gets what a sudden deep drop gets, at once.
-  const int32_t fell_cdb = start_cdbm - ctx_.rsl.filtered_cdbm();
-  const int32_t deep_cdb = ctx_.config.in_lobe_drop_cdb;
-  if (fell_cdb <= deep_cdb || ctx_.rsl.drop_cdb() <= deep_cdb) {
-    next_.to_monitor("the level moved during the probe: looking again once it settles");
-    return;
-  }
-  ctx_.has_fade_level = ctx_.fade;
-  ctx_.fade_level_cdbm = start_cdbm;
-  ctx_.sudden_start = true;
-  ctx_.trigger_level_cdbm = ctx_.rsl.filtered_cdbm();
-  next_.to_verify(VerifyFor::deep_drop, "the level fell deep during the probe: probing the beam's shape");
 }
 
 bool VerifyMode::near_drop_rules_out_main_beam() const {

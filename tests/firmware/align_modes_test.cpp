@@ -228,6 +228,26 @@ TEST(FaultMode, WithTheLinkBackItOnlyWatches) {
   EXPECT_EQ(rig.next.to.back(), "monitor");
 }
 
+TEST(FaultMode, ALevelThatFellDeepDuringTheFaultIsProbedAndSearchedOnceItClears) {
+  // Soak seed 17: a 16 deg slip 11 s into a relay fault that came in
+  // monitor. Back in monitor the dead link looked like a slow drop, was
+  // called a fade and backed off for hours.
+  ModeRig rig;
+  rig.idle_s(3.0);
+  ASSERT_FALSE(rig.rsl.alarm());
+  FaultMode fault(rig.ctx, rig.next);
+  fault.enter(/*interrupted=*/false);  // nothing under way when it came
+  rig.motion.fault_flag = true;
+  rig.peak_mdeg[0] = 16000;            // the slip, during the fault
+  EXPECT_FALSE(rig.run_until_transition(fault, 3.0));
+  ASSERT_TRUE(rig.rsl.alarm());
+  rig.motion.fault_flag = false;
+  ASSERT_TRUE(rig.run_until_transition(fault, 0.1));
+  EXPECT_EQ(rig.next.to.back(), "verify(deep)") << rig.next.reasons.back();
+  EXPECT_TRUE(rig.ctx.started_far_below);  // "not here" searches
+  EXPECT_TRUE(rig.ctx.sudden_start);
+}
+
 TEST(AcquireMode, NothingFoundAboveTheFloorParksWhereTheSearchBegan) {
   ModeRig rig;
   rig.config.search_near_mdeg = rig.config.search_radius_mdeg = 3000;  // the beam lies beyond reach

@@ -116,8 +116,6 @@ class VerifyMode final : public SupervisorMode {
   Shape judge_shape() const;
   bool near_drop_rules_out_main_beam() const;
   bool outer_pair_risks_link() const;
-  // "The level moved": back to monitor, or, after a deep fall, a shape probe.
-  void after_level_moved(int32_t start_cdbm);
   void move_axis(int32_t q_mdeg);  // axis_ to q, then a dwell
 
   VerifyFor why_ = VerifyFor::slow_drop;
@@ -243,11 +241,13 @@ class FaultMode final : public SupervisorMode {
   using SupervisorMode::SupervisorMode;
   AlignMode id() const override { return AlignMode::fault; }
   // interrupted: the supervisor was aligning, or parked, when the fault came.
-  void enter(bool interrupted) { interrupted_ = interrupted; }
+  void enter(bool interrupted);
   void update() override;
 
  private:
   bool interrupted_ = false;
+  bool entry_level_valid_ = false;
+  int32_t entry_level_cdbm_ = 0;  // the filtered level when the fault came
 };
 
 // The operator holds (HOLD, ABORT) or moves the mount (GOTO, JOG): nothing
