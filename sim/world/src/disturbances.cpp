@@ -65,12 +65,17 @@ Disturbances::Disturbances(const std::vector<Event>& events, uint64_t seed) {
   // half (aa-bench soak checks it) because two winds blew at once for the
   // first time (a gust stream carries a 2.5 kB generator). Gusts overlap
   // within a stream as a Poisson count of mean rate x gust duration (0.3 at
-  // 2/min and 8 s); 16 per stream is never reached in practice.
+  // 2/min and 8 s); 16 per stream is never reached in practice. The streams
+  // are capped at 64 at once (160 kB): a scenario of 10^5 gusty winds
+  // (issue 10's huge event lists) must not reserve 250 MB for overlaps it
+  // never has.
+  constexpr std::size_t kMaxStreamsReserved = 64;
+  const std::size_t streams = std::min(counts[3], kMaxStreamsReserved);
   drifts_.reserve(counts[0]);
   winds_.reserve(counts[1]);
   rains_.reserve(counts[2]);
-  streams_.reserve(counts[3]);
-  gusts_.reserve(16 * counts[3]);
+  streams_.reserve(streams);
+  gusts_.reserve(16 * streams);
 }
 
 void Disturbances::start(std::size_t index) {
