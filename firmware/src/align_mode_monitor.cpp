@@ -62,10 +62,7 @@ void MonitorMode::update() {
   } else if (!rsl.alarm() && !fast) {
     if (!touch_up) return;
     ++ctx_.alignments;
-    ctx_.sudden_start = false;
-    ctx_.started_far_below = false;
-    ctx_.has_fade_level = false;
-    ctx_.trigger_level_cdbm = filtered;
+    note_trigger(false, false, filtered);
     next_.to_verify(VerifyFor::slow_drop, "a small loss that stays: probing for mispointing");
     return;
   }
@@ -74,11 +71,7 @@ void MonitorMode::update() {
   // Only the beam's shape where the mount points tells; no search before it.
   const bool just_started = !ctx_.levels.full();
   const bool deep = rsl.drop_cdb() > ctx_.config.in_lobe_drop_cdb;
-  ctx_.sudden_start = sudden;
-  ctx_.started_far_below = just_started && deep;
-  ctx_.trigger_level_cdbm = filtered;
-  ctx_.has_fade_level = sudden && ctx_.fade;
-  ctx_.fade_level_cdbm = before_cdbm;
+  note_trigger(sudden, just_started && deep, before_cdbm);
   if (deep && (just_started || sudden)) {
     ++ctx_.alignments;
     next_.to_verify(VerifyFor::deep_drop, just_started ? "started far below the reference: probing the beam's shape"
@@ -94,6 +87,14 @@ void MonitorMode::update() {
   } else {
     next_.to_peak("sudden drop: the mount moved, peaking");
   }
+}
+
+void MonitorMode::note_trigger(bool sudden, bool far_below, int32_t before_cdbm) {
+  ctx_.sudden_start = sudden;
+  ctx_.started_far_below = far_below;
+  ctx_.trigger_level_cdbm = ctx_.rsl.filtered_cdbm();
+  ctx_.has_fade_level = sudden && ctx_.fade;
+  ctx_.fade_level_cdbm = before_cdbm;
 }
 
 void MonitorMode::ratchet_reference(bool& touch_up_due) {

@@ -151,7 +151,7 @@ void print_causes(const sil::ServiceLedger& ledger, double now_s) {
         ++pending;
         continue;
       }
-      outlast_s = std::max(outlast_s, (r->out_of_fault_s >= 0.0 ? r->out_of_fault_s : now_s) - r->clear_s);
+      outlast_s = std::max(outlast_s, r->fault_outlast_s(now_s));
       if (r->service_s >= 0.0) {
         service_s.push_back(r->service_s - r->clear_s);
       } else {

@@ -16,6 +16,10 @@ set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 # Cortex-M4 with its single-precision FPU, hard-float ABI (the multilib every
 # STM32F4-class part uses). Used on compile and link lines, so the driver also
 # picks the matching newlib/libgcc multilib (thumb/v7e-m+fp/hard).
+# The FPU flags only choose that ABI and multilib: the firmware computes in
+# fixed point and has no floating point at all, on the control path or off
+# it; tools/build-cortex-m4.sh fails the build on any VFP instruction in the
+# firmware's objects, the port or fw.elf.
 set(AA_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16")
 set(CMAKE_C_FLAGS_INIT "${AA_CPU_FLAGS}")
 set(CMAKE_CXX_FLAGS_INIT "${AA_CPU_FLAGS}")

@@ -62,10 +62,7 @@ void ServiceLedger::observe(const ServiceSample& s) {
 
 double ServiceLedger::worst_fault_outlast_s(double now_s) const {
   double worst_s = 0.0;
-  for (const CauseRecord& r : causes_) {
-    if (r.clear_s < 0.0) continue;
-    worst_s = std::max(worst_s, (r.out_of_fault_s >= 0.0 ? r.out_of_fault_s : now_s) - r.clear_s);
-  }
+  for (const CauseRecord& r : causes_) worst_s = std::max(worst_s, r.fault_outlast_s(now_s));
   return worst_s;
 }
 

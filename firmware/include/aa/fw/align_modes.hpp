@@ -75,6 +75,10 @@ class MonitorMode final : public SupervisorMode {
   // Over the same 5 s windows: true once the level has sat below the
   // reference by the touch-up margin for kTouchUpWindows of them in a row.
   void ratchet_reference(bool& touch_up_due);
+  // What started the alignment, for the modes that follow: a sudden drop (the
+  // level before it kept as the fade level in a judged fade), or far below
+  // the reference just after a start.
+  void note_trigger(bool sudden, bool far_below, int32_t before_cdbm);
 
   static constexpr uint32_t kCommissionS = 10;
   // A loss under the alarm margin (0.8 dB) that stays: the service goal is

@@ -31,6 +31,13 @@ struct CauseRecord {
   double clear_s = -1.0;    // first instant >= end_s with no plant cause at all (< 0: not yet)
   double out_of_fault_s = -1.0;  // first instant >= clear_s out of fault mode, powered
   double service_s = -1.0;       // first instant >= clear_s out of fault with the pointing loss <= 1 dB
+
+  // How long the fault mode outlasted the cause, s (up to now_s while still
+  // in fault); 0 before no cause remained.
+  double fault_outlast_s(double now_s) const {
+    if (clear_s < 0.0) return 0.0;
+    return (out_of_fault_s >= 0.0 ? out_of_fault_s : now_s) - clear_s;
+  }
 };
 
 class ServiceLedger {
