@@ -43,6 +43,7 @@ bool Dwell::update(const MotionPort& motion, RslMonitor& rsl, uint32_t settle_ti
     case Phase::averaging:
       if (rsl.average_count() < samples) return false;
       average_cdbm = rsl.average_cdbm();
+      bounded_ = rsl.average_bound_count() > 0;
       phase_ = Phase::done;
       return true;
     case Phase::done:
@@ -78,9 +79,11 @@ int32_t AlignContext::beam_level_cdbm() const {
 }
 
 AlignSample AlignContext::sample(const RslReading& reading) {
-  noise.add(reading, !motion.moving());
+  // The floor's spread is the detector's, not the reading's noise.
+  if (!reading.below_range) noise.add(reading, !motion.moving());
   AlignSample s{};
   s.ok = reading.status == RslStatus::ok;
+  s.below_range = reading.below_range;
   s.consecutive = reading.seq == last_seq_ + 1;
   last_seq_ = reading.seq;
   s.cdbm = reading.cdbm;

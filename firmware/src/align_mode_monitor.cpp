@@ -26,7 +26,7 @@ void MonitorMode::enter() {
 }
 
 void MonitorMode::on_sample(const AlignSample& sample) {
-  if (!sample.ok) {
+  if (!sample.ok || sample.below_range) {
     step_detector_.restart();
     return;
   }
@@ -45,13 +45,27 @@ void MonitorMode::update() {
   }
   // A step the fast path called starts the alignment without the alarm's hold.
   int32_t before_cdbm = filtered;  // the level before the step, if one was called
-  const bool fast = fast_step_detected(before_cdbm);
-  const bool sudden = step_detected(before_cdbm) || fast;
+  // Down in the band where the detector's floor reads, the floor bends every
+  // fall into a "step": only a fall faster than any fade is one there. (The
+  // re-look below waits until the level is out of it.)
+  const bool at_floor = filtered <= RslMonitor::floor_band_top_cdbm(rsl.config());
+  const bool fast = at_floor ? fell_to_floor(before_cdbm) : fast_step_detected(before_cdbm);
+  const bool sudden = (!at_floor && step_detected(before_cdbm)) || fast;
   bool touch_up = false;
   ratchet_reference(touch_up);
   if (!rsl.alarm()) {
     ctx_.beyond_mount = false;
     ctx_.futile_tries = 0;  // the link is back: the next drop is news
+  }
+  if (ctx_.relook_pending && !sudden) {
+    if (!rsl.alarm()) {
+      ctx_.relook_pending = false;  // the level came back: nothing to look at
+    } else if (!ctx_.motion.moving() && filtered > RslMonitor::floor_band_top_cdbm(rsl.config()) && level_settled()) {
+      ctx_.relook_pending = false;
+      ++ctx_.alignments;
+      next_.to_verify(ctx_.relook_for, "the level settled: probing again");
+      return;
+    }
   }
   if (ctx_.fade) {
     if (!rsl.alarm()) ctx_.fade = false;  // the level is back: the fade is over
@@ -80,7 +94,7 @@ void MonitorMode::update() {
   }
   // A level still falling (rain building) would make the probe's readings
   // differ in time as well as in angle: wait until it settles.
-  if (!sudden && ctx_.levels.ago(2000) - filtered > AlignContext::kSettledFallCdb) return;
+  if (!sudden && level_falling()) return;
   ++ctx_.alignments;
   if (!sudden) {
     next_.to_verify(VerifyFor::slow_drop, "slow sustained drop: probing for mispointing");
@@ -89,7 +103,16 @@ void MonitorMode::update() {
   }
 }
 
+bool MonitorMode::level_falling() const {
+  return ctx_.levels.ago(2000) - ctx_.rsl.filtered_cdbm() > AlignContext::kSettledFallCdb;
+}
+
+bool MonitorMode::level_settled() const {
+  return abs32(ctx_.levels.ago(2000) - ctx_.rsl.filtered_cdbm()) <= AlignContext::kSettledFallCdb;
+}
+
 void MonitorMode::note_trigger(bool sudden, bool far_below, int32_t before_cdbm) {
+  ctx_.relook_pending = false;  // a new trigger replaces a spoiled probe's
   ctx_.sudden_start = sudden;
   ctx_.started_far_below = far_below;
   ctx_.trigger_level_cdbm = ctx_.rsl.filtered_cdbm();
@@ -149,6 +172,24 @@ bool MonitorMode::fast_step_detected(int32_t& before_cdbm) const {
   const int32_t before = ctx_.levels.ago(v.ago_ms + ctx_.levels.every_ms());
   const int32_t margin = ctx_.rsl.config().alarm_margin_cdb;
   if (ctx_.rsl.filtered_cdbm() > before - std::max(margin, v.drop_cdb - margin / 2)) return false;
+  before_cdbm = before;
+  return true;
+}
+
+bool MonitorMode::fell_to_floor(int32_t& before_cdbm) const {
+  // Judged while the filtered level is in the floor's band: against the level
+  // W = sudden_drop_ms + 3 AGC tau + the filter's span earlier (the level
+  // before the fall began, as the filter saw it), a fall by more than the
+  // fastest fade covers in W, R W, plus the alarm margin. A fade reaching
+  // the floor falls R W at most; W beyond the level history (slow readings)
+  // judges nothing.
+  const RslMonitor& rsl = ctx_.rsl;
+  const uint32_t filter_ms = rsl.config().window_samples * 1000u / ctx_.config.rsl_update_hz;
+  const uint32_t window_ms = ctx_.config.sudden_drop_ms + 3 * ctx_.config.agc_tau_ms + filter_ms;
+  if (window_ms >= LevelHistory::kLevels * ctx_.levels.every_ms()) return false;
+  const int32_t before = ctx_.levels.ago(window_ms);
+  const int64_t fade_fall_cdb = int64_t{ctx_.config.max_fade_rate_cdb_per_s} * window_ms / 1000;
+  if (before - rsl.filtered_cdbm() <= fade_fall_cdb + rsl.config().alarm_margin_cdb) return false;
   before_cdbm = before;
   return true;
 }

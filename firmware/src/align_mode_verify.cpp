@@ -12,6 +12,7 @@ void VerifyMode::enter(VerifyFor why) {
   // Nothing of an earlier probe counts: its slopes were of another pointing.
   slope_cdb_per_deg_[0] = slope_cdb_per_deg_[1] = 0;
   cut_short_ = false;
+  bounded_ = false;
 }
 
 void VerifyMode::move_axis(int32_t q_mdeg) {
@@ -42,18 +43,21 @@ void VerifyMode::update_slope_probe() {
       break;
     case Stage::plus:
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
+      bounded_ = bounded_ || dwell_.bounded();
       plus_cdbm_ = average;
       move_axis(origin_mdeg_ - probe);
       stage_ = Stage::minus;
       break;
     case Stage::minus:
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
+      bounded_ = bounded_ || dwell_.bounded();
       minus_cdbm_ = average;
       move_axis(origin_mdeg_ + probe);
       stage_ = Stage::plus_again;
       break;
     case Stage::plus_again: {
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
+      bounded_ = bounded_ || dwell_.bounded();
       const std::size_t a = hal::index(axis_);
       slope_cdb_per_deg_[a] = static_cast<int32_t>((int64_t{plus_cdbm_} + average - 2 * int64_t{minus_cdbm_}) * 1000 /
                                                    (4 * int64_t{probe}));
@@ -70,8 +74,10 @@ void VerifyMode::update_slope_probe() {
       const int64_t g_other = second_pass_ ? slope_cdb_per_deg_[1 - probed] : 0;
       const auto slope = static_cast<int32_t>(isqrt(static_cast<uint64_t>(g_probed * g_probed + g_other * g_other)));
       const bool level_moved = abs32(ctx_.rsl.filtered_cdbm() - start_level_cdbm_) > 2 * AlignContext::kSettledFallCdb;
-      if (level_moved) {
+      if (level_moved) {  // a fall onto the floor during the probe included
         next_.to_monitor("the level moved during the probe: looking again once it settles");
+      } else if (bounded_) {
+        conclude_below_range();
       } else if (slope >= ctx_.derived.slope_needed_cdb_per_deg) {
         next_.to_peak("probe slope shows mispointing: peaking");
       } else if (!second_pass_) {
@@ -119,7 +125,13 @@ void VerifyMode::update_shape_probe() {
                           : stage_ == Stage::minus_far ? 4
                                                        : 5;
     levels_cdbm_[i] = average;
+    bounded_ = bounded_ || dwell_.bounded();
     stage_ = kNext[i];
+    if (bounded_) {  // no shape to measure with a bound: back to the centre, judged below range
+      move_axis(origin_mdeg_);
+      stage_ = Stage::judge;
+      return;
+    }
     if (i == 2 && (near_drop_rules_out_main_beam() || outer_pair_risks_link())) {
       move_axis(origin_mdeg_);
       stage_ = Stage::judge;
@@ -129,8 +141,8 @@ void VerifyMode::update_shape_probe() {
     if (i < 5) move_axis(origin_mdeg_ + kOffsets[i + 1] * probe);
     return;
   }
-  if (cut_short_ && ctx_.motion.moving()) return;  // back at the centre first
-  const Shape shape = cut_short_ ? Shape::not_main_beam : judge_shape();
+  if ((cut_short_ || bounded_) && ctx_.motion.moving()) return;  // back at the centre first
+  const Shape shape = bounded_ ? Shape::below_range : cut_short_ ? Shape::not_main_beam : judge_shape();
   // A peak that follows (now, or after a search that sees the beam at once)
   // first sweeps this axis towards its higher side: the outer pair's, or
   // the inner one's if the probe stopped there.
@@ -139,7 +151,17 @@ void VerifyMode::update_shape_probe() {
       (outer ? levels_cdbm_[3] >= levels_cdbm_[4] : levels_cdbm_[1] >= levels_cdbm_[2]) ? 1 : -1;
   cut_short_ = false;
   switch (shape) {
+    case Shape::below_range:
+      if (ctx_.sudden_start || ctx_.started_far_below || ctx_.searching) {
+        // A sudden fall to the floor: the beam left (no rain falls that fast).
+        next_.to_acquire(ctx_.searching, "probe: the reading is below its range here: searching");
+      } else {
+        conclude_below_range();
+      }
+      break;
     case Shape::level_moved:
+      ctx_.relook_pending = true;
+      ctx_.relook_for = why_;
       next_.to_monitor("the level moved during the probe: looking again once it settles");
       break;
     case Shape::not_main_beam:
@@ -170,6 +192,18 @@ void VerifyMode::update_shape_probe() {
                        "probe: on our own peak after a sudden drop: the loss lies beyond this mount (far end?)");
       break;
   }
+}
+
+void VerifyMode::conclude_below_range() {
+  // The level came down slowly to the detector's floor: a fade beyond the
+  // reading's range, or a beam lost behind one. Nothing here can tell, so
+  // no blind search; once the reading is back in range and settled, the
+  // slow drop is probed as any other (the monitor's re-look waits for that).
+  conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, "below the reading's range: nothing to measure",
+                   "below the reading's range after a slow drop: a fade or a lost beam, probing once it reads again",
+                   "below the reading's range after a slow drop: a fade or a lost beam, probing once it reads again");
+  ctx_.relook_pending = true;
+  ctx_.relook_for = VerifyFor::slow_drop;
 }
 
 bool VerifyMode::near_drop_rules_out_main_beam() const {

@@ -86,8 +86,6 @@ ConfigError FaultMonitor::check_config(const Config& c, const AxisLimits (&axes)
        check_range("direction_window_ms", c.direction_window_ms, 2, 60'000),
        check_range("overtravel_mdeg", c.overtravel_mdeg, 0, INT32_MAX),
        check_range("rsl_invalid_ms", c.rsl_invalid_ms, 1, 60'000), check_range("rsl_stuck_ms", c.rsl_stuck_ms, 0, kMaxMs),
-       check(c.rsl_range_min_cdbm >= c.rsl_range_max_cdbm, "rsl_range_min_cdbm", "must be below rsl_range_max_cdbm",
-             c.rsl_range_min_cdbm, c.rsl_range_max_cdbm),
        check_range("overrun_ticks", c.overrun_ticks, 1, UINT32_MAX), check_range("clear_hold_ms", c.clear_hold_ms, 0, kMaxMs),
        check_range("boot_hold_ms", c.boot_hold_ms, 0, kMaxMs)});
   if (!own.ok()) return own;
@@ -246,7 +244,7 @@ void FaultMonitor::update(const MotionSense& sense, uint32_t now_ticks) {
   expire_transients(now_ticks);
 }
 
-void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, int32_t sample_cdbm,
+void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, bool clipped,
                               uint32_t now_ticks) {
   if (!configured_) return;
   const bool invalid = status != RslStatus::ok;
@@ -257,8 +255,6 @@ void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_sta
   }
   if (read_status == hal::Status::ok && (!rsl_have_code_ || sample.seq != rsl_last_seq_)) {
     // A reading clipped at an end of the ODU's range holds its code legitimately.
-    constexpr int32_t kClipCdb = 5;
-    const bool clipped = sample_cdbm <= config_.rsl_range_min_cdbm + kClipCdb || sample_cdbm >= config_.rsl_range_max_cdbm - kClipCdb;
     if (!rsl_have_code_ || sample.code != rsl_last_code_ || clipped) rsl_code_since_ = now_ticks;
     rsl_have_code_ = true;
     rsl_last_code_ = sample.code;

@@ -70,14 +70,7 @@ ConfigError Firmware::check_config(const FirmwareConfig& config) {
   const ConfigError parts[] = {
       in_part("align", AlignmentSupervisor::check_config(config.align)), in_part("rsl", RslMonitor::check_config(rsl)),
       in_part("relay", RelaySwitch::check_config(config.relay)),
-      in_part("faults", FaultMonitor::check_config(config.faults, limits)),
-      // The reading clips at the ends of the ODU's range: a plan at or above its top reads as the top,
-      // always; an alarm threshold (expected - margin) at or below its bottom could never be crossed.
-      in_part("faults", check(config.faults.rsl_range_max_cdbm <= rsl.expected_rsl_cdbm, "rsl_range_max_cdbm",
-                              "is at or below the expected RSL", config.faults.rsl_range_max_cdbm, rsl.expected_rsl_cdbm)),
-      in_part("faults", check(config.faults.rsl_range_min_cdbm >= rsl.expected_rsl_cdbm - rsl.alarm_margin_cdb,
-                              "rsl_range_min_cdbm", "is not below the alarm threshold (the expected RSL less the alarm margin)",
-                              config.faults.rsl_range_min_cdbm, rsl.expected_rsl_cdbm - rsl.alarm_margin_cdb))};
+      in_part("faults", FaultMonitor::check_config(config.faults, limits))};
   for (const ConfigError& e : parts) {
     if (!e.ok()) return e;
   }
@@ -270,7 +263,7 @@ void Firmware::align_task() {
   hal::RslSample sample{};
   const hal::Status status = board_.rsl.read(sample);
   rsl_.update(sample, status);
-  faults_.update_rsl(sample, status, rsl_.status(), rsl_.latest_cdbm(), board_.clock.ticks());
+  faults_.update_rsl(sample, status, rsl_.status(), rsl_.clipped(), board_.clock.ticks());
   AlignmentSupervisor::Event event{};
   if (!align_.update(event)) return;
   send_event(event);
@@ -485,6 +478,7 @@ void Firmware::telemetry_task() {
   m.alarm = rsl_.alarm() ? 1 : 0;
   m.fade = a.fade ? 1 : 0;
   m.beyond_mount = a.beyond_mount ? 1 : 0;
+  m.rsl_below_range = rsl_.below_range() ? 1 : 0;
   m.reference_measured = a.reference_measured ? 1 : 0;
   m.noise_cdb = align_.noise_cdb();
   m.rsl_cdbm = rsl_.filtered_cdbm();

@@ -71,14 +71,40 @@ ConfigError RslMonitor::check_config(const Config& c) {
   const ConfigError own = first_error({check_range("tick_hz", c.tick_hz, kMinTickHz, kMaxTickHz),
                                        check_range("window_samples", c.window_samples, 1, kMaxWindowSamples),
                                        check_range("stale_ms", c.stale_ms, 1, kMaxStaleMs),
+                                       check_range("floor_offset_tolerance_cdb", c.floor_offset_tolerance_cdb, 0, 1000),
+                                       check_range("floor_slope_tolerance_pct", c.floor_slope_tolerance_pct, 0, 50),
                                        // at least one tick period
                                        check(uint64_t{c.stale_ms} * c.tick_hz < 1000u, "stale_ms",
                                              "is shorter than one tick of the monitor", c.stale_ms,
                                              (999u + c.tick_hz) / std::max<uint32_t>(c.tick_hz, 1))});
   if (!own.ok()) return own;
   const ConfigError mapping = check_mapping(c.adc);
-  return mapping.ok() ? check_levels(c.adc, c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms) : mapping;
+  if (!mapping.ok()) return mapping;
+  const ConfigError levels = check_levels(c.adc, c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms);
+  if (!levels.ok()) return levels;
+  // A floor at or above the alarm threshold would hide every alarm behind
+  // it; a ceiling at or below the plan reads the plan as the top, always.
+  const int32_t threshold = c.expected_rsl_cdbm - c.alarm_margin_cdb;
+  return first_error({check(floor_of(c) >= threshold, "floor_cdbm",
+                            "is not below the alarm threshold (the expected RSL less the alarm margin)", floor_of(c), threshold),
+                      check(ceiling_of(c) <= c.expected_rsl_cdbm, "ceiling_cdbm", "is at or below the expected RSL",
+                            ceiling_of(c), c.expected_rsl_cdbm)});
 }
+
+int32_t RslMonitor::floor_of(const Config& c) { return std::max(c.floor_cdbm, range_low_cdbm(c.adc)); }
+
+int32_t RslMonitor::floor_band_top_cdbm(const Config& c) {
+  // The reading's own error where the floor lies: its offset, plus the slope
+  // error's share of the distance from the mapping's zero (|.| < 2^31: both
+  // levels are saturated to -200 .. +50 dBm).
+  const int32_t floor = floor_of(c);
+  const int32_t from_zero = floor > c.adc.zero_cdbm ? floor - c.adc.zero_cdbm : c.adc.zero_cdbm - floor;
+  const int32_t top = floor + c.floor_offset_tolerance_cdb + from_zero * c.floor_slope_tolerance_pct / 100;
+  // Never up to the alarm threshold: a steady link above it is a level.
+  return std::min(top, c.expected_rsl_cdbm - c.alarm_margin_cdb - 1);
+}
+
+int32_t RslMonitor::ceiling_of(const Config& c) { return std::min(c.ceiling_cdbm, range_high_cdbm(c.adc)); }
 
 int32_t RslMonitor::range_low_cdbm(const hal::RslAdcMapping& m) {
   return std::min(port_cdbm_from_code(0, m), port_cdbm_from_code(m.code_max(), m));
@@ -146,7 +172,12 @@ void RslMonitor::update(const hal::RslSample& sample, hal::Status read_status) {
     const RslStatus sample_status = !at_zero && !at_max       ? RslStatus::ok
                                     : at_zero == rising       ? RslStatus::rail_low
                                                               : RslStatus::rail_high;
-    take(sample.seq, level_from_port(port_cdbm_from_code(sample.code, config_.adc)), sample_status);
+    // At the floor the detector's output holds still: within a code of the
+    // last sample, inside the band where its floor can read (see the header).
+    const bool held = have_code_ && (sample.code > last_code_ ? sample.code - last_code_ : last_code_ - sample.code) <= 1;
+    have_code_ = true;
+    last_code_ = sample.code;
+    take(sample.seq, level_from_port(port_cdbm_from_code(sample.code, config_.adc)), sample_status, held);
   } else if (have_filtered_) {
     age_ticks_ = sat_inc(age_ticks_);
   }
@@ -200,13 +231,15 @@ void RslMonitor::restart_filter() {
   restart_pending_ = false;
 }
 
-void RslMonitor::take(uint32_t seq, int32_t cdbm, RslStatus sample_status) {
+void RslMonitor::take(uint32_t seq, int32_t cdbm, RslStatus sample_status, bool held) {
   if (restart_pending_) {
     restart_filter();
     median_history_.fill(cdbm);
   }
   latest_cdbm_ = cdbm;
   sample_status_ = sample_status;
+  latest_below_range_ = sample_status == RslStatus::rail_low || cdbm <= floor_of(config_) + kFloorClipCdb ||
+                        (held && cdbm <= floor_band_top_cdbm(config_));
   sample_count_ = sat_inc(sample_count_);
 
   // Median of the last 3 samples.
@@ -233,10 +266,11 @@ void RslMonitor::take(uint32_t seq, int32_t cdbm, RslStatus sample_status) {
     average_sum_ += cdbm;  // |.| <= 2^32 * 11000 < 2^46
     ++average_count_;
     if (sample_status != RslStatus::ok) average_rails_ = sat_inc(average_rails_);
+    if (latest_below_range_) average_bounds_ = sat_inc(average_bounds_);
   }
 
   // Readings queue: overwrite the oldest when full.
-  const RslReading reading{seq, cdbm, sample_status};
+  const RslReading reading{seq, cdbm, sample_status, latest_below_range_};
   if (queue_count_ == kReadingQueueSize) {
     queue_[queue_head_] = reading;
     queue_head_ = (queue_head_ + 1) % kReadingQueueSize;
@@ -267,6 +301,7 @@ void RslMonitor::start_average() {
   average_sum_ = 0;
   average_count_ = 0;
   average_rails_ = 0;
+  average_bounds_ = 0;
 }
 
 int32_t RslMonitor::average_cdbm() const {

@@ -118,6 +118,9 @@ void level_families(Exposition& out, const MountView& mount) {
   out.sample("aa_received_level_alarm_threshold_dbm", "", cdb(int64_t{align->rsl_expected_cdbm} - align->alarm_margin_cdb));
   out.family("aa_received_level_alarm", "gauge", "bool", "1 while the received-level alarm is raised (a sustained drop)");
   out.sample("aa_received_level_alarm", "", number(int32_t{align->alarm}));
+  out.family("aa_received_level_below_range", "gauge", "bool",
+             "1 while the reading sits at the bottom of the ODU's range: the level is lower, by how much unknown");
+  out.sample("aa_received_level_below_range", "", number(int32_t{align->rsl_below_range}));
   out.family("aa_alignment_mode", "gauge", "bool", "alignment supervisor mode: 1 for the mode it is in, 0 for the others");
   for (std::size_t m = 0; m < kModeNames.size(); ++m) {
     out.sample("aa_alignment_mode", label("mode", kModeNames[m]), align->mode == static_cast<int>(m) ? "1" : "0");

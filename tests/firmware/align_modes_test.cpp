@@ -57,7 +57,8 @@ class ModeRig {
     const double d1 = (motion.q[0] - peak_mdeg[0]) / 1000.0;
     const double d2 = (motion.q[1] - peak_mdeg[1]) / 1000.0;
     const double floor_dbm = kFloorDbm + floor_tilt_db_per_deg * motion.q[0] / 1000.0;
-    return std::max(kExpectedDbm - 12.0 * (d1 * d1 + d2 * d2) / (kHpbwDeg * kHpbwDeg), floor_dbm) - fade_db;
+    const double level_dbm = std::max(kExpectedDbm - 12.0 * (d1 * d1 + d2 * d2) / (kHpbwDeg * kHpbwDeg), floor_dbm) - fade_db;
+    return std::max(level_dbm, detector_floor_dbm);
   }
 
   // One 10 ms tick, as the supervisor runs it: the joints move, a reading
@@ -104,6 +105,7 @@ class ModeRig {
   double peak_mdeg[2] = {0.0, 0.0};
   double fade_db = 0.0;
   double floor_tilt_db_per_deg = 0.0;  // a far sidelobe's slope across the floor
+  double detector_floor_dbm = -200.0;  // the ODU reads no lower (-100 dBm: RslMonitor's floor_cdbm)
   uint32_t seq = 0;
 };
 
@@ -490,6 +492,84 @@ TEST(VerifyMode, ShapeProbeSendsAFloorToTheSearch) {
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
 }
 
+TEST(MonitorMode, AShapeProbeTheLevelSpoiledIsProbedAgainOnceItSettlesEvenInAFade) {
+  // A sudden deep drop (a gross slip) while rain still builds: the probe's
+  // two centre readings differ by more than the drop it measures. Back in
+  // monitor, in a fade judged before the slip and backed off, the drop is
+  // still news: once the level settles the shape is probed again, as a
+  // sudden drop, not left to the fade's re-check minutes later.
+  ModeRig rig;
+  rig.peak_mdeg[0] = 12000;  // the beam is gone: the mount sees the floor
+  rig.idle_s(7.0);
+  rig.ctx.sudden_start = true;
+  rig.ctx.fade = true;
+  rig.ctx.futile_tries = 3;  // the fade's re-check backed off to 20 min
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  bool moved_on = false;
+  for (int i = 0; i < 12000 && !moved_on; ++i) {
+    rig.fade_db += 0.004;  // 0.4 dB/s: rain building
+    moved_on = rig.run_until_transition(verify, 0.01);
+  }
+  ASSERT_TRUE(moved_on);
+  ASSERT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
+  MonitorMode monitor(rig.ctx, rig.next);
+  ASSERT_TRUE(monitor.configure());
+  monitor.enter();
+  ASSERT_TRUE(rig.run_until_transition(monitor, 30.0)) << "left to the fade's re-check";
+  EXPECT_EQ(rig.next.to.back(), "verify(deep)") << rig.next.reasons.back();
+  EXPECT_TRUE(rig.ctx.sudden_start);
+}
+
+TEST(VerifyMode, BelowTheReadingsRangeNothingIsMeasuredAndItIsProbedOnceItReads) {
+  // Rain took a link that came down slowly below the detector's floor: the
+  // probe's means are bounds, not levels, so it judges nothing (no search on
+  // a slow drop) and looks again once the reading is back in range.
+  ModeRig rig;
+  rig.detector_floor_dbm = -100.0;
+  rig.peak_mdeg[0] = 12000;
+  rig.fade_db = 40.0;  // the floor of -75 dBm at -115: read as -100
+  rig.idle_s(7.0);
+  ASSERT_TRUE(rig.rsl.below_range());
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  ASSERT_TRUE(rig.run_until_transition(verify, 120.0));
+  EXPECT_EQ(rig.next.to.back(), "monitor");
+  EXPECT_NE(rig.next.reasons.back().find("below the reading's range"), std::string::npos) << rig.next.reasons.back();
+  EXPECT_TRUE(rig.ctx.fade);
+  MonitorMode monitor(rig.ctx, rig.next);
+  ASSERT_TRUE(monitor.configure());
+  monitor.enter();
+  EXPECT_FALSE(rig.run_until_transition(monitor, 30.0)) << "probed again while still below range";
+  rig.fade_db = 12.0;  // the rain eases: -87 dBm, a level again
+  ASSERT_TRUE(rig.run_until_transition(monitor, 30.0)) << "left to the fade's re-check";
+  EXPECT_EQ(rig.next.to.back(), "verify(slow)") << rig.next.reasons.back();
+}
+
+TEST(MonitorMode, AFallOntoTheDetectorsFloorIsASlipOnlyWhenNoFadeFallsThatFast) {
+  // The floor is a bound: the step detectors restart on it. A slip that takes
+  // the level below the floor falls faster than any fade (R = 5 dB/s) can;
+  // rain reaching the floor at 2 dB/s does not, and is no sudden drop.
+  for (const double rate_db_per_s : {0.0, 2.0}) {  // 0: a step
+    ModeRig rig;
+    rig.detector_floor_dbm = -100.0;
+    MonitorMode monitor(rig.ctx, rig.next);
+    ASSERT_TRUE(monitor.configure());
+    monitor.enter();
+    ASSERT_FALSE(rig.run_until_transition(monitor, 8.0));
+    bool moved = false;
+    for (int i = 0; i < 6000 && !moved; ++i) {
+      const double fall_db = 70.0;  // -33.5 dBm to -103.5: read as the floor
+      rig.fade_db = rate_db_per_s > 0.0 ? std::min(fall_db, rate_db_per_s * i / 100.0) : fall_db;
+      moved = rig.run_until_transition(monitor, 0.01);
+    }
+    ASSERT_TRUE(moved);
+    EXPECT_EQ(rig.ctx.sudden_start, rate_db_per_s == 0.0) << rate_db_per_s << " dB/s: " << rig.next.reasons.back();
+    if (rate_db_per_s == 0.0) {
+      EXPECT_EQ(rig.next.to.back(), "verify(deep)") << rig.next.reasons.back();
+    }
+  }
+}
 
 // ---- In a fade: the level the beam gives now --------------------------------
 

@@ -58,18 +58,18 @@ TEST(ConfigError, InitNamesThePartAndRefusesAPlanOutsideTheReading) {
   EXPECT_EQ(std::string(Firmware::check_config(c).part) + "." + Firmware::check_config(c).field, "servo[1].encoder.gear_load_teeth");
   // The ODU reads up to -20 dBm: a plan at -15 dBm reads as -20 always.
   c = good;
-  c.faults.rsl_range_max_cdbm = -2000;
+  c.rsl.ceiling_cdbm = -2000;
   c.rsl.expected_rsl_cdbm = -1500;
   ConfigError e = Firmware::check_config(c);
-  EXPECT_EQ(std::string(e.part) + "." + e.field, "faults.rsl_range_max_cdbm");
+  EXPECT_EQ(std::string(e.part) + "." + e.field, "rsl.ceiling_cdbm");
   EXPECT_EQ(e.value, -2000);
   EXPECT_EQ(e.limit, -1500);
   // Its bottom at -60 dBm: a threshold at 0.8 dB below a -59.5 dBm plan could never be crossed.
   c = good;
-  c.faults.rsl_range_min_cdbm = -6000;
+  c.rsl.floor_cdbm = -6000;
   c.rsl.expected_rsl_cdbm = -5950;
   e = Firmware::check_config(c);
-  EXPECT_EQ(std::string(e.part) + "." + e.field, "faults.rsl_range_min_cdbm");
+  EXPECT_EQ(std::string(e.part) + "." + e.field, "rsl.floor_cdbm");
   EXPECT_EQ(e.limit, -5950 - c.rsl.alarm_margin_cdb);
 }
 

@@ -46,8 +46,9 @@ class Rig {
     }
     return n + 1;
   }
-  void rsl(uint16_t code, uint32_t seq, RslStatus status = RslStatus::ok, uint32_t ticks = 10) {
-    monitor.update_rsl({code, seq}, hal::Status::ok, status, aa::fw::rsl_cdbm_from_code(code), now);
+  // clipped: what RslMonitor::clipped() says of the sample (rsl_monitor_test).
+  void rsl(uint16_t code, uint32_t seq, RslStatus status = RslStatus::ok, uint32_t ticks = 10, bool clipped = false) {
+    monitor.update_rsl({code, seq}, hal::Status::ok, status, clipped, now);
     for (uint32_t i = 0; i < ticks; ++i) tick();
   }
 
@@ -245,8 +246,11 @@ TEST(FaultMonitor, OneCodeForTheStuckTimeIsASensorFaultAndMovingCodesAreNot) {
 TEST(FaultMonitor, AReadingClippedAtTheOdusRangeOrANoiseFreeOneIsNotStuck) {
   Rig floor;
   // -100.00 dBm, the ODU's lowest reading: code 410 reads -99.99 dBm.
-  for (uint32_t seq = 1; seq < 500; ++seq) floor.rsl(410, seq);
+  for (uint32_t seq = 1; seq < 500; ++seq) floor.rsl(410, seq, RslStatus::ok, 10, true);
   EXPECT_EQ(floor.monitor.active(), 0u);
+  Rig unclipped;  // the same code held away from the ends: stuck
+  for (uint32_t seq = 1; seq < 500; ++seq) unclipped.rsl(410, seq);
+  EXPECT_TRUE(unclipped.monitor.is_active(FaultKind::rsl_sensor));
   FaultMonitor::Config off;
   off.rsl_stuck_ms = 0;
   Rig quiet(0, off);

@@ -18,6 +18,8 @@
 #include <deque>
 #include <optional>
 #include <random>
+#include <string>
+#include <vector>
 #include <tuple>
 #include <vector>
 
@@ -459,6 +461,48 @@ TEST(RslMonitorAlarm, LostLinkAtTheLowRailAlarms) {
   ASSERT_TRUE(raised.has_value());
   EXPECT_LE(*raised - s0, kWindow + kHoldTicks);
   EXPECT_EQ(rig.monitor.status(), RslStatus::rail_low);
+}
+
+TEST(RslMonitorRange, AReadingAtTheDetectorsFloorIsABoundNotALevel) {
+  Rig rig;  // the ODU reads -100 .. -20 dBm
+  rig.run(code_for(-4100), 100);
+  EXPECT_FALSE(rig.monitor.below_range());
+  EXPECT_FALSE(rig.monitor.clipped());
+  rig.monitor.start_average();
+  const auto raised = rig.run(code_for(-10000), 300);  // the link lost: the detector's floor
+  EXPECT_TRUE(raised.has_value()) << "a reading at the floor still raises the alarm";
+  EXPECT_TRUE(rig.monitor.below_range());
+  EXPECT_TRUE(rig.monitor.clipped());
+  EXPECT_TRUE(rig.monitor.valid()) << "the floor is a reading, not a broken sensor";
+  rig.fresh(code_for(-9000));  // above the floor again: a level
+  EXPECT_FALSE(rig.monitor.below_range());
+  EXPECT_EQ(rig.monitor.average_count(), 301u);
+  EXPECT_EQ(rig.monitor.average_bound_count(), 300u);
+  RslReading reading;
+  std::vector<RslReading> readings;
+  while (rig.monitor.pop_reading(reading)) readings.push_back(reading);
+  ASSERT_GE(readings.size(), 2u);
+  EXPECT_TRUE(readings[readings.size() - 2].below_range);
+  EXPECT_FALSE(readings.back().below_range);
+  rig.fresh(0);  // the low rail lies below the floor too
+  EXPECT_TRUE(rig.monitor.below_range());
+  rig.fresh(code_for(-2000));  // the top: clipped, not below
+  EXPECT_TRUE(rig.monitor.clipped());
+  EXPECT_FALSE(rig.monitor.below_range());
+}
+
+TEST(RslMonitorRange, ARangeThatHidesTheAlarmOrThePlanIsRefused) {
+  Config c;
+  c.floor_cdbm = c.expected_rsl_cdbm - c.alarm_margin_cdb;  // the alarm could never be raised
+  EXPECT_EQ(std::string(RslMonitor::check_config(c).field), "floor_cdbm");
+  c = Config{};
+  c.floor_cdbm = RslMonitor::range_low_cdbm(c.adc) - 500;  // beyond what the ADC maps: its rail is the floor
+  EXPECT_TRUE(RslMonitor::check_config(c).ok());
+  EXPECT_EQ(RslMonitor::floor_of(c), RslMonitor::range_low_cdbm(c.adc));
+  c = Config{};
+  c.ceiling_cdbm = c.expected_rsl_cdbm;  // the plan always reads as the top
+  EXPECT_EQ(std::string(RslMonitor::check_config(c).field), "ceiling_cdbm");
+  EXPECT_TRUE(RslMonitor::check_config(Config{}).ok());
 }
 
 TEST(RslMonitorAlarm, ClearsOnlyAboveThresholdPlusHysteresis) {

@@ -26,6 +26,7 @@ TEST(Metrics, ValuesFromTheTelemetry) {
   align.rsl_expected_cdbm = -3'350;
   align.alarm_margin_cdb = 600;
   align.alarm = 1;
+  align.rsl_below_range = 1;
   mount.align.set(align, now);
   aamsg::servo_status_t servo{};
   servo.position_mdeg[0] = 10'004;
@@ -54,6 +55,7 @@ TEST(Metrics, ValuesFromTheTelemetry) {
            "aa_reference_received_level_dbm -33.5",
            "aa_received_level_alarm_threshold_dbm -39.5",
            "aa_received_level_alarm 1",
+           "aa_received_level_below_range 1",
            "aa_alignment_mode{mode=\"peak\"} 1",
            "aa_alignment_mode{mode=\"monitor\"} 0",
            "aa_joint_angle_degrees{joint=\"q1\"} 10.004",

@@ -93,8 +93,8 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.rsl.adc.attenuator_cdb = static_cast<int32_t>(std::lround(port.attenuator_db * 100.0));
   config.rsl.adc.attenuator_on_cdbm = static_cast<int32_t>(std::lround(port.attenuator_on_dbm * 100.0));
   config.rsl.adc.attenuator_off_cdbm = static_cast<int32_t>(std::lround(port.attenuator_off_dbm * 100.0));
-  config.faults.rsl_range_min_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.min_dbm * 100.0));
-  config.faults.rsl_range_max_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.max_dbm * 100.0));
+  config.rsl.floor_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.min_dbm * 100.0));
+  config.rsl.ceiling_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.max_dbm * 100.0));
   if (scenario.rsl.noise_db_rms == 0.0) config.faults.rsl_stuck_ms = 0;  // after the rule above: off
   const int32_t soft_limit_mdeg = milli(scenario.mount.soft_limit_deg);
   for (fw::ServoConfig& servo : config.servo) servo.soft_limit_deg = fw::Q16_16::from_ratio(soft_limit_mdeg, 1000);

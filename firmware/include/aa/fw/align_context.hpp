@@ -20,6 +20,7 @@ namespace aa::fw {
 // One raw reading, paired with the joint angles of when the beam made it.
 struct AlignSample {
   bool ok;            // a valid reading (not missed, not railed)
+  bool below_range;   // at the detector's floor: a bound, not a level (RslMonitor)
   bool consecutive;   // no reading was lost before it
   int32_t cdbm;
   int32_t q_mdeg[2];  // the angles one RSL lag ago
@@ -58,6 +59,9 @@ class Dwell {
   void here() { start(Phase::settling); }  // no move: the mean where the mount is
   // One tick; true (average_cdbm set) once `samples` readings are averaged.
   bool update(const MotionPort& motion, RslMonitor& rsl, uint32_t settle_ticks, uint32_t samples, int32_t& average_cdbm);
+  // The finished mean took a reading below the detector's range: it is a
+  // bound, no level to compare (RslMonitor, "Below range").
+  bool bounded() const { return bounded_; }
 
  private:
   enum class Phase : uint8_t { moving, settling, averaging, done };
@@ -67,6 +71,7 @@ class Dwell {
   }
   Phase phase_ = Phase::done;
   uint32_t ticks_ = 0;
+  bool bounded_ = false;
 };
 
 class AlignContext {
@@ -141,6 +146,11 @@ class AlignContext {
   bool has_fade_level = false;
   int32_t fade_level_cdbm = 0;
   bool shape_rechecked = false;     // a peak that ended far below was probed once already
+  // A shape probe the level's own change spoiled: probed again, with the same
+  // trigger, once the level settles (the drop that started it stays news,
+  // even in a fade judged before it).
+  bool relook_pending = false;
+  VerifyFor relook_for = VerifyFor::deep_drop;
   bool searching = false;           // an acquisition is under way (peak may hand back to it)
 
   // What the alignments found, and what they make of a loss they cannot fix.

@@ -72,6 +72,9 @@ class MonitorMode final : public SupervisorMode {
   // The fast path: the StepDetector called a step on the raw readings and the
   // filtered level is the alarm margin below the level before it fell.
   bool fast_step_detected(int32_t& before_cdbm) const;  // before_cdbm: the level before it, when true
+  // A fall onto the detector's floor faster than any fade: a slip the step
+  // detectors cannot measure (the floor is a bound, they restart on it).
+  bool fell_to_floor(int32_t& before_cdbm) const;
   // Over the same 5 s windows: true once the level has sat below the
   // reference by the touch-up margin for kTouchUpWindows of them in a row.
   void ratchet_reference(bool& touch_up_due);
@@ -79,6 +82,8 @@ class MonitorMode final : public SupervisorMode {
   // level before it kept as the fade level in a judged fade), or far below
   // the reference just after a start.
   void note_trigger(bool sudden, bool far_below, int32_t before_cdbm);
+  bool level_falling() const;  // by more than kSettledFallCdb over the last 2 s
+  bool level_settled() const;  // moved by at most kSettledFallCdb over the last 2 s
 
   static constexpr uint32_t kCommissionS = 10;
   // A loss under the alarm margin (0.8 dB) that stays: the service goal is
@@ -113,7 +118,7 @@ class VerifyMode final : public SupervisorMode {
  private:
   enum class Stage : uint8_t { start, centre, plus, minus, plus_again, minus_far, plus_far, back, judge };
   // What a shape probe found on one axis.
-  enum class Shape : uint8_t { on_peak, mispointed, not_main_beam, level_moved };
+  enum class Shape : uint8_t { on_peak, mispointed, not_main_beam, level_moved, below_range };
 
   void update_slope_probe();
   void update_shape_probe();
@@ -134,6 +139,8 @@ class VerifyMode final : public SupervisorMode {
   int32_t slope_cdb_per_deg_[2] = {0, 0};
   int32_t levels_cdbm_[6] = {};         // shape probe, in order: 0, +d, -d, +2d, -2d, 0
   bool cut_short_ = false;              // the +-d pair already ruled out the main beam
+  bool bounded_ = false;                // a mean of this probe read below the detector's range
+  void conclude_below_range();
 };
 
 // Per axis (the connected one first, so the relay switches once): a sweep

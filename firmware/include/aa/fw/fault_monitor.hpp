@@ -109,10 +109,6 @@ class FaultMonitor {
     /** One identical code this long (samples arriving) is a stuck sensor, ms;
         0 (off: a reading without noise cannot be told from a steady link) .. 600000. */
     uint32_t rsl_stuck_ms = 1000;
-    /** The ODU's reading range (its datasheet), cdBm: a reading pinned within
-        5 cdB of either end is the level beyond it, never a stuck sensor. */
-    int32_t rsl_range_min_cdbm = -10000;
-    int32_t rsl_range_max_cdbm = -2000;
     /** A tick's work slot, us (the 1 kHz tick: 1000). */
     uint32_t overrun_slot_us = 1000;
     /** Consecutive ticks over the slot that make an overrun fault; >= 1. One
@@ -157,9 +153,9 @@ class FaultMonitor {
   // Every servo tick.
   void update(const MotionSense& sense, uint32_t now_ticks);
   // Every RSL task run, after RslMonitor::update with the same read: its
-  // status and its latest level (the sample's, under the configured mapping).
-  void update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, int32_t sample_cdbm,
-                  uint32_t now_ticks);
+  // status, and whether its latest sample is clipped at an end of the
+  // detector's range (RslMonitor::clipped(): held there legitimately).
+  void update_rsl(const hal::RslSample& sample, hal::Status read_status, RslStatus status, bool clipped, uint32_t now_ticks);
 
   // CLEAR_FAULT: clears the latched faults. nullptr when done, else why not
   // (nothing latched, or a cause that can be seen at rest persists:

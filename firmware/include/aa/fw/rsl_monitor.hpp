@@ -72,6 +72,20 @@
 // Rail samples enter the filter and the average with the rail value: a bound
 // on the true level, so a lost link (rail_low) still raises the alarm.
 //
+// Below range (below_range(), per reading RslReading::below_range): the ODU's
+// detector reads no lower than floor_cdbm (its data sheet's range; -100 dBm
+// for the default ODU). A sample within kFloorClipCdb of it (or a rail_low
+// one) says only "the level is at or below the floor": it is a bound, not a
+// level. A reading with an offset or a slope error shows its floor elsewhere,
+// up to floor_band_top_cdbm() (floor + 5 dB + 10 % of its distance from the
+// mapping's zero, by default: the +-5 dB / +-10 % a field unit may be off);
+// there a sample is below range when it also holds still (within one code of
+// the one before: a clipped detector's output does not move, a live
+// reading's noise does). It stays valid (ok) and enters the filter as the floor, so the alarm
+// is raised, but the supervisor never measures with it: no noise estimate,
+// no probe mean, no slope (aa/fw/align_context.hpp). The averaging counts
+// such samples in average_bound_count().
+//
 // Alarm (evaluated on every update while the filtered value is fresh, i.e.
 // not stale; while stale it and its hold timer are frozen):
 //   threshold = expected_rsl_cdbm - alarm_margin_cdb
@@ -145,6 +159,7 @@ struct RslReading {
   uint32_t seq = 0;                 // the sample's conversion count
   int32_t cdbm = 0;                 // raw level (not filtered), cdBm
   RslStatus status = RslStatus::ok;  // ok, rail_low or rail_high
+  bool below_range = false;         // at the detector's floor (or the low rail): a bound, not a level
 };
 
 class RslMonitor {
@@ -177,7 +192,20 @@ class RslMonitor {
     /** No new sample for more than this: stale, ms; 1 .. 60000 and at least one
         tick period. */
     uint32_t stale_ms = 100;
+    /** The ODU detector's range (its data sheet), cdBm: a reading within
+        kFloorClipCdb of an end is the level beyond it (never a stuck sensor,
+        never a number to measure with). Where the ADC mapping is narrower,
+        its rails are the ends (floor_of(), ceiling_of()). The floor lies
+        below the alarm threshold (else the alarm could never be raised), the
+        ceiling above the expected RSL (else the plan always reads as the top). */
+    int32_t floor_cdbm = -10000;
+    int32_t ceiling_cdbm = -2000;
+    /** The reading's accuracy (offset, cdB, 0 .. 1000; slope error, %, 0 .. 50):
+        its floor reads anywhere up to floor_band_top_cdbm() (see "Below range"). */
+    int32_t floor_offset_tolerance_cdb = 500;
+    int32_t floor_slope_tolerance_pct = 10;
   };
+  static constexpr int32_t kFloorClipCdb = 5;  // a reading this close to the floor is clipped by it
 
   // Starts with the default Config (as if configure(Config{}) had been called).
   RslMonitor() = default;
@@ -207,6 +235,17 @@ class RslMonitor {
   int32_t drop_cdb() const { return config_.expected_rsl_cdbm - filtered_cdbm_; }
   bool alarm() const { return alarm_; }
   bool valid() const { return status_ == RslStatus::ok; }
+  // The latest sample is at the detector's floor or the low rail (see above).
+  bool below_range() const { return latest_below_range_; }
+  // The latest sample is clipped at either end of the detector's range.
+  bool clipped() const { return latest_below_range_ || latest_cdbm_ >= ceiling_of(config_) - kFloorClipCdb; }
+  // The detector's range as far as the ADC mapping covers it (a mapping
+  // narrower than the detector clips first), cdBm.
+  static int32_t floor_of(const Config& c);
+  // floor_of() + offset tolerance + slope tolerance x |floor - adc.zero_cdbm|,
+  // below the alarm threshold.
+  static int32_t floor_band_top_cdbm(const Config& c);
+  static int32_t ceiling_of(const Config& c);
   RslStatus status() const { return status_; }
   int32_t threshold_cdbm() const { return config_.expected_rsl_cdbm - config_.alarm_margin_cdb; }
   int32_t clear_cdbm() const { return threshold_cdbm() + config_.hysteresis_cdb; }
@@ -232,6 +271,8 @@ class RslMonitor {
   int32_t average_cdbm() const;
   uint32_t average_count() const { return average_count_; }
   uint32_t average_rail_count() const { return average_rails_; }
+  // Of those, samples that are only a bound: below range (see above).
+  uint32_t average_bound_count() const { return average_bounds_; }
 
   // Oldest not yet popped reading; false (reading unchanged) when none is pending.
   bool pop_reading(RslReading& reading);
@@ -239,7 +280,7 @@ class RslMonitor {
 
  private:
   void restart_filter();
-  void take(uint32_t seq, int32_t cdbm, RslStatus sample_status);
+  void take(uint32_t seq, int32_t cdbm, RslStatus sample_status, bool held);
   int32_t level_from_port(int32_t port_cdbm);
   void evaluate_alarm();
 
@@ -284,6 +325,10 @@ class RslMonitor {
   int64_t average_sum_ = 0;
   uint32_t average_count_ = 0;
   uint32_t average_rails_ = 0;
+  uint32_t average_bounds_ = 0;
+  bool latest_below_range_ = false;
+  bool have_code_ = false;
+  uint16_t last_code_ = 0;
 
   std::array<RslReading, kReadingQueueSize> queue_{};
   std::size_t queue_head_ = 0;  // oldest
