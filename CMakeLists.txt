@@ -13,30 +13,61 @@ include(Warnings)
 # libFuzzer targets (fuzz/): clang only, built by the `fuzz` preset.
 option(AA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; see the fuzz preset)" OFF)
 
-find_package(lcm CONFIG REQUIRED)
+# One project, two kinds of build. Host presets (default, asan, fuzz): the
+# firmware, the simulator's board, the simulator, gateway, tools and tests.
+# The cortex-m4 preset (hal/cortex_m4/toolchain-arm-none-eabi.cmake): the
+# same aa_firmware and aa_lcmtypes_c targets, cross-compiled, and the images
+# of the boards in hal/cortex_m4 and hal/pil; nothing that needs the host's
+# libraries (Eigen, LCM's runtime, GTest, ...) is configured there.
+if(CMAKE_CROSSCOMPILING)
+  set(AA_HOST OFF)
+  # Size first, every function and object in its own section for --gc-sections;
+  # -fstack-usage: the .su files tools/build-cortex-m4.sh reports.
+  add_compile_options(-Os -ffunction-sections -fdata-sections -fstack-usage)
+else()
+  set(AA_HOST ON)
+endif()
+
+# LCM from the project's .venv (tools/setup.sh) unless lcm_DIR says otherwise;
+# a cross build takes only its lcm-gen program and its lcm_coretypes.h.
+file(GLOB aa_venv_lcm_dirs ${PROJECT_SOURCE_DIR}/.venv/lib/python3*/site-packages/lib/lcm/cmake)
+if(AA_HOST)
+  find_package(lcm CONFIG REQUIRED HINTS ${aa_venv_lcm_dirs})
+else()
+  # The package is the host's (64-bit): its version file would refuse a
+  # 32-bit target, and none of its libraries is linked here.
+  block(PROPAGATE LCM_USE_FILE)
+    unset(CMAKE_SIZEOF_VOID_P)
+    find_package(lcm CONFIG REQUIRED HINTS ${aa_venv_lcm_dirs} NO_CMAKE_FIND_ROOT_PATH)
+  endblock()
+endif()
 include(${LCM_USE_FILE})
-find_package(Java 11 REQUIRED COMPONENTS Development)
-include(UseJava)
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(GTest REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(benchmark REQUIRED)
-find_package(tomlplusplus 3 REQUIRED)
+if(AA_HOST)
+  find_package(Java 11 REQUIRED COMPONENTS Development)
+  include(UseJava)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+  find_package(GTest REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(benchmark REQUIRED)
+  find_package(tomlplusplus 3 REQUIRED)
+endif()
 
 enable_testing()
 
 add_subdirectory(lcmtypes)
 add_subdirectory(hal)
 add_subdirectory(firmware)
-add_subdirectory(sim)
-add_subdirectory(gateway)
-add_subdirectory(tools)
-add_subdirectory(tests)
-if(AA_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "AA_FUZZ needs clang (libFuzzer): use the fuzz preset")
+if(AA_HOST)
+  add_subdirectory(sim)
+  add_subdirectory(gateway)
+  add_subdirectory(tools)
+  add_subdirectory(tests)
+  if(AA_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+      message(FATAL_ERROR "AA_FUZZ needs clang (libFuzzer): use the fuzz preset")
+    endif()
+    add_subdirectory(fuzz)
   endif()
-  add_subdirectory(fuzz)
 endif()

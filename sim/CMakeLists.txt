@@ -37,11 +37,7 @@ target_compile_definitions(aa-bench PRIVATE AA_SOURCE_DIR="${PROJECT_SOURCE_DIR}
 aa_strict_warnings(aa-bench)
 
 # Processor in the loop: the host's end of the UART link to the Cortex-M4
-# image under QEMU (docs/pil.md), and the link's wire format it shares with it.
-add_library(aa_hal_pil_wire STATIC ${PROJECT_SOURCE_DIR}/hal/pil/src/wire.cpp)
-target_include_directories(aa_hal_pil_wire PUBLIC ${PROJECT_SOURCE_DIR}/hal/pil/include)
-target_link_libraries(aa_hal_pil_wire PUBLIC aa_hal)
-aa_firmware_flags(aa_hal_pil_wire)
+# image under QEMU (docs/pil.md), over the wire format of hal/pil.
 add_library(aa_pil STATIC ${CMAKE_CURRENT_SOURCE_DIR}/pil/src/pil_link.cpp ${CMAKE_CURRENT_SOURCE_DIR}/pil/src/qemu_process.cpp)
 target_include_directories(aa_pil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pil/include)
 target_link_libraries(aa_pil PUBLIC aa_hal_pil_wire aa_hal_sim aa_firmware)

@@ -2,9 +2,11 @@
 # Cross build of the firmware for a bare-metal Cortex-M4F and checks of the
 # image (ctest: firmware.cortex_m4_build).
 #
-#   1. configures firmware/port/cortex_m4 (a CMake project of its own, with
-#      the arm-none-eabi toolchain file) out of tree and builds fw.elf + fw.map;
-#      lcm-gen's C output is generated into OUT/lcmgen by that build;
+#   1. cmake --preset cortex-m4 && cmake --build --preset cortex-m4: the
+#      project's own aa_firmware and aa_lcmtypes_c targets, cross-compiled
+#      with hal/cortex_m4/toolchain-arm-none-eabi.cmake, and the images
+#      fw.elf, fw-selftest.elf (hal/cortex_m4) and fw-pil.elf (hal/pil), with
+#      their .map files, in build/cortex-m4/;
 #   2. prints the text/data/bss of fw.elf and the flash/RAM it takes;
 #   3. checks that the image
 #      - has no heap: no malloc/free/calloc/realloc (newlib or _r variants),
@@ -13,28 +15,27 @@
 #      - has no exception or RTTI support: no __cxa_*, personality routine,
 #        _Unwind_*, typeinfo; no .ARM.extab and only [cantunwind] index entries;
 #      - has no floating point: no VFP instruction in the firmware's own objects
-#        (firmware/src), the port's, or anywhere in the linked image;
+#        (firmware/src), the boards' (hal/), or anywhere in the linked image;
 #   4. boots fw-selftest.elf (fw.elf with selftest.cpp's main) on QEMU's
 #      mps2-an386 Cortex-M4: init, 1000 SysTick-paced ticks, a go_to and a
 #      stop through the command mailbox, their acks, telemetry, stack use.
 #   Exits non-zero with a message naming the failed check.
 #
-# Usage: tools/build-cortex-m4.sh [OUT_DIR] [--lcm-gen PATH] [--lcm-include DIR]
-#   OUT_DIR      default build/cortex-m4
-#   --lcm-gen    lcm-gen program (default .venv/bin/lcm-gen)
-#   --lcm-include directory holding lcm/lcm_coretypes.h (default: the .venv's)
+# Usage: tools/build-cortex-m4.sh [OUT_DIR] [-DVAR=VALUE...]
+#   OUT_DIR      default build/cortex-m4 (the preset's); another directory is
+#                configured with the same preset (cmake --preset cortex-m4 -B OUT_DIR)
+#   -DVAR=VALUE  passed to the configure step, e.g. -Dlcm_DIR=... (default:
+#                LCM's CMake package in the .venv of tools/setup.sh)
 # Idempotent: a second run rebuilds nothing and takes about a second.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=$root/build/cortex-m4
-lcm_gen=$root/.venv/bin/lcm-gen
-lcm_include=
+defines=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --lcm-gen) lcm_gen=$2; shift 2 ;;
-    --lcm-include) lcm_include=$2; shift 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+    -D*) defines+=("$1"); shift ;;
     -*) echo "build-cortex-m4: unknown option '$1'" >&2; exit 2 ;;
     *) out=$1; shift ;;
   esac
@@ -48,24 +49,19 @@ for tool in arm-none-eabi-g++ arm-none-eabi-ar arm-none-eabi-nm arm-none-eabi-ob
   command -v "$tool" >/dev/null ||
     fail "$tool not found (run tools/setup.sh: gcc-arm-none-eabi, qemu-system-arm, cmake, ninja-build)"
 done
-if [[ -z $lcm_include ]]; then
-  for d in "$root"/.venv/lib/python3*/site-packages/include; do
-    [[ -f $d/lcm/lcm_coretypes.h ]] && lcm_include=$d
-  done
-fi
-[[ -x $lcm_gen ]] || fail "lcm-gen not found at $lcm_gen (run tools/setup.sh)"
-[[ -n $lcm_include && -f $lcm_include/lcm/lcm_coretypes.h ]] ||
-  fail "lcm/lcm_coretypes.h not found (run tools/setup.sh, or pass --lcm-include DIR)"
 
 # ---- 1. Build --------------------------------------------------------------------
-port=$root/firmware/port/cortex_m4
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 log=$out/build.log
-if ! { cmake -S "$port" -B "$out" -G Ninja \
-         -DCMAKE_TOOLCHAIN_FILE="$port/toolchain-arm-none-eabi.cmake" \
-         -DAA_LCM_GEN="$lcm_gen" -DAA_LCM_INCLUDE_DIR="$lcm_include" &&
-       cmake --build "$out"; } >"$log" 2>&1; then
+if [[ $out == "$root/build/cortex-m4" ]]; then
+  configure=(cmake --preset cortex-m4 "${defines[@]}")
+  build=(cmake --build --preset cortex-m4)
+else
+  configure=(cmake --preset cortex-m4 -B "$out" "${defines[@]}")
+  build=(cmake --build "$out")
+fi
+if ! (cd "$root" && "${configure[@]}" && "${build[@]}") >"$log" 2>&1; then
   cat "$log" >&2
   fail "cross build (arm-none-eabi-g++, Cortex-M4F) did not compile or link; log: $log"
 fi
@@ -146,22 +142,22 @@ vfp_in() {  # objdump -d of $1 -> "function: count" of functions with VFP instru
     NF >= 2 && $2 ~ /^v[a-z]/ { n[fn]++ }
     END { for (f in n) print f ": " n[f] }'
 }
-fw_lib=$out/libcm4_firmware.a
+fw_lib=$out/firmware/libaa_firmware.a
 fw_objs=$(arm-none-eabi-ar t "$fw_lib" | wc -l)
 fw_funcs=$(arm-none-eabi-objdump -d "$fw_lib" | grep -cE '^[0-9a-f]+ <.*>:$' || true)
 vfp_fw=$(vfp_in "$fw_lib")
-vfp_port=
-for obj in "$out"/CMakeFiles/cm4_port.dir/*.obj "$out"/CMakeFiles/fw.dir/*.obj; do vfp_port+=$(vfp_in "$obj"); done
+vfp_boards=
+while IFS= read -r obj; do vfp_boards+=$(vfp_in "$obj"); done < <(find "$out/hal" -name '*.obj')
 # In the image .rodata shares the flash output section with .text, so objdump
 # also "disassembles" constant tables: only function symbols count there.
 data_symbols=$(arm-none-eabi-readelf -sW "$elf" | awk '$4 == "OBJECT" { print $8 }')
 vfp_image=$(vfp_in "$elf" | while IFS= read -r line; do
   grep -qxF "${line%%: *}" <<<"$data_symbols" || printf '%s\n' "$line"
 done)
-if [[ -z $vfp_fw && -z $vfp_port && -z $vfp_image ]]; then
-  check no-fpu 0 "0 VFP instructions in the $fw_funcs functions of firmware/src ($fw_objs objects), in the port, and in fw.elf"
+if [[ -z $vfp_fw && -z $vfp_boards && -z $vfp_image ]]; then
+  check no-fpu 0 "0 VFP instructions in the $fw_funcs functions of firmware/src ($fw_objs objects), in the boards' objects (hal/), and in fw.elf"
 else
-  check no-fpu 1 "VFP instructions in firmware/src: [${vfp_fw//$'\n'/; }] port: [${vfp_port//$'\n'/; }] image: [${vfp_image//$'\n'/; }]"
+  check no-fpu 1 "VFP instructions in firmware/src: [${vfp_fw//$'\n'/; }] boards: [${vfp_boards//$'\n'/; }] image: [${vfp_image//$'\n'/; }]"
 fi
 
 # ---- 4. Boot test on an emulated Cortex-M4 -------------------------------------------

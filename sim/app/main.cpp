@@ -58,7 +58,7 @@ struct Options {
   uint32_t pil_corrupt_every = 0;
 };
 
-// build/bin/aa-sim -> build/cortex-m4/fw-pil.elf, where tools/build-cortex-m4.sh puts it.
+// build/bin/aa-sim -> build/cortex-m4/fw-pil.elf, where the cortex-m4 preset puts it.
 std::string default_pil_image() {
   std::error_code error;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", error);

@@ -19,7 +19,7 @@ set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 # The FPU flags only choose that ABI and multilib: the firmware computes in
 # fixed point and has no floating point at all, on the control path or off
 # it; tools/build-cortex-m4.sh fails the build on any VFP instruction in the
-# firmware's objects, the port or fw.elf.
+# firmware's objects, the boards' objects (hal/) or fw.elf.
 set(AA_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16")
 set(CMAKE_C_FLAGS_INIT "${AA_CPU_FLAGS}")
 set(CMAKE_CXX_FLAGS_INIT "${AA_CPU_FLAGS}")
