@@ -5,8 +5,6 @@
 namespace aa::fw {
 namespace {
 
-Q16_16 abs_q(Q16_16 x) { return x < Q16_16{} ? -x : x; }
-
 int64_t per_tick(int64_t wide, uint32_t tick_hz) { return sat_div_shifted(wide, tick_hz, 0); }
 
 // The PID runs as PI: its derivative is taken from the observer (see the header).
@@ -117,7 +115,7 @@ void AxisServo::applied(Q16_16 volts) {
 }
 
 hal::Status AxisServo::move_to(Q16_16 target_deg, Q16_16 rate_limit_dps) {
-  if (abs_q(target_deg) > config_.soft_limit_deg) return hal::Status::out_of_range;
+  if (abs(target_deg) > config_.soft_limit_deg) return hal::Status::out_of_range;
   target_deg_ = target_deg;
   rate_limit_dps_ = rate_limit_dps;
   if (state_ == ServoState::idle || state_ == ServoState::in_position) engage();
@@ -195,8 +193,8 @@ Q16_16 AxisServo::update(bool engaged) {
   const Q16_16 angle = angle_deg();
   // Pushed out of the deadband (a slipping gear), or coasting on past a soft
   // limit by more than a count (the guard acts only while engaged): correct, once.
-  const bool past_limit = abs_q(angle) > config_.soft_limit_deg + count_deg_;
-  if (state_ == ServoState::in_position && (abs_q(target_deg_ - angle) > config_.deadband_deg || past_limit)) {
+  const bool past_limit = abs(angle) > config_.soft_limit_deg + count_deg_;
+  if (state_ == ServoState::in_position && (abs(target_deg_ - angle) > config_.deadband_deg || past_limit)) {
     rate_limit_dps_ = Q16_16{};  // a correction, at the servo's own pace
     engage();
     state_ = ServoState::moving;
@@ -226,11 +224,11 @@ Q16_16 AxisServo::update(bool engaged) {
     // around the encoder's last count, so the rate is judged over the whole
     // window rather than from one tick's estimate.
     state_ = ServoState::settling;
-    if (abs_q(error) > config_.in_position_deg) in_window_ticks_ = 0;
+    if (abs(error) > config_.in_position_deg) in_window_ticks_ = 0;
     if (in_window_ticks_ == 0) window_start_deg_ = angle;
     ++in_window_ticks_;
     const Q16_16 allowed_deg = config_.in_position_rate_dps * Q16_16::from_ratio(config_.in_position_ticks, config_.trajectory.tick_hz);
-    if (in_window_ticks_ > config_.in_position_ticks && abs_q(angle - window_start_deg_) > allowed_deg) in_window_ticks_ = 0;
+    if (in_window_ticks_ > config_.in_position_ticks && abs(angle - window_start_deg_) > allowed_deg) in_window_ticks_ = 0;
     if (in_window_ticks_ > config_.in_position_ticks) {
       state_ = ServoState::in_position;
       output = Q16_16{};

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 
+#include "aa/fw/ticks.hpp"
 #include "aa/hal/limit_switches.hpp"
 
 namespace aa::fw {
@@ -73,10 +74,6 @@ FaultMonitor::AxisLimits fault_limits_for(const ServoConfig& servo, Q16_16 suppl
   limits.jump_counts_per_tick = jump > 0x7FFFFFFFu ? 0x7FFFFFFFu : static_cast<uint32_t>(jump);
   limits.soft_limit_mdeg = static_cast<int32_t>(rshift_round(int64_t{servo.soft_limit_deg.raw()} * 1000, 16));
   return limits;
-}
-
-uint32_t FaultMonitor::ms_to_ticks(uint32_t ms) const {
-  return static_cast<uint32_t>((uint64_t{ms} * config_.tick_hz + 999u) / 1000u);
 }
 
 ConfigError FaultMonitor::check_config(const Config& c, const AxisLimits (&axes)[hal::kAxisCount]) {
@@ -175,7 +172,7 @@ void FaultMonitor::check_drive(std::size_t i, const AxisSense& a, int32_t drive_
   }
   // Stall: too little travel under drive, in either direction.
   s.stall_path_counts = sat_add_u32(s.stall_path_counts, magnitude(count_step(a.counts, s.last_counts)));
-  if (++s.stall_ticks >= ms_to_ticks(config_.stall_window_ms)) {
+  if (++s.stall_ticks >= ms_to_ticks(config_.stall_window_ms, config_.tick_hz)) {
     if (s.stall_path_counts < config_.stall_min_counts[i]) raise(FaultKind::stall, axis_code(i), FaultDetail::none, now_ticks);
     s.stall_ticks = 0;
     s.stall_path_counts = 0;
@@ -186,7 +183,7 @@ void FaultMonitor::check_drive(std::size_t i, const AxisSense& a, int32_t drive_
     s.direction_ticks = 0;
     s.direction_start = a.counts;
   }
-  const uint32_t window = ms_to_ticks(config_.direction_window_ms);
+  const uint32_t window = ms_to_ticks(config_.direction_window_ms, config_.tick_hz);
   if (++s.direction_ticks == window / 2) s.direction_half = a.counts;
   if (s.direction_ticks < window) return;
   const int32_t first = count_step(s.direction_half, s.direction_start) * sign;   // > 0: with the drive
@@ -252,7 +249,7 @@ void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_sta
   const bool invalid = status != RslStatus::ok;
   if (invalid && !rsl_invalid_) rsl_invalid_since_ = now_ticks;
   rsl_invalid_ = invalid;
-  if (invalid && now_ticks - rsl_invalid_since_ >= ms_to_ticks(config_.rsl_invalid_ms)) {
+  if (invalid && now_ticks - rsl_invalid_since_ >= ms_to_ticks(config_.rsl_invalid_ms, config_.tick_hz)) {
     raise(FaultKind::rsl_sensor, -1, rsl_detail(status), now_ticks);
   }
   if (read_status == hal::Status::ok && (!rsl_have_code_ || sample.seq != rsl_last_seq_)) {
@@ -266,7 +263,7 @@ void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_sta
   }
   // Without a new sample a stuck verdict stands until a different code arrives.
   const bool stuck = config_.rsl_stuck_ms > 0 && rsl_have_code_ &&
-                     now_ticks - rsl_code_since_ >= ms_to_ticks(config_.rsl_stuck_ms);
+                     now_ticks - rsl_code_since_ >= ms_to_ticks(config_.rsl_stuck_ms, config_.tick_hz);
   if (stuck) raise(FaultKind::rsl_sensor, -1, FaultDetail::rsl_stuck, now_ticks);
   cause_[static_cast<std::size_t>(FaultKind::rsl_sensor)] = invalid || stuck;
 }
@@ -277,7 +274,8 @@ void FaultMonitor::expire_transients(uint32_t now_ticks) {
     if (!transient(kind) || !is_active(kind)) continue;
     quiet_ticks_[k] = cause_[k] ? 0u : sat_inc(quiet_ticks_[k]);
     const bool boot_fault = kind == FaultKind::brownout || kind == FaultKind::watchdog;
-    if (quiet_ticks_[k] < ms_to_ticks(boot_fault ? config_.boot_hold_ms : config_.clear_hold_ms)) continue;
+    const uint32_t hold_ms = boot_fault ? config_.boot_hold_ms : config_.clear_hold_ms;
+    if (quiet_ticks_[k] < ms_to_ticks(hold_ms, config_.tick_hz)) continue;
     active_ &= ~fault_bit(kind);
     if (kind == FaultKind::limit) limit_side_[0] = limit_side_[1] = 0;
     push(kind, false, -1, FaultDetail::none, now_ticks);

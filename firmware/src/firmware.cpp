@@ -33,8 +33,6 @@ constexpr std::array<Task<Firmware>, Firmware::kTaskCount> kFirmwareTasks = {{
     {"telemetry", &Firmware::telemetry_task, 50, 7, 400}, // 20 Hz: servo_status_t, align_status_t
 }};
 
-Q16_16 abs_q(Q16_16 x) { return x < Q16_16{} ? -x : x; }
-
 int32_t to_milli(Q16_16 x) { return static_cast<int32_t>(rshift_round(int64_t{x.raw()} * 1000, 16)); }
 
 // Encodes one LCM record with its lcm-gen C encoder and sends it on channel.
@@ -44,8 +42,6 @@ void send_record(hal::TelemetryPort& port, hal::Channel channel, const Message& 
   const int len = encode(buffer.data(), 0, static_cast<int>(buffer.size()), &message);
   if (len > 0) port.send(static_cast<uint8_t>(channel), buffer.data(), static_cast<std::size_t>(len));
 }
-
-constexpr hal::Axis other(hal::Axis axis) { return axis == hal::Axis::q1 ? hal::Axis::q2 : hal::Axis::q1; }
 
 }  // namespace
 
@@ -116,7 +112,7 @@ void Firmware::servo_task() {
   // one's motor is disconnected.
   const hal::Axis connected = relay_.selected();
   AxisServo& driven = servos_[hal::index(connected)];
-  AxisServo& disconnected = servos_[hal::index(other(connected))];
+  AxisServo& disconnected = servos_[hal::index(hal::other_axis(connected))];
   Q16_16 volts = driven.update(relay_.ready());
   disconnected.update(false);
   // Judged by where the servo is heading, not by the sign of the voltage: a
@@ -185,7 +181,7 @@ Q16_16 Firmware::volts_of(DriveCommand drive) const {
 
 DriveCommand Firmware::drive_for(Q16_16 volts) const {
   if (volts == Q16_16{}) return {hal::DriveMode::brake, 0};  // hold: shorted winding resists being turned
-  const Q16_16 fraction = std::min(abs_q(volts) / config_.supply_v, Q16_16::from_int(1));
+  const Q16_16 fraction = std::min(abs(volts) / config_.supply_v, Q16_16::from_int(1));
   const auto duty = static_cast<uint16_t>(rshift_round(int64_t{fraction.raw()} * hal::kDutyFullQ15, 16));
   return {volts > Q16_16{} ? hal::DriveMode::forward : hal::DriveMode::reverse, duty};
 }
@@ -211,11 +207,11 @@ void Firmware::start_goto(const Q16_16 (&target_deg)[hal::kAxisCount], Q16_16 ra
   // Connected axis first: a combined move switches the relay at most once.
   leg_count_ = 0;
   leg_index_ = 0;
-  for (const hal::Axis axis : {relay_.target(), other(relay_.target())}) {
+  for (const hal::Axis axis : {relay_.target(), hal::other_axis(relay_.target())}) {
     const AxisServo& servo = servos_[hal::index(axis)];
     const Q16_16 target = target_deg[hal::index(axis)];
     const bool already_there = servo.in_position() && servo.target_deg() == target;
-    if (!already_there && abs_q(target - servo.angle_deg()) > servo.config().in_position_deg / Q16_16::from_int(2)) {
+    if (!already_there && abs(target - servo.angle_deg()) > servo.config().in_position_deg / Q16_16::from_int(2)) {
       legs_[leg_count_++] = {axis, target, rate_limit_dps};
     }
   }
@@ -249,7 +245,6 @@ bool Firmware::move_to(const int32_t (&target_mdeg)[2], int32_t max_rate_mdeg_s)
   start_goto(target, Q16_16::from_ratio(std::max<int32_t>(max_rate_mdeg_s, 0), 1000));
   return true;
 }
-
 
 bool Firmware::settling() const {
   return motion_ == Motion::moving && leg_index_ + 1 == leg_count_ &&

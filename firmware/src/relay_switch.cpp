@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "aa/fw/fixed_point.hpp"
+#include "aa/fw/ticks.hpp"
 
 namespace aa::fw {
 namespace {
@@ -19,16 +20,9 @@ constexpr uint32_t kMaxStopRateCountsPerS = 10'000'000;
 constexpr DriveCommand kCoast{hal::DriveMode::coast, 0};
 constexpr DriveCommand kBrake{hal::DriveMode::brake, 0};
 
-// Rounded up: every configured time is a minimum.
-constexpr uint32_t ms_to_ticks(uint32_t ms, uint32_t tick_hz) {
-  return static_cast<uint32_t>((uint64_t{ms} * tick_hz + 999u) / 1000u);
-}
-
 constexpr hal::RelayContact contact_of(hal::Axis axis) {
   return axis == hal::Axis::q2 ? hal::RelayContact::vertical : hal::RelayContact::horizontal;
 }
-
-constexpr hal::Axis other(hal::Axis axis) { return axis == hal::Axis::q1 ? hal::Axis::q2 : hal::Axis::q1; }
 
 constexpr bool is_axis(hal::Axis axis) { return axis == hal::Axis::q1 || axis == hal::Axis::q2; }
 
@@ -267,7 +261,7 @@ DriveCommand RelaySwitch::on_transferring(hal::RelayContact contact) {
     selected_ = transfer_to_;
     enter(State::ready);
   } else if (state_ticks_ >= settle_ticks_ + ticks_.settle_margin) {
-    enter_fault(contact == contact_of(other(transfer_to_)) ? Fault::contact_welded : Fault::transfer_failed);
+    enter_fault(contact == contact_of(hal::other_axis(transfer_to_)) ? Fault::contact_welded : Fault::transfer_failed);
   }
   return kCoast;
 }

@@ -14,6 +14,7 @@
 #include "aa/fw/nv_position.hpp"
 #include "aa/fw/rsl_monitor.hpp"
 #include "aa/fw/rsl_noise.hpp"
+#include "aa/fw/ticks.hpp"
 
 namespace aa::fw {
 
@@ -94,7 +95,8 @@ class AlignContext {
   int32_t beam_level_cdbm() const;
   // Near the peak the loss is 12 (theta / HPBW)^2 dB: k in cdB/deg^2.
   int32_t curvature_cdb_per_deg2() const;
-  uint32_t ms_to_ticks(uint32_t ms) const { return (ms * config.tick_hz + 999u) / 1000u; }
+  // At the alignment task's rate (ticks.hpp: rounded up, saturated).
+  uint32_t ms_to_ticks(uint32_t ms) const { return fw::ms_to_ticks(ms, config.tick_hz); }
   // A loss this end cannot fix is looked at again after base_s, backed off.
   uint32_t backed_off_ticks(uint32_t base_s) const;
 

@@ -5,14 +5,13 @@
 // classes (align_modes.hpp).
 #include <cstdint>
 
+#include "aa/fw/fixed_point.hpp"
 #include "aa/hal/status.hpp"
 
 namespace aa::fw {
 
-// The other joint, and |v| (never called with INT32_MIN: angles and levels
-// stay far inside the range), for the modes.
-constexpr hal::Axis other_axis(hal::Axis axis) { return axis == hal::Axis::q1 ? hal::Axis::q2 : hal::Axis::q1; }
-constexpr int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
+// The modes' other_axis() is hal::other_axis (status.hpp), their abs32()
+// fixed_point.hpp's.
 
 // What the supervisor may ask of the motion layer (the firmware implements it).
 class MotionPort {

@@ -197,7 +197,6 @@ class FaultMonitor {
   void check_drive(std::size_t i, const AxisSense& a, int32_t drive_mv, uint32_t now_ticks);
   void check_limits(const MotionSense& sense, uint32_t now_ticks);
   void expire_transients(uint32_t now_ticks);
-  uint32_t ms_to_ticks(uint32_t ms) const;
 
   Config config_{};
   AxisLimits axes_[hal::kAxisCount]{};

@@ -65,6 +65,8 @@ constexpr uint32_t sat_add_u32(uint32_t a, uint32_t b) {
 }
 constexpr int32_t sat_sub(int32_t a, int32_t b) { return sat_i32(int64_t{a} - b); }
 constexpr int32_t sat_neg(int32_t a) { return sat_i32(-int64_t{a}); }
+// |a| on int32 (any Q format), saturated: abs32(INT32_MIN) is INT32_MAX.
+constexpr int32_t abs32(int32_t a) { return a < 0 ? sat_neg(a) : a; }
 
 // round(value / 2^shift), ties toward +infinity; |error| <= 0.5. Never
 // overflows (the rounding bit is added after the shift). shift <= 0 returns
@@ -216,6 +218,7 @@ class Fixed {
   friend constexpr Fixed operator+(Fixed a, Fixed b) { return from_raw(sat_add(a.raw_, b.raw_)); }
   friend constexpr Fixed operator-(Fixed a, Fixed b) { return from_raw(sat_sub(a.raw_, b.raw_)); }
   friend constexpr Fixed operator-(Fixed a) { return from_raw(sat_neg(a.raw_)); }
+  friend constexpr Fixed abs(Fixed a) { return from_raw(abs32(a.raw_)); }
   friend constexpr Fixed operator*(Fixed a, Fixed b) { return from_raw(sat_mul<FracBits>(a.raw_, b.raw_)); }
   friend constexpr Fixed operator/(Fixed a, Fixed b) { return from_raw(sat_div<FracBits>(a.raw_, b.raw_)); }
   friend constexpr Fixed operator<<(Fixed a, int shift) { return from_raw(sat_shl(a.raw_, shift)); }

@@ -20,5 +20,7 @@ enum class Axis : uint8_t { q1 = 0, q2 = 1 };
 inline constexpr std::size_t kAxisCount = 2;
 
 constexpr std::size_t index(Axis axis) { return static_cast<std::size_t>(axis); }
+// The other joint: the one the relay does not select, the one not moving.
+constexpr Axis other_axis(Axis axis) { return axis == Axis::q1 ? Axis::q2 : Axis::q1; }
 
 }  // namespace aa::hal

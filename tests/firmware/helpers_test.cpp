@@ -1,0 +1,79 @@
+// The firmware's one copy of each small helper: ms_to_ticks (ticks.hpp),
+// hal::other_axis (status.hpp), abs32 and abs(Fixed) (fixed_point.hpp), at
+// their extremes; and the alignment context's ms_to_ticks, which used to form
+// ms * tick_hz in 32 bits and wrapped past 2^32.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <limits>
+
+#include "align_fakes.hpp"
+#include "aa/fw/align_context.hpp"
+#include "aa/fw/fixed_point.hpp"
+#include "aa/fw/ticks.hpp"
+#include "aa/hal/status.hpp"
+
+namespace aa::fw {
+namespace {
+
+constexpr uint32_t kU32Max = std::numeric_limits<uint32_t>::max();
+
+TEST(MsToTicks, RoundsUpSoEveryConfiguredTimeIsAMinimum) {
+  EXPECT_EQ(ms_to_ticks(0, 1000), 0u);
+  EXPECT_EQ(ms_to_ticks(1, 1000), 1u);
+  EXPECT_EQ(ms_to_ticks(1, 100), 1u);    // 0.1 tick: one whole tick
+  EXPECT_EQ(ms_to_ticks(10, 100), 1u);   // exact
+  EXPECT_EQ(ms_to_ticks(11, 100), 2u);   // 1.1 ticks
+  EXPECT_EQ(ms_to_ticks(1, 100'000), 100u);
+  EXPECT_EQ(ms_to_ticks(kU32Max, 0), 0u);
+}
+
+TEST(MsToTicks, ExactWhereTheProductPasses32Bits) {
+  // 4 294 968 ms at 1 kHz: the product 4 294 968 000 is past 2^32 (a 32-bit
+  // product would wrap to 704 and give 1 tick).
+  EXPECT_EQ(ms_to_ticks(4'294'968, 1000), 4'294'968u);
+  EXPECT_EQ(ms_to_ticks(kU32Max, 1000), kU32Max);  // the largest exact result
+  EXPECT_EQ(ms_to_ticks(kU32Max / 100, 100), kU32Max / 1000 + 1u);
+}
+
+TEST(MsToTicks, SaturatesBeyondUint32) {
+  EXPECT_EQ(ms_to_ticks(kU32Max, 1001), kU32Max);
+  EXPECT_EQ(ms_to_ticks(kU32Max, kU32Max), kU32Max);  // the largest product, 2^64 - 2^33 + 1, fits in 64 bits
+  EXPECT_EQ(ms_to_ticks(4'294'968, kU32Max), kU32Max);
+}
+
+TEST(MsToTicks, TheAlignmentContextsDoesNotWrap) {
+  FakeMotion motion;
+  FakeNv nv;
+  NvPosition nv_store(nv);
+  RslMonitor rsl;
+  AlignContext ctx(motion, rsl, nv_store);
+  ctx.config.tick_hz = 100;
+  EXPECT_EQ(ctx.ms_to_ticks(10), 1u);
+  // 42 949 673 ms x 100 Hz = 4 294 967 300 > 2^32: was (4 + 999) / 1000 = 1 tick.
+  EXPECT_EQ(ctx.ms_to_ticks(42'949'673), 4'294'968u);
+  ctx.config.tick_hz = 1000;
+  EXPECT_EQ(ctx.ms_to_ticks(kU32Max), kU32Max);
+}
+
+TEST(OtherAxis, IsTheOtherJoint) {
+  static_assert(hal::other_axis(hal::Axis::q1) == hal::Axis::q2);
+  static_assert(hal::other_axis(hal::Axis::q2) == hal::Axis::q1);
+  EXPECT_EQ(hal::other_axis(hal::other_axis(hal::Axis::q2)), hal::Axis::q2);
+}
+
+TEST(Abs, SaturatesAtTheMostNegativeValue) {
+  EXPECT_EQ(abs32(0), 0);
+  EXPECT_EQ(abs32(-5), 5);
+  EXPECT_EQ(abs32(5), 5);
+  EXPECT_EQ(abs32(kInt32Max), kInt32Max);
+  EXPECT_EQ(abs32(-kInt32Max), kInt32Max);
+  EXPECT_EQ(abs32(kInt32Min), kInt32Max);  // -INT32_MIN does not fit: saturated, not wrapped
+  EXPECT_EQ(abs(Q16_16::from_int(-3)), Q16_16::from_int(3));
+  EXPECT_EQ(abs(Q16_16::from_raw(-1)), Q16_16::from_raw(1));
+  EXPECT_EQ(abs(Q16_16::min()), Q16_16::max());
+  EXPECT_EQ(abs(Q16_16::max()), Q16_16::max());
+}
+
+}  // namespace
+}  // namespace aa::fw
