@@ -11,12 +11,14 @@ add_library(aa_firmware STATIC
   src/align_sweep.cpp
   src/alignment.cpp
   src/axis_servo.cpp
+  src/command_handler.cpp
   src/commands.cpp
   src/config.cpp
   src/fault_monitor.cpp
   src/filters.cpp
   src/firmware.cpp
   src/fixed_point.cpp
+  src/motion_sequencer.cpp
   src/nv_position.cpp
   src/peak_fit.cpp
   src/pid.cpp
@@ -24,6 +26,7 @@ add_library(aa_firmware STATIC
   src/rsl_monitor.cpp
   src/rsl_noise.cpp
   src/step_detector.cpp
+  src/telemetry_encoder.cpp
   src/trajectory.cpp)
 aa_firmware_flags(aa_firmware)
 target_include_directories(aa_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

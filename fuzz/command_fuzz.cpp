@@ -149,9 +149,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
       host.send_bytes(frames[next].bytes.data(), frames[next].bytes.size());
       if (++next < frames.size()) due += frames[next].delay_ticks;
     }
-    host.before_step();
-    world.step();
-    for (const auto& frame : host.telemetry()) {
+    for (const auto& frame : host.step()) {
       if (frame.channel != static_cast<uint8_t>(aa::hal::Channel::command_ack)) continue;
       aamsg::command_ack_t ack;
       require(ack.decode(frame.bytes.data(), 0, static_cast<int>(frame.bytes.size())) > 0);
@@ -163,7 +161,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
       require(accepted ? ack.reason.empty() : !ack.reason.empty());
       require(!accepted || e.decoder_accepted);  // the firmware never accepts what the decoder refused
     }
-    host.telemetry().clear();
     const aa::sim::PlantTruth& truth = world.truth();
     for (const double q : truth.q_deg) require(std::fabs(q) <= soft_limit_deg + tolerance_deg);
     require(truth.hard_stop_contacts == 0);

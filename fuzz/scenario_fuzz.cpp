@@ -46,9 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     return 0;
   }
   for (int i = 0; i < kSteps; ++i) {
-    host.before_step();
-    world.step();
-    host.telemetry().clear();
+    host.step();
   }
   return 0;
 }

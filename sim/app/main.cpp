@@ -161,9 +161,12 @@ int run(const Options& o) {
     if (i > 0) {
       lcm.poll();  // every step: each firmware tick sees every command that has arrived
       if (firmware && i % link_every == 0) report_drops();
-      if (firmware) firmware->before_step();
-      open_loop.apply(world);
-      world.step();
+      if (firmware) {
+        firmware->step();
+      } else {
+        open_loop.apply(world);  // [[drive]] entries: the plant open loop, no firmware
+        world.step();
+      }
     }
     const auto& truth = world.truth();
     timeline.observe(truth);
@@ -181,7 +184,6 @@ int run(const Options& o) {
         timeline.observe_frame(truth.t_s, frame);
         summary.observe_frame(frame);
       }
-      firmware->telemetry().clear();
     }
     if (lcm.enabled() && i % telemetry_every == 0) lcm.publish("AA_PLANT", aa::sim::to_lcm(truth));
     if (lcm.enabled() && i % link_every == 0) lcm.publish("AA_LINK", aa::sim::link_budget_record(world));

@@ -94,9 +94,7 @@ RunResult run_firmware(const Slip& slip, int seed, const AlignBenchOptions& o, d
   sil::AlignmentMetrics metrics;
   double monitor_since_s = -1.0;
   while (world.time_s() < config.sim.duration_s) {
-    host.before_step();
-    world.step();
-    host.telemetry().clear();
+    host.step();
     metrics.observe(world, host);
     const bool monitoring = host.firmware().alignment().mode() == fw::AlignMode::monitor;
     if (!monitoring || world.time_s() < kSlipAtS + 3.0) monitor_since_s = -1.0;

@@ -357,9 +357,7 @@ Result run_one(const Draw& d, double axis_dps) {
   double quiet_since_s = -1.0;
   bool triggered = false;
   while (world.time_s() < config.sim.duration_s) {
-    host.before_step();
-    world.step();
-    host.telemetry().clear();
+    host.step();
     metrics.observe(world, host);
     const fw::AlignMode mode = host.firmware().alignment().mode();
     const bool resting = mode == fw::AlignMode::monitor || mode == fw::AlignMode::parked || mode == fw::AlignMode::fault;

@@ -183,18 +183,16 @@ Result simulate(const Spec& s) {
   bool coil_at_inject = false;
   bool checked_safe = false;
   while (world.time_s() < kBudgetS) {
-    host.before_step();
-    world.step();
+    const std::vector<hal_sim::Frame>& frames = host.step();
     const double now = world.time_s();
     const sim::PlantTruth& t = world.truth();
-    for (const auto& frame : host.telemetry()) {
+    for (const auto& frame : frames) {
       if (frame.channel != static_cast<uint8_t>(hal::Channel::fault_event) || !r.injected) continue;
       aamsg::fault_event_t e;
       if (e.decode(frame.bytes.data(), 0, static_cast<int>(frame.bytes.size())) < 0 || !e.raised) continue;
       r.raised_mask |= 1u << static_cast<uint32_t>(e.kind);
       if (e.kind == expected && detected_s < 0) detected_s = static_cast<double>(e.utime) / 1e6;
     }
-    host.telemetry().clear();
     const fw::AlignMode mode = host.firmware().alignment().mode();
     if (phase_start_s < 0) {
       if (s.phase == Phase::go_to && now >= kDisturbAtS) {

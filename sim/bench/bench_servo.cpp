@@ -84,15 +84,10 @@ MoveResult run_firmware(int axis, double move_deg) {
   sil::FirmwareHost host(world, sil::firmware_config_for(config));
   const auto& firmware = host.firmware();
   const auto axis_id = axis == 0 ? hal::Axis::q1 : hal::Axis::q2;
-  const auto step = [&] {
-    host.before_step();
-    world.step();
-    host.telemetry().clear();
-  };
   host.send(goto_command(axis, start_deg));
-  for (int i = 0; i < 5; ++i) step();  // the command port is read at 100 Hz
-  while ((firmware.motion() != fw::Motion::idle || !firmware.servo(axis_id).in_position()) && world.time_s() < 30) step();
-  for (int i = 0; i < 300; ++i) step();
+  for (int i = 0; i < 5; ++i) host.step();  // the command port is read at 100 Hz
+  while ((firmware.motion() != fw::Motion::idle || !firmware.servo(axis_id).in_position()) && world.time_s() < 30) host.step();
+  for (int i = 0; i < 300; ++i) host.step();
 
   MoveResult r;
   r.controller = "firmware";
@@ -104,7 +99,7 @@ MoveResult run_firmware(int axis, double move_deg) {
   std::vector<Sample> samples;
   const double end_s = t0_s + 3.0 * r.bound_s + 3.0;
   while (world.time_s() < end_s) {
-    step();
+    host.step();
     samples.push_back({world.time_s(), world.truth().q_deg[axis]});
   }
   measure(samples, t0_s, target_deg, move_deg, r);

@@ -55,9 +55,7 @@ Speeds measure(const sim::ScenarioConfig& config, const SimBenchOptions& options
     const auto start = std::chrono::steady_clock::now();
     if (firmware) {
       for (uint64_t i = 0; i < steps; ++i) {
-        firmware->before_step();
-        world.step();
-        firmware->telemetry().clear();
+        firmware->step();
       }
     } else {
       for (uint64_t i = 0; i < steps; ++i) world.step();

@@ -242,9 +242,7 @@ int run_soak_bench(const SoakBenchOptions& o) {
   memory.push_back(sample_memory(0.0));
   while (world.time_s() < config.sim.duration_s) {
     const bool coil_before = world.truth().relay_coil;
-    host.before_step();
-    world.step();
-    host.telemetry().clear();
+    host.step();
     // Before this step's operator look: the hours fall on looks, and a
     // CLEAR_FAULT waiting in the command queue for the next command cycle is
     // no leak.

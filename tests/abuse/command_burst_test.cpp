@@ -19,11 +19,9 @@ struct Counts {
   aamsg::servo_status_t last_status{};
 };
 
-void run_ticks(sim::World& world, FirmwareHost& host, int ticks, Counts& out) {
+void run_ticks(FirmwareHost& host, int ticks, Counts& out) {
   for (int i = 0; i < ticks; ++i) {
-    host.before_step();
-    world.step();
-    for (const auto& frame : host.telemetry()) {
+    for (const auto& frame : host.step()) {
       const int len = static_cast<int>(frame.bytes.size());
       if (frame.channel == static_cast<uint8_t>(hal::Channel::command_ack)) {
         aamsg::command_ack_t ack;
@@ -33,7 +31,6 @@ void run_ticks(sim::World& world, FirmwareHost& host, int ticks, Counts& out) {
         ASSERT_GT(out.last_status.decode(frame.bytes.data(), 0, len), 0);
       }
     }
-    host.telemetry().clear();
   }
 }
 
@@ -51,7 +48,7 @@ TEST(CommandBurst, AThousandCommandsAtOnceGetAThousandAcksInOrder) {
     host.send(stop);
   }
   Counts counts;
-  run_ticks(world, host, 1000, counts);  // 1 s: the burst takes 16 command cycles of 64 frames
+  run_ticks(host, 1000, counts);  // 1 s: the burst takes 16 command cycles of 64 frames
   ASSERT_EQ(counts.acks.size(), static_cast<std::size_t>(kBurst));
   int accepted = 0;
   int busy = 0;
@@ -95,7 +92,7 @@ TEST(CommandBurst, FramesBeyondTheReceiveQueueAreCountedAsLost) {
     host.send(stop);
   }
   Counts counts;
-  run_ticks(world, host, 100, counts);
+  run_ticks(host, 100, counts);
   EXPECT_EQ(host.board().commands().lost_frames(), 10u);
   EXPECT_EQ(counts.last_status.commands_lost, 10);
 }

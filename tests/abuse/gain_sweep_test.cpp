@@ -90,16 +90,13 @@ Outcome run(const Gains& gains, int axis, int side) {
     const bool idle = host.firmware().motion() == fw::Motion::idle && !host.firmware().servo(hal::Axis::q1).wants_drive() &&
                       !host.firmware().servo(hal::Axis::q2).wants_drive();
     idle_steps = i > 100 && idle ? idle_steps + 1 : 0;  // commands are read at 100 Hz
-    host.before_step();
-    world.step();
-    for (const auto& frame : host.telemetry()) {
+    for (const auto& frame : host.step()) {
       if (frame.channel != static_cast<uint8_t>(hal::Channel::command_ack)) continue;
       aamsg::command_ack_t ack;
       if (ack.decode(frame.bytes.data(), 0, static_cast<int>(frame.bytes.size())) <= 0 || ack.seq != 1) continue;
       out.gains_accepted = ack.result == aamsg::command_ack_t::RESULT_ACCEPTED;
       out.reason = ack.reason;
     }
-    host.telemetry().clear();
     out.max_abs_q_deg = std::max(out.max_abs_q_deg, std::fabs(world.truth().q_deg[axis]));
   }
   out.limit_faults = host.firmware().faults().record(fw::FaultKind::limit).raised;

@@ -29,16 +29,13 @@ class Rig {
   void run_s(double seconds) {
     const double end_s = world_.time_s() + seconds;
     while (world_.time_s() < end_s - 1e-9) {
-      host_.before_step();
-      world_.step();
-      for (const auto& frame : host_.telemetry()) {
+      for (const auto& frame : host_.step()) {
         if (frame.channel != static_cast<uint8_t>(hal::Channel::command_ack)) continue;
         aamsg::command_ack_t ack;
         if (ack.decode(frame.bytes.data(), 0, static_cast<int>(frame.bytes.size())) > 0) {
           acks_.push_back({ack.seq, ack.kind, ack.result == aamsg::command_ack_t::RESULT_ACCEPTED, ack.reason});
         }
       }
-      host_.telemetry().clear();
       max_q_deg_[0] = std::max(max_q_deg_[0], world_.truth().q_deg[0]);
       max_q_deg_[1] = std::max(max_q_deg_[1], world_.truth().q_deg[1]);
     }
@@ -91,6 +88,34 @@ TEST(FirmwareSil, StartsCoastingAndIdle) {
   EXPECT_EQ(rig.world().truth().q_deg[0], 0.0);
   EXPECT_EQ(rig.world().truth().q_deg[1], 0.0);
   EXPECT_TRUE(rig.host().firmware().relay().ready());
+}
+
+// step() owns the loop's sequence: each step's frames, once, and the world a step on.
+TEST(FirmwareSil, StepReturnsEachFrameOnceInTheStepThatSentIt) {
+  Rig rig;
+  FirmwareHost& host = rig.host();
+  int servo_status = 0;
+  int acks = 0;
+  int ack_steps = 0;
+  host.send(to_command(sim::CommandEntry{}, 1));  // a STOP (the entry's default kind)
+  for (int i = 0; i < 1000; ++i) {
+    const double t0_s = rig.world().time_s();
+    const std::vector<hal_sim::Frame>& frames = host.step();
+    EXPECT_NEAR(rig.world().time_s() - t0_s, rig.world().step_s(), 1e-12);
+    EXPECT_EQ(&frames, &host.telemetry());
+    bool acked = false;
+    for (const auto& frame : frames) {
+      servo_status += frame.channel == static_cast<uint8_t>(hal::Channel::servo_status) ? 1 : 0;
+      if (frame.channel == static_cast<uint8_t>(hal::Channel::command_ack)) {
+        ++acks;
+        acked = true;
+      }
+    }
+    ack_steps += acked ? 1 : 0;
+  }
+  EXPECT_EQ(servo_status, 20);  // 1 s of 20 Hz telemetry: no frame seen twice, none lost
+  EXPECT_EQ(acks, 1);
+  EXPECT_EQ(ack_steps, 1);
 }
 
 TEST(FirmwareSil, CombinedGotoSwitchesTheRelayOnceAndSettlesBothAxes) {
@@ -307,7 +332,7 @@ void expect_same_run(const std::string& toml, double duration_s, uint32_t ticks_
   const fw::Firmware& fb = from_zero.host().firmware();
   ASSERT_EQ(from_zero.acks().size(), acks);
   ASSERT_EQ(fb.alignment().status().alignments, alignments);
-  EXPECT_FALSE(fa.fault());
+  EXPECT_EQ(fa.faults().active(), 0u);
   EXPECT_EQ(fa.alignment().status().mode, fb.alignment().status().mode);
   EXPECT_EQ(fa.alignment().status().alignments, fb.alignment().status().alignments);
   for (std::size_t i = 0; i < fw::Firmware::kTaskCount; ++i) {

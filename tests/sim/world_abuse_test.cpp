@@ -148,11 +148,9 @@ duration_s = 1.0
   int outages = 0;
   bool was_powered = true;
   while (world.time_s() < 15.0 - 1e-9) {
-    host.before_step();
     const double now_s = world.time_s();
-    const bool powered = host.powered();
-    world.step();
-    host.telemetry().clear();
+    host.step();
+    const bool powered = host.powered();  // as the host had it for the step just run
     EXPECT_EQ(world.truth().powered, powered);  // the truth of the step carries it
     if (!powered && was_powered) {
       ++outages;
@@ -187,11 +185,10 @@ duration_s = 1.5
   double back_s = -1.0;
   bool was_powered = true;
   while (world.time_s() < 6.0 - 1e-9) {
-    host.before_step();
-    if (host.powered() && !was_powered) back_s = world.time_s();
+    const double now_s = world.time_s();
+    host.step();
+    if (host.powered() && !was_powered) back_s = now_s;
     was_powered = host.powered();
-    world.step();
-    host.telemetry().clear();
   }
   EXPECT_NEAR(back_s, 4.0, 1e-9);  // 2.5 + 1.5, not 3 and again
   EXPECT_EQ(host.restarts(), 1);

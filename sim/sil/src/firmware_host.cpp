@@ -214,6 +214,13 @@ void FirmwareHost::send(const aamsg::command_t& command) {
 
 void FirmwareHost::send_bytes(const uint8_t* data, std::size_t len) { board_.commands().deliver(data, len); }
 
+std::vector<hal_sim::Frame>& FirmwareHost::step() {
+  telemetry().clear();
+  before_step();
+  world_.step();
+  return telemetry();
+}
+
 void FirmwareHost::before_step() {
   const double half_step_s = 0.5 * world_.step_s();
   while (next_command_ < scheduled_.size() && scheduled_[next_command_].t_s <= world_.time_s() + half_step_s) {

@@ -243,6 +243,10 @@ class Fixed {
 using Q16_16 = Fixed<16>;
 using Q1_31 = Fixed<31>;
 
+// x in thousandths (deg -> mdeg, V -> mV), rounded to nearest: |x| < 2^15
+// times 1000 stays inside int32.
+constexpr int32_t to_milli(Q16_16 x) { return static_cast<int32_t>(rshift_round(int64_t{x.raw()} * 1000, 16)); }
+
 // ---- Wide (Q31.32) conversions ---------------------------------------------
 
 inline constexpr int kWideFracBits = 32;

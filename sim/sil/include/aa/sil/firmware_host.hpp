@@ -51,11 +51,16 @@ class FirmwareHost {
   // Why it refused it (ok() when it did not).
   const fw::ConfigError& init_error() const { return init_error_; }
 
-  // Call before every world step: delivers the scenario's commands that are
-  // due, carries out its power losses (and brownout faults; overlapping ones
-  // merge into one outage, from the first start to the last end), its overrun
-  // faults and the watchdog, and ticks the firmware at its 1 kHz rate.
-  void before_step();
+  // One step of the world with the firmware in it, the sequence every
+  // simulation loop runs: drops the frames of the step before; delivers the
+  // scenario's commands that are due, carries out its power losses (and
+  // brownout faults; overlapping ones merge into one outage, from the first
+  // start to the last end), its overrun faults and the watchdog, and ticks
+  // the firmware at its 1 kHz rate; then steps the world. Returns the frames
+  // the firmware sent during this step (channel, LCM bytes), valid until the
+  // next step(); telemetry() is the same list.
+  std::vector<hal_sim::Frame>& step();
+  // The supply as the firmware has it for the step to come (and the one just run).
   bool powered() const { return power_back_s_ < 0; }
   // Firmware restarts so far: after power losses, and by the watchdog.
   int restarts() const { return restarts_; }
@@ -69,7 +74,7 @@ class FirmwareHost {
   void send(const aamsg::command_t& command);
   void send_bytes(const uint8_t* data, std::size_t len);
 
-  // Frames the firmware sent since the last drain (channel, LCM bytes).
+  // Frames the firmware sent in the last step(), or since power-on before the first.
   std::vector<hal_sim::Frame>& telemetry() { return board_.telemetry().pending(); }
 
   // The running firmware (during a power loss: the one that ran before it).
@@ -108,6 +113,7 @@ class FirmwareHost {
   FirmwareHost(sim::World& world, const fw::FirmwareConfig& config, uint32_t start_ticks, uint32_t start_cycles,
                const Pil* pil);
   void boot();
+  void before_step();
   void restart(hal::ResetCause cause);
   void run_overruns(double now_s, double half_step_s);
 };
