@@ -6,6 +6,7 @@
 #   pil/        the processor-in-the-loop board: every interface backed by a
 #               UART link to the host's plant (fw-pil.elf, on cortex_m4's
 #               start-up), and that link's wire format, shared with the host
+#   testing/    test doubles: a recording fake of every interface (host tests)
 # The interfaces: header-only, freestanding C++ (no host headers), shared by
 # the firmware and by every board implementation.
 add_library(aa_hal INTERFACE)
@@ -24,6 +25,10 @@ if(AA_HOST)
   target_include_directories(aa_hal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/include)
   target_link_libraries(aa_hal_sim PUBLIC aa_hal aa_world)
   aa_strict_warnings(aa_hal_sim)
+  # Test doubles: one recording fake per interface, time stamped (host tests).
+  add_library(aa_hal_testing INTERFACE)
+  target_include_directories(aa_hal_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
+  target_link_libraries(aa_hal_testing INTERFACE aa_hal)
 else()
   add_subdirectory(cortex_m4)
   add_subdirectory(pil)

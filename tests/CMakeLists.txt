@@ -25,7 +25,8 @@ function(aa_gtest_dir dir)
 endfunction()
 
 aa_gtest_dir(plant aa_plant)
-aa_gtest_dir(firmware aa_firmware)
+aa_gtest_dir(firmware aa_firmware aa_hal_testing)
+aa_gtest_dir(hal aa_firmware aa_hal_testing)
 aa_gtest_dir(sim aa_sil aa_world aa_hal_sim)
 # Hostile inputs (issue 10): ctest -L abuse runs them, with the other abuse tests.
 aa_gtest_dir(abuse aa_sil aa_world aa_hal_sim LABELS abuse)

@@ -1,6 +1,6 @@
 #pragma once
 // Fakes the alignment tests share: a motion layer whose joints move at a
-// finite rate, one at a time; an NV store in RAM; an RSL reading fed as the
+// finite rate, one at a time (NV storage is hal/testing's); an RSL reading fed as the
 // ADC would give it.
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "aa/fw/align_types.hpp"
 #include "aa/fw/rsl_monitor.hpp"
-#include "aa/hal/nv_storage.hpp"
+#include "aa/hal_testing/fakes.hpp"
 
 namespace aa::fw {
 
@@ -57,20 +57,6 @@ class FakeMotion final : public MotionPort {
   hal::Axis connected = hal::Axis::q1;
   bool fault_flag = false;
   double travel_mdeg = 0.0;
-};
-
-class FakeNv final : public hal::NvStorage {
- public:
-  std::size_t size_bytes() const override { return bytes.size(); }
-  hal::Status read(std::size_t offset, uint8_t* dst, std::size_t len) override {
-    std::copy_n(bytes.begin() + static_cast<std::ptrdiff_t>(offset), len, dst);
-    return hal::Status::ok;
-  }
-  hal::Status write(std::size_t offset, const uint8_t* src, std::size_t len) override {
-    std::copy_n(src, len, bytes.begin() + static_cast<std::ptrdiff_t>(offset));
-    return hal::Status::ok;
-  }
-  std::vector<uint8_t> bytes = std::vector<uint8_t>(64, 0xFF);
 };
 
 // The RSL monitor as the alignment tests configure it: the plan at

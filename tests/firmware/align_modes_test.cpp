@@ -95,7 +95,8 @@ class ModeRig {
   double pointing_error_mdeg() const { return std::hypot(motion.q[0] - peak_mdeg[0], motion.q[1] - peak_mdeg[1]); }
 
   FakeMotion motion;
-  FakeNv nv;
+  hal_testing::FakeClock clock;
+  hal_testing::FakeNvStorage nv{clock};
   NvPosition nv_store;
   RslMonitor rsl;
   AlignConfig config;

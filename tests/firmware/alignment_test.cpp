@@ -51,7 +51,8 @@ class Rig {
   static const char* mode_name(AlignMode m) { return align_mode_name(m); }
 
   FakeMotion motion;
-  FakeNv nv;
+  hal_testing::FakeClock clock;
+  hal_testing::FakeNvStorage nv{clock};
   NvPosition nv_store;
   RslMonitor rsl;
   AlignmentSupervisor supervisor;
@@ -252,7 +253,8 @@ TEST(Alignment, RejectsNonsenseConfig) {
   AlignmentSupervisor::Config c;
   c.beamwidth_mdeg = 10;
   FakeMotion motion;
-  FakeNv nv;
+  hal_testing::FakeClock clock;
+  hal_testing::FakeNvStorage nv{clock};
   NvPosition store(nv);
   RslMonitor rsl;
   AlignmentSupervisor s(motion, rsl, store);

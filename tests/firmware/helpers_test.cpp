@@ -44,7 +44,8 @@ TEST(MsToTicks, SaturatesBeyondUint32) {
 
 TEST(MsToTicks, TheAlignmentContextsDoesNotWrap) {
   FakeMotion motion;
-  FakeNv nv;
+  hal_testing::FakeClock clock;
+  hal_testing::FakeNvStorage nv{clock};
   NvPosition nv_store(nv);
   RslMonitor rsl;
   AlignContext ctx(motion, rsl, nv_store);

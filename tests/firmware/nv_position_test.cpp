@@ -3,42 +3,25 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstring>
+#include "aa/hal_testing/fakes.hpp"
 
 namespace aa::fw {
 namespace {
 
-// EEPROM-like storage; a write can be torn after a given number of bytes.
-class FakeNv final : public hal::NvStorage {
- public:
-  FakeNv() { bytes.fill(0xFF); }
-  std::size_t size_bytes() const override { return bytes.size(); }
-  hal::Status read(std::size_t offset, uint8_t* dst, std::size_t len) override {
-    if (offset + len > bytes.size()) return hal::Status::out_of_range;
-    std::memcpy(dst, bytes.data() + offset, len);
-    return hal::Status::ok;
-  }
-  hal::Status write(std::size_t offset, const uint8_t* src, std::size_t len) override {
-    if (fail) return hal::Status::io_error;
-    if (offset + len > bytes.size()) return hal::Status::out_of_range;
-    std::memcpy(bytes.data() + offset, src, std::min(len, tear_after));
-    return hal::Status::ok;
-  }
-  std::array<uint8_t, 64> bytes{};
-  std::size_t tear_after = SIZE_MAX;
-  bool fail = false;
-};
+using hal_testing::FakeClock;
+using hal_testing::FakeNvStorage;  // 64 bytes, erased; writes can be torn (tear_after) or fail
 
 TEST(NvPosition, BlankStorageHasNothing) {
-  FakeNv nv;
+  FakeClock clock;
+  FakeNvStorage nv{clock};
   NvPosition store(nv);
   StoredPosition p{};
   EXPECT_FALSE(store.load(p));
 }
 
 TEST(NvPosition, SavedPositionLoadsAfterARestart) {
-  FakeNv nv;
+  FakeClock clock;
+  FakeNvStorage nv{clock};
   {
     NvPosition store(nv);
     ASSERT_EQ(store.save({-2650, 1430}), hal::Status::ok);
@@ -59,7 +42,8 @@ TEST(NvPosition, SavedPositionLoadsAfterARestart) {
 
 TEST(NvPosition, ATornWriteLeavesThePreviousPosition) {
   for (std::size_t torn = 0; torn < NvPosition::kSlotBytes; ++torn) {
-    FakeNv nv;
+    FakeClock clock;
+    FakeNvStorage nv{clock};
     NvPosition store(nv);
     ASSERT_EQ(store.save({1000, 2000}), hal::Status::ok);
     nv.tear_after = torn;  // power fails after this many bytes of the next write
@@ -73,7 +57,8 @@ TEST(NvPosition, ATornWriteLeavesThePreviousPosition) {
 }
 
 TEST(NvPosition, ACorruptSlotIsIgnored) {
-  FakeNv nv;
+  FakeClock clock;
+  FakeNvStorage nv{clock};
   NvPosition store(nv);
   ASSERT_EQ(store.save({1, 2}), hal::Status::ok);
   ASSERT_EQ(store.save({3, 4}), hal::Status::ok);
@@ -86,7 +71,8 @@ TEST(NvPosition, ACorruptSlotIsIgnored) {
 }
 
 TEST(NvPosition, StorageErrorsAreReported) {
-  FakeNv nv;
+  FakeClock clock;
+  FakeNvStorage nv{clock};
   NvPosition store(nv);
   nv.fail = true;
   EXPECT_EQ(store.save({1, 2}), hal::Status::io_error);

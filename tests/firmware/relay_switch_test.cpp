@@ -18,7 +18,7 @@
 #include <random>
 #include <vector>
 
-#include "aa/hal/clock.hpp"
+#include "aa/hal_testing/fakes.hpp"
 
 namespace {
 
@@ -56,13 +56,7 @@ DriveCommand reverse(uint16_t duty) { return {DriveMode::reverse, duty}; }
 bool coasting(const DriveCommand& c) { return c.mode == DriveMode::coast; }
 RelayContact contact_of(Axis axis) { return axis == Axis::q2 ? RelayContact::vertical : RelayContact::horizontal; }
 
-class MockClock final : public hal::TickClock {
- public:
-  uint32_t ticks() const override { return now; }
-  uint32_t tick_hz() const override { return hz; }
-  uint32_t now = 0;
-  uint32_t hz = 1000;
-};
+using MockClock = aa::hal_testing::FakeClock;
 
 struct CoilEvent {
   uint32_t t;

@@ -10,21 +10,13 @@
 #include <utility>
 #include <vector>
 
+#include "aa/hal_testing/fakes.hpp"
+
 namespace aa::fw {
 namespace {
 
 // A cycle counter the test sets by hand; tasks "burn" time by advancing it.
-class FakeCycles : public hal::CycleCounter {
- public:
-  explicit FakeCycles(uint32_t per_us, uint32_t start = 0) : per_us_(per_us), now_(start) {}
-  uint32_t cycles() const override { return now_; }
-  uint32_t cycles_per_us() const override { return per_us_; }
-  void advance(uint32_t cycles) { now_ += cycles; }  // wraps modulo 2^32, like DWT->CYCCNT
-
- private:
-  uint32_t per_us_;
-  uint32_t now_;
-};
+using FakeCycles = hal_testing::FakeCycleCounter;
 
 constexpr std::size_t kSlots = 6;
 
