@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "aa/fw/fixed_point.hpp"
 #include "aa/fw/isqrt.hpp"
 
 namespace aa::fw {
@@ -62,7 +63,7 @@ bool StepDetector::configure(const Config& config) {
       sum_q30 += qk_q30 * (m - 1 - 2 * k);
       qk_q30 = qk_q30 * q_q30 >> 30;
     }
-    tail_q16_[mi] = std::max<int64_t>(sum_q30 * 6 / spread12(m) >> 14, 0);
+    tail_q16_[mi] = static_cast<int32_t>(std::max<int64_t>(sum_q30 * 6 / spread12(m) >> 14, 0));
     // The oldest third's share of the tail: q^(g-1) (1/k) sum_i<k q^i.
     const int64_t k = m / 3;
     int64_t third_q30 = 0;
@@ -71,7 +72,7 @@ bool StepDetector::configure(const Config& config) {
       third_q30 += qk_q30;
       qk_q30 = qk_q30 * q_q30 >> 30;
     }
-    third_tail_q16_[mi] = third_q30 / k >> 14;
+    third_tail_q16_[mi] = static_cast<int32_t>(third_q30 / k >> 14);
   }
   // f_gap = 1 - (1/g) sum_k<g q^k: the gap's readings show at least that
   // share of a step (the fall at the end of the gap's first block).
@@ -100,30 +101,35 @@ void StepDetector::set_noise(int32_t noise_cdb) {
   derive_thresholds();
 }
 
+// The scalars at once; the per-m rms tables (three square roots per m) a
+// few m per block (derive_some()), complete before evaluate() reads them.
 void StepDetector::derive_thresholds() {
   const int64_t n = static_cast<int64_t>(pre_);
   const int64_t n2 = 2 * n;
   const int64_t g = static_cast<int64_t>(gap_);
-  const int64_t sigma_b2_q16 = sigma_b2_q4_ * 4096;  // <= 1e8 x 16 x 4096 = 6.6e12
-  sigma_gap_q8_ = g == 0 ? 0 : sqrt_q(sigma_b2_q16 / g + sigma_b2_q16 / n);
+  const int64_t sigma_b2_q16 = block_variance_q16();
+  sigma_gap_q8_ = g == 0 ? 0 : sqrt_q(div_trunc(sigma_b2_q16, g) + div_trunc(sigma_b2_q16, n));
   // Half the fastest fade's slope, Q8 cdB per block: R b / (2 update_hz).
   half_fade_q8_ = int64_t{config_.max_fade_rate_cdb_per_s} * block_ * 128 / config_.update_hz;
-  post_max_ = kMaxPost;
-  std::size_t separating = kMaxPost;  // the least m whose slope tells the fastest fade from a level
-  bool sized = false;
-  for (std::size_t mi = kMaxPost; mi >= kMinPost; --mi) {
-    const int64_t m = static_cast<int64_t>(mi);
-    sigma_r_q8_[mi] = sqrt_q(sigma_b2_q16 / m + sigma_b2_q16 / n);
-    // The slope of m blocks: var = 12 sigma_b^2 / (m (m^2 - 1)).
-    slope_sigma_q8_[mi] = sqrt_q(sigma_b2_q16 * 12 / spread12(m));
-    third_sigma_q8_[mi] = sqrt_q(sigma_b2_q16 / (m / 3) + sigma_b2_q16 / (m - m / 3));
-    if (kSlopeSigmasX2 * slope_sigma_q8_[mi] <= half_fade_q8_ * 2) separating = mi;
+  // Both of these compare a root, floor(sqrt(v)) <= q, as v < (q + 1)^2
+  // (the same for every integer v >= 0), so they need no root.
+  // separating: the least m whose slope tells the fastest fade from a level,
+  // kSlopeSigmasX2 sigma_slope(m) <= 2 half_fade.
+  const int64_t slope_bound = half_fade_q8_ * 2 / kSlopeSigmasX2 + 1;
+  std::size_t separating = kMaxPost;
+  for (std::size_t mi = kMinPost; mi < kMaxPost; ++mi) {
+    if (div_trunc(sigma_b2_q16 * 12, spread12(static_cast<int64_t>(mi))) < slope_bound * slope_bound) {
+      separating = mi;
+      break;
+    }
   }
-  for (std::size_t mi = kMinPost; mi <= kMaxPost && !sized; ++mi) {
-    // post_max: the first m with kDetectSigmas sigma_r <= D_min / 2.
-    if (kDetectSigmas * sigma_r_q8_[mi] * 2 <= int64_t{config_.min_drop_cdb} * 256) {
+  // post_max: the first m with kDetectSigmas sigma_r(m) <= D_min / 2.
+  const int64_t drop_bound = int64_t{config_.min_drop_cdb} * 256 / (kDetectSigmas * 2) + 1;
+  post_max_ = kMaxPost;
+  for (std::size_t mi = kMinPost; mi <= kMaxPost; ++mi) {
+    if (div_trunc(sigma_b2_q16, static_cast<int64_t>(mi)) + div_trunc(sigma_b2_q16, n) < drop_bound * drop_bound) {
       post_max_ = mi;
-      sized = true;
+      break;
     }
   }
   slope_min_post_ = std::min(std::max(separating, budget_post_), kMaxPost);
@@ -135,13 +141,30 @@ void StepDetector::derive_thresholds() {
   fast_ = 12 * k * k * sigma_b2_q4_ * f_b * f_b <= 16 * kCellTrendCdbPerS * kCellTrendCdbPerS * spread12(n2);
   // Long enough for the slope test to judge a step for as many blocks again.
   post_max_ = std::min(std::max(post_max_, 2 * slope_min_post_), kMaxPost);
+  derived_below_ = kMaxPost + 1;
+}
+
+// The rms tables for up to count more m (from kMaxPost down).
+void StepDetector::derive_some(std::size_t count) {
+  const int64_t n = static_cast<int64_t>(pre_);
+  const int64_t d_min_q8 = int64_t{config_.min_drop_cdb} * 256;
+  const int64_t sigma_b2_q16 = block_variance_q16();
+  for (; count > 0 && derived_below_ > kMinPost; --count) {
+    const std::size_t mi = --derived_below_;
+    const int64_t m = static_cast<int64_t>(mi);
+    sigma_r_q8_[mi] = static_cast<int32_t>(sqrt_q(div_trunc(sigma_b2_q16, m) + div_trunc(sigma_b2_q16, n)));
+    // The slope of m blocks: var = 12 sigma_b^2 / (m (m^2 - 1)).
+    slope_sigma_q8_[mi] = static_cast<int32_t>(sqrt_q(div_trunc(sigma_b2_q16 * 12, spread12(m))));
+    third_sigma_q8_[mi] = static_cast<int32_t>(sqrt_q(div_trunc(sigma_b2_q16, m / 3) + div_trunc(sigma_b2_q16, m - m / 3)));
+    const int64_t need_q8 = std::max(kDetectSigmas * sigma_r_q8_[mi], d_min_q8);  // >= 256
+    drop_bound_[mi] = static_cast<int32_t>((need_q8 - 2) * n * m / 256);
+  }
 }
 
 void StepDetector::restart() {
+  lead_before_ = lead_trend_ = {};
   next_ = 0;
   count_ = 0;
-  pushed_ = 0;
-  q_h_[0] = q_kh_[0] = q_kkh_[0] = q_hh_[0] = 0;
   block_sum_ = 0;
   block_fill_ = 0;
   verdict_ = {};
@@ -159,103 +182,75 @@ void StepDetector::add(int32_t cdbm, bool still) {
 }
 
 void StepDetector::push(int32_t block_cdbm) {
-  if (pushed_ >= kRenumberBlocks) renumber();
-  history_[next_] = block_cdbm;
+  const auto h = static_cast<int16_t>(block_cdbm);  // a mean of clamped readings: within the ADC range
+  history_[next_] = h;
+  history_[next_ + kCapacity] = h;
   next_ = (next_ + 1) % kCapacity;
   if (count_ < kCapacity) ++count_;
-  append_prefix(block_cdbm);
+  derive_some(kDerivePerBlock);
+  lead(lead_before_, pre_);
+  lead(lead_trend_, 2 * pre_);
 }
 
-void StepDetector::append_prefix(int32_t block_cdbm) {
-  const std::size_t at = pushed_ % kRing;
-  const std::size_t to = (pushed_ + 1) % kRing;
-  const int64_t h = block_cdbm;
-  const int64_t k = pushed_;
-  q_h_[to] = q_h_[at] + h;
-  q_kh_[to] = q_kh_[at] + k * h;
-  q_kkh_[to] = q_kkh_[at] + k * k * h;
-  q_hh_[to] = q_hh_[at] + h * h;
-  ++pushed_;
+// A window of the first split, ending kMinPost + g blocks before the newest,
+// moves on by the block that came that many blocks ago (once there is one),
+// and loses its oldest once it holds len.
+void StepDetector::lead(Sums& w, std::size_t len) {
+  const std::size_t ago = kMinPost + gap_;
+  if (count_ <= ago) return;
+  w.add_newest(blocks_ago(ago));
+  if (count_ > ago + len) w.drop_oldest(blocks_ago(ago + len));
 }
 
-// Block numbers restart at the oldest block of the history, before K^2 h
-// could overflow.
-void StepDetector::renumber() {
-  const std::size_t oldest = (next_ + kCapacity - count_) % kCapacity;
-  pushed_ = 0;
-  q_h_[0] = q_kh_[0] = q_kkh_[0] = q_hh_[0] = 0;
-  for (std::size_t j = 0; j < count_; ++j) append_prefix(history_[(oldest + j) % kCapacity]);
+StepDetector::Sums StepDetector::Sums::relative_to(int32_t base) const {
+  const int64_t nn = n, b = base;
+  Sums w;
+  w.n = n;
+  w.sy = static_cast<int32_t>(sy - nn * b);                    // |.| <= 3.3e6
+  w.sty = static_cast<int32_t>(sty - b * (nn * (nn - 1) / 2));  // |.| <= 5e8
+  w.stty = stty - b * ((nn - 1) * nn * (2 * nn - 1) / 6);
+  w.syy = syy - 2 * b * sy + nn * b * b;
+  return w;
 }
 
-// The prefix entry of relative block lo (0 .. count_), without a division:
-// first_ is the oldest block's entry (evaluate() sets it).
-std::size_t StepDetector::entry(std::size_t lo) const {
-  const std::size_t i = first_ + lo;
-  return i >= kRing ? i - kRing : i;
-}
-
-// With K = off + j (off: the oldest block's number) and y = h - base:
-//   sum y = S_h - n base, sum j y = (S_Kh - off S_h) - base sum j,
-//   sum j^2 y = (S_KKh - 2 off S_Kh + off^2 S_h) - base sum j^2,
-//   sum y^2 = S_hh - 2 base S_h + n base^2.
-// All integers: equal to the sums taken over y directly.
 StepDetector::Sums StepDetector::sums(std::size_t lo, std::size_t n) const {
-  const std::size_t a = entry(lo), b = entry(lo + n);
-  const int64_t off = static_cast<int64_t>(pushed_) - static_cast<int64_t>(count_);
-  const int64_t s_h = q_h_[b] - q_h_[a];
-  const int64_t s_kh = q_kh_[b] - q_kh_[a];
-  const int64_t s_kkh = q_kkh_[b] - q_kkh_[a];
-  const int64_t nn = static_cast<int64_t>(n);
-  const int64_t l = static_cast<int64_t>(lo);
-  const auto squares_below = [](int64_t x) { return (x - 1) * x * (2 * x - 1) / 6; };  // sum j^2, j < x
-  const int64_t sum_j = nn * l + nn * (nn - 1) / 2;
-  const int64_t sum_jj = squares_below(l + nn) - squares_below(l);
-  return {s_h - nn * base_, (s_kh - off * s_h) - base_ * sum_j,
-          (s_kkh - 2 * off * s_kh + off * off * s_h) - base_ * sum_jj,
-          (q_hh_[b] - q_hh_[a]) - 2 * base_ * s_h + nn * base_ * base_};
+  Sums w;
+  for (std::size_t j = lo + n; j-- > lo;) w.add_oldest(y(j));
+  return w;
 }
 
-int64_t StepDetector::sum_y(std::size_t lo, std::size_t n) const {
-  return q_h_[entry(lo + n)] - q_h_[entry(lo)] - static_cast<int64_t>(n) * base_;
-}
-
-// sum y and sum j y only, as sums() takes them.
-StepDetector::Window StepDetector::window(std::size_t lo, std::size_t n) const {
-  const std::size_t a = entry(lo), b = entry(lo + n);
-  const int64_t off = static_cast<int64_t>(pushed_) - static_cast<int64_t>(count_);
-  const int64_t s_h = q_h_[b] - q_h_[a];
-  const int64_t nn = static_cast<int64_t>(n);
-  const int64_t l = static_cast<int64_t>(lo);
-  const int64_t sy = s_h - nn * base_;
-  const int64_t sjy = (q_kh_[b] - q_kh_[a] - off * s_h) - base_ * (nn * l + nn * (nn - 1) / 2);
-  return {nn, sy, 2 * sjy - (2 * l + nn - 1) * sy};
+void StepDetector::slide_older(Sums& w, std::size_t lo) const {
+  w.drop_newest(y(lo + static_cast<std::size_t>(w.n) - 1));
+  w.add_oldest(y(lo - 1));
 }
 
 // A level: the slope's significance, s^2 Sxx = 3 cxy2^2 / spread, within
 // kTrendSigmas^2 sigma_b^2 (Q4: x16).
-bool StepDetector::is_level(const Window& w) const {
-  return 3 * w.cxy2 * w.cxy2 * 16 <= kTrendSigmas * kTrendSigmas * sigma_b2_q4_ * spread12(w.n);
+bool StepDetector::is_level(const Line& w) const {
+  const int64_t cxy2 = w.cxy2();
+  return 3 * cxy2 * cxy2 * 16 <= kTrendSigmas * kTrendSigmas * sigma_b2_q4_ * spread12(w.n);
 }
 
 // A level that stays: its least-squares fall rate, -6 cxy2 / spread, rises
 // no more than kSlopeSigmas of its rms and falls no more than kFallSigmas
 // beyond the AGC's tail after a drop r (a missed call is made a block later;
 // a fade taken for a step costs a peak).
-bool StepDetector::stays(const Window& w, int64_t r_q8, std::size_t m) const {
-  const int64_t fall_q8 = -6 * 256 * w.cxy2 / spread12(w.n);
-  return fall_q8 >= -kSlopeSigmasX2 * slope_sigma_q8_[m] / 2 &&
-         fall_q8 <= kFallSigmasX2 * slope_sigma_q8_[m] / 2 + (r_q8 * tail_q16_[m] >> 16);
+bool StepDetector::stays(const Line& w, int64_t r_q8, std::size_t m) const {
+  const int64_t fall_q8 = div_trunc(-6 * 256 * w.cxy2(), spread12(w.n));
+  const int64_t slope_sigma_q8 = slope_sigma_q8_[m];
+  return fall_q8 >= -kSlopeSigmasX2 * slope_sigma_q8 / 2 &&
+         fall_q8 <= kFallSigmasX2 * slope_sigma_q8 / 2 + (r_q8 * tail_q16_[m] >> 16);
 }
 
 // Straight: |12 sum P2 y| <= kCurveSigmas 12 sigma_b sqrt(sum P2^2), with
-// 12 sum P2 y = 3 sum u^2 y - (n^2 - 1) sum y, u = 2 j - c, c = 2 lo + n - 1,
+// 12 sum P2 y = 3 sum u^2 y - (n^2 - 1) sum y, u = 2 t - (n - 1),
+// sum u^2 y = 4 sum t^2 y - 4 (n - 1) sum t y + (n - 1)^2 sum y,
 // and sum P2^2 = n (n^2 - 1) (n^2 - 4) / 180.
-bool StepDetector::is_straight(std::size_t lo, std::size_t n) const {
-  const int64_t nn = static_cast<int64_t>(n);
-  const int64_t c = 2 * static_cast<int64_t>(lo) + nn - 1;
-  const Sums w = sums(lo, n);
-  const int64_t sy = w.sy, sjy = w.sjy, sjjy = w.sjjy;
-  const int64_t p2y12 = 3 * (4 * sjjy - 4 * c * sjy + c * c * sy) - (nn * nn - 1) * sy;  // |.| <= 1e12
+bool StepDetector::is_straight(const Sums& w) const {
+  const int64_t nn = w.n;
+  const int64_t c = nn - 1;
+  const int64_t sy = w.sy, sty = w.sty;
+  const int64_t p2y12 = 3 * (4 * w.stty - 4 * c * sty + c * c * sy) - (nn * nn - 1) * sy;  // |.| <= 1e12
   const int64_t p2y12_sq = (p2y12 / 16) * (p2y12 / 16);  // < 4e21 / 256: int64
   // (12 kCurveSigmas)^2 sigma_b^2 sum P2^2, over 256 (the /16 above).
   const int64_t tol_sq = 144 * kCurveSigmas * kCurveSigmas * sigma_b2_q4_ / 16 * (spread12(nn) * (nn * nn - 4) / 180) / 256;
@@ -266,12 +261,12 @@ bool StepDetector::is_straight(std::size_t lo, std::size_t n) const {
 // means within kSlopeSigmas of the difference's rms, sigma_b sqrt(1/k +
 // 1/(m - k)), either way, beyond the AGC's tail after a drop r:
 // r q^(g-1) (1/k) sum_i<k q^i at most.
-bool StepDetector::flat_after(std::size_t count, std::size_t m, int64_t r_q8) const {
-  const std::size_t k = m / 3;
-  const Window oldest = window(count - m, k);
-  const Window rest = window(count - m + k, m - k);
-  const int64_t d_q8 = oldest.sy * 256 / oldest.n - rest.sy * 256 / rest.n;
-  const int64_t tol_q8 = kSlopeSigmasX2 * third_sigma_q8_[m] / 2;
+bool StepDetector::flat_after(const Line& after, int32_t oldest_third_sy, int64_t r_q8) const {
+  const auto m = static_cast<std::size_t>(after.n);
+  const int64_t k = after.n / 3;
+  const int64_t rest_sy = int64_t{after.sy} - oldest_third_sy;
+  const int64_t d_q8 = div_trunc(int64_t{oldest_third_sy} * 256, k) - div_trunc(rest_sy * 256, after.n - k);
+  const int64_t tol_q8 = kSlopeSigmasX2 * int64_t{third_sigma_q8_[m]} / 2;
   return d_q8 >= -tol_q8 && d_q8 <= tol_q8 + (r_q8 * third_tail_q16_[m] >> 16);
 }
 
@@ -282,57 +277,93 @@ void StepDetector::evaluate() {
   const std::size_t n_pre = pre_;
   const std::size_t gap = gap_;
   if (count < 2 * n_pre + gap + kMinPost) return;
-  base_ = history_[(next_ + kCapacity - 1) % kCapacity];
-  first_ = (pushed_ - count_) % kRing;
+  derive_some(kMaxPost);  // none left after a restart(); all of them after a set_noise() in mid-history
+  oldest_ = (next_ + kCapacity - count) % kCapacity;
+  base_ = blocks_ago(0);
   const int64_t n = static_cast<int64_t>(n_pre);
+  const int64_t g = static_cast<int64_t>(gap);
   const int64_t spread_b = spread12(n);
   // The fastest fade's fall per block, R / f_b, Q8 cdB: over the whole span
   // (2N + g + m blocks) a fade falls no more than that many times it.
   const int64_t fade_step_q8 = 2 * half_fade_q8_;
   const int64_t d_min_q8 = int64_t{config_.min_drop_cdb} * 256;
-  const Window newest = window(count - slope_min_post_, slope_min_post_);
   int64_t best_r_q8 = 0, best_sigma_q8 = 1;
   std::size_t best_m = 0;
   const std::size_t last_m = std::min(post_max_, count - 2 * n_pre - gap);
+  // The windows of the first split; each further split moves them one block
+  // older ("after" and its oldest third grow): their lines (sum y, sum t y)
+  // at every split, the full sums of "before" and "trend" only for a split
+  // that gets to need them (few do), brought there then.
+  std::size_t lo_b = count - kMinPost - gap - n_pre;  // the oldest block of "before"
+  const int16_t* const h = &history_[oldest_];       // block j, cdBm: h[j] (y = h[j] - base_)
+  const int32_t base = base_;
+  Line after = sums(count - kMinPost, kMinPost);
+  int32_t oldest_third_sy = h[count - kMinPost] - base;  // kMinPost / 3 = 1 block
+  int32_t gap_sy = sums(count - kMinPost - gap, gap).sy;
+  Sums full_before = lead_before_.relative_to(base);
+  Sums full_trend = lead_trend_.relative_to(base);
+  Line before = full_before, trend = full_trend;
+  std::size_t full_lo_b = lo_b;  // where full_before and full_trend are
+  const auto n_before = static_cast<int32_t>(n_pre);
+  Line newest;  // the newest slope_min_post_ blocks: "after" at that split
   for (std::size_t m = kMinPost; m <= last_m; ++m) {
-    const int64_t mm = static_cast<int64_t>(m);
-    const std::size_t lo_b = count - m - gap - n_pre;
-    const int64_t sigma_q8 = sigma_r_q8_[m];
-    // The drop test below first, bounded without a division (most splits
-    // fail it): r_q8 = trunc(A / N) - trunc(B / m) < A / N - B / m + 2, so
-    // where that bound is short of the threshold, r_q8 is too.
-    const int64_t need_q8 = std::max(kDetectSigmas * sigma_q8, d_min_q8);
-    if (sum_y(lo_b, n_pre) * 256 * mm - sum_y(count - m, m) * 256 * n + 2 * n * mm <= need_q8 * n * mm) continue;
-    const Window after = window(count - m, m);
-    const Window before = window(lo_b, n_pre);
-    const Window trend = window(lo_b - n_pre, 2 * n_pre);
+    if (m > kMinPost) {
+      // The block that joins "after" and its oldest third; "before" and
+      // "trend" lose the same newest block.
+      const std::size_t lo_a = count - m;
+      const int32_t joins = h[lo_a] - base;
+      after.sty += after.sy;
+      after.sy += joins;
+      ++after.n;
+      oldest_third_sy += joins;
+      if (m % 3 != 0) oldest_third_sy -= h[lo_a + m / 3] - base;  // the third did not grow: its newest leaves
+      gap_sy += h[lo_a - gap] - h[lo_a];  // 0 without a gap
+      const int32_t leaves = h[lo_b + n_pre - 1] - base;
+      before.slide_older(h[lo_b - 1] - base, leaves);
+      trend.slide_older(h[lo_b - n_pre - 1] - base, leaves);
+      --lo_b;
+    }
+    if (m == slope_min_post_) newest = after;
+    // The drop test first, bounded without a division (most splits fail
+    // it): r_q8 = trunc(A / N) - trunc(B / m) < A / N - B / m + 2 (A, B the
+    // sums of "before" and "after", x 256), so where 256 (A m - B N) + 2 N m
+    // <= need N m, r_q8 is short of need too; for integers that is
+    // A m - B N <= floor((need - 2) N m / 256).
+    const auto m32 = static_cast<int32_t>(m);
+    if (before.sy * m32 - after.sy * n_before <= drop_bound_[m]) continue;  // |.| <= 1.6e8
     if (!is_level(before) || !is_level(trend)) continue;
-    const int64_t r_q8 = before.sy * 256 / n - after.sy * 256 / mm;
+    const int64_t mm = static_cast<int64_t>(m);
+    const int64_t sigma_q8 = sigma_r_q8_[m];
+    const int64_t after_q8 = div_trunc(int64_t{after.sy} * 256, mm);  // mean(after), Q8 cdB
+    const int64_t before_q8 = div_trunc(int64_t{before.sy} * 256, n);
+    const int64_t r_q8 = before_q8 - after_q8;
     // Below the trend's line at the centre of "after": its level plus s h,
     // s h = 3 cxy2 (2N + m + 2g) / spread(2N).
-    const int64_t r_trend_q8 = trend.sy * 256 / trend.n +
-                               3 * trend.cxy2 * (trend.n + mm + 2 * static_cast<int64_t>(gap)) * 256 / spread12(trend.n) -
-                               after.sy * 256 / mm;
+    const int64_t r_trend_q8 = div_trunc(int64_t{trend.sy} * 256, trend.n) +
+                               div_trunc(3 * trend.cxy2() * (int64_t{trend.n} + mm + 2 * g) * 256, spread12(int64_t{trend.n})) - after_q8;
     if (r_q8 < kDetectSigmas * sigma_q8 || r_q8 < d_min_q8 || r_trend_q8 < d_min_q8) {
       continue;
     }
+    for (; full_lo_b > lo_b; --full_lo_b) {
+      slide_older(full_before, full_lo_b);
+      slide_older(full_trend, full_lo_b - n_pre);
+    }
     // "before" fits its line: SSR = Syy - Sy^2 / N - 3 cxy2^2 / spread <= kFitSigmas^2 sigma_b^2 (N - 2).
-    const int64_t syy = sums(lo_b, n_pre).syy;
-    const int64_t ssr = syy - before.sy * before.sy / n - 3 * before.cxy2 * before.cxy2 / spread_b;
+    const int64_t before_cxy2 = before.cxy2();
+    const int64_t ssr = full_before.syy - div_trunc(int64_t{before.sy} * before.sy, n) - div_trunc(3 * before_cxy2 * before_cxy2, spread_b);
     if (ssr * 4 * 16 > kFitSigmasX2 * kFitSigmasX2 * sigma_b2_q4_ * (n - 2)) continue;
     // "before" and "trend" are straight: their Legendre P2 coefficients.
-    if (!is_straight(lo_b, n_pre) || !is_straight(lo_b - n_pre, 2 * n_pre)) continue;
+    if (!is_straight(full_before) || !is_straight(full_trend)) continue;
     // The fall lies in the gap: mean(before) - mean(gap) >= r f_gap - kGapSigmas sigma_gap.
     if (gap > 0) {
-      const Window in_gap = window(count - m - gap, gap);
-      const int64_t gap_fall_q8 = before.sy * 256 / n - in_gap.sy * 256 / in_gap.n;
+      const int64_t gap_fall_q8 = before_q8 - div_trunc(int64_t{gap_sy} * 256, g);
       if (gap_fall_q8 < (r_q8 * gap_share_q16_ >> 16) - kGapSigmas * sigma_gap_q8_) continue;
     }
     // Within what a fade can do, "after" stays, all of it and its newest
     // part; its oldest third is not above the rest (the fall inside "after").
-    if (r_q8 <= fade_step_q8 * (2 * n + static_cast<int64_t>(gap) + mm) &&
+    if (r_q8 <= fade_step_q8 * (2 * n + g + mm) &&
         (m < slope_min_post_ || !stays(after, r_q8, m) || !stays(newest, r_q8, slope_min_post_) ||
-         !flat_after(count, m, r_q8))) {
+         !flat_after(after, oldest_third_sy, r_q8))) {
       continue;
     }
     // The largest r / sigma_r of the splits that pass.
@@ -345,23 +376,32 @@ void StepDetector::evaluate() {
   if (best_m == 0) return;
   verdict_.step = true;
   verdict_.drop_cdb = static_cast<int32_t>(std::min<int64_t>(best_r_q8 / 256, 100000));
-  // When it fell: where the cumulative sum of "before" to "after" about their
-  // mean peaks, C_p = sum_{lo<=j<p} y_j - (p - lo) mean (the change point's
-  // least-squares estimate; the split only bounds it, and a split that
-  // holds the fall inside "after" passes too).
-  const std::size_t lo = count - best_m - gap - n_pre;
+  const std::size_t fall = change_point(count - best_m - gap - n_pre, count - best_m);
+  verdict_.ago_ms = static_cast<uint32_t>((count - fall) * block_ * 1000 / config_.update_hz);
+}
+
+// When it fell: where the cumulative sum of "before" to "after" about their
+// mean peaks, C_p = sum_{lo<=j<p} y_j - (p - lo) mean (the change point's
+// least-squares estimate; the split only bounds it, and a split that holds
+// the fall inside "after" passes too); the split's own block if none is
+// above 0.
+std::size_t StepDetector::change_point(std::size_t lo, std::size_t split) const {
+  const std::size_t count = count_;
   const int64_t span = static_cast<int64_t>(count - lo);
-  const int64_t total = sum_y(lo, count - lo);
-  std::size_t fall = count - best_m;
+  int64_t total = 0;
+  for (std::size_t j = lo; j < count; ++j) total += y(j);
+  std::size_t fall = split;
   int64_t peak = 0;
+  int64_t below = 0;  // sum y over [lo, p)
   for (std::size_t p = lo + 1; p < count; ++p) {
-    const int64_t c = sum_y(lo, p - lo) * span - static_cast<int64_t>(p - lo) * total;  // span x C_p
+    below += y(p - 1);
+    const int64_t c = below * span - static_cast<int64_t>(p - lo) * total;  // span x C_p
     if (c > peak) {
       peak = c;
       fall = p;
     }
   }
-  verdict_.ago_ms = static_cast<uint32_t>((count - fall) * block_ * 1000 / config_.update_hz);
+  return fall;
 }
 
 }  // namespace aa::fw

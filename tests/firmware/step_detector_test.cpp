@@ -212,19 +212,21 @@ TEST(StepDetector, AMoveRestartsTheHistory) {
 }
 
 // The verdict depends on the history alone, not on how many blocks came
-// before it: a detector 65 436 blocks in (its prefix sums renumbered at 2^16
-// blocks, during the comparison) and a new one given only the last kCapacity
-// of them agree on every verdict after, through level drops of 1.5 dB every 7 s.
+// before it: a detector 65 436 blocks in and a new one given only the last
+// kCapacity of them agree on every verdict after, through level drops of
+// 1.5 dB every 7 s (the blocks around 2^16, where the prefix sums it once
+// kept were renumbered, included).
 TEST(StepDetector, AVerdictDependsOnTheHistoryNotOnTheBlocksBeforeIt) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 30.0);
-  // A drop 30 blocks before the renumbering: it is called on sums from both sides of it.
-  constexpr int kPhase = 1400 - (static_cast<int>(StepDetector::kRenumberBlocks) - 30) % 700;
+  // A drop 30 blocks before block 2^16: it is called on sums from both sides of it.
+  constexpr int kBlocks16 = 1 << 16;
+  constexpr int kPhase = 1400 - (kBlocks16 - 30) % 700;
   const auto reading = [&](int i) {
     const int level_cdbm = ((i + kPhase) / 700) % 2 == 0 ? -4000 : -4150;
     return level_cdbm + static_cast<int32_t>(std::lround(noise(rng)));
   };
-  constexpr int kLongRun = static_cast<int>(StepDetector::kRenumberBlocks) - 100;
+  constexpr int kLongRun = kBlocks16 - 100;
   std::vector<int32_t> readings;
   for (int i = 0; i < kLongRun + 3000; ++i) readings.push_back(reading(i));
   StepDetector old_one, new_one;
@@ -244,6 +246,72 @@ TEST(StepDetector, AVerdictDependsOnTheHistoryNotOnTheBlocksBeforeIt) {
     steps += old_one.verdict().step ? 1 : 0;
   }
   EXPECT_GT(steps, 0);  // the drops were called: the verdicts compared were not all "no step"
+}
+
+
+// A fingerprint of every verdict over long, hostile input: steps of up to
+// 30 dB, ramps, readings on and past both rails, moves, noise estimates that
+// change, at 30, 100 and 1000 Hz (blocks of 10). The figures are those of
+// the detector on 64-bit prefix sums (before its sliding window sums): the
+// same verdicts, bit for bit, over 2^17 blocks (past its 2^16-block
+// renumbering), so any slip in the window sums' bookkeeping shows.
+struct Fingerprint {
+  uint64_t hash = 1469598103934665603ull;  // FNV-1a
+  uint32_t steps = 0;                       // readings with a step verdict
+};
+
+Fingerprint fingerprint(const StepDetector::Config& config, uint64_t seed, int readings) {
+  StepDetector d;
+  EXPECT_TRUE(d.configure(config));
+  uint64_t state = seed;
+  const auto next = [&state](uint32_t range) {  // an LCG: the same numbers on every platform
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<int32_t>((state >> 33) % range);
+  };
+  int32_t level = -4000, ramp = 0;
+  Fingerprint f;
+  for (int i = 0; i < readings; ++i) {
+    const int32_t event = next(4000);
+    if (event < 3) level = -2000 - next(7000);              // a step anywhere
+    else if (event < 6) level -= 80 + next(300);            // a small drop
+    else if (event < 8) ramp = next(21) - 10;               // a ramp starts (cdB per reading)
+    else if (event < 10) ramp = 0;
+    else if (event == 10) d.set_noise(next(200));           // a new noise estimate
+    level = std::clamp(level + ramp, -12000, 0);
+    int32_t reading = level + (next(61) + next(61) + next(61) + next(61) - 120) * config.noise_cdb / 60;
+    if (next(5000) == 0) reading = next(2) == 0 ? -30000 : 5000;  // off the rails
+    d.add(reading, next(20000) != 0);
+    const StepDetector::Verdict& v = d.verdict();
+    for (const uint64_t x : {uint64_t{v.step}, static_cast<uint64_t>(static_cast<uint32_t>(v.drop_cdb)), uint64_t{v.ago_ms}}) {
+      f.hash = (f.hash ^ x) * 1099511628211ull;
+    }
+    f.steps += v.step ? 1u : 0u;
+  }
+  return f;
+}
+
+TEST(StepDetector, VerdictsOverLongHostileInputAreThoseOfThePrefixSumDetector) {
+  struct Case {
+    uint32_t update_hz;
+    int32_t noise_cdb;
+    uint32_t agc_tau_ms;
+    int readings;
+    uint64_t hash;
+    uint32_t steps;
+  };
+  const Case cases[] = {{100, 30, 50, 140000, 11382857495622443870ull, 301},
+                        {30, 15, 50, 140000, 12008279699835865474ull, 65},
+                        {1000, 30, 50, 1400000, 6164767674606304515ull, 5686},
+                        {100, 5, 0, 140000, 16058351401649454108ull, 157}};
+  for (const Case& c : cases) {
+    StepDetector::Config config;
+    config.update_hz = c.update_hz;
+    config.noise_cdb = c.noise_cdb;
+    config.agc_tau_ms = c.agc_tau_ms;
+    const Fingerprint f = fingerprint(config, c.update_hz * 7 + static_cast<uint64_t>(c.noise_cdb), c.readings);
+    EXPECT_EQ(f.hash, c.hash) << c.update_hz << " Hz, " << c.noise_cdb << " cdB";
+    EXPECT_EQ(f.steps, c.steps) << c.update_hz << " Hz, " << c.noise_cdb << " cdB";
+  }
 }
 
 }  // namespace

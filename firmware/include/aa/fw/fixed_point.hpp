@@ -83,6 +83,17 @@ constexpr int32_t sat_shl(int32_t value, int shift) {
   return sat_i32(int64_t{value} * (int64_t{1} << shift));  // |.| <= 2^62
 }
 
+// a / b truncated toward zero, exactly as the built-in int64 division (b !=
+// 0), in the 32-bit hardware division where both fit in (-2^31, 2^31): on
+// the Cortex-M4 one SDIV of 2-12 cycles where an int64 division is a libgcc
+// call (__aeabi_ldivmod) of 100 and more instructions.
+constexpr int64_t div_trunc(int64_t a, int64_t b) {
+  if (a > kInt32Min && a <= kInt32Max && b > kInt32Min && b <= kInt32Max) {
+    return static_cast<int32_t>(a) / static_cast<int32_t>(b);
+  }
+  return a / b;
+}
+
 namespace detail {
 constexpr uint64_t magnitude(int64_t v) {
   return v < 0 ? uint64_t{0} - static_cast<uint64_t>(v) : static_cast<uint64_t>(v);

@@ -72,17 +72,17 @@
 // 0.3 dB rms, and at 30 Hz and 0.15 dB rms.
 //
 // Formats and overflow: readings are clamped to [kMinCdbm, kMaxCdbm] (the ADC
-// range) and judged relative to the newest reading, |y| <= 10^4 cdB. Window
-// sums over at most kCapacity = 300 blocks: sum y <= 3e6, sum j y <= 9e8,
-// sum j^2 y <= 2.7e11, sum y^2 <= 3e10: all well inside int64. Drops and rms
-// in Q8 cdB (1/256 cdB) in int64. Block sums of up to 10 readings in int32.
-// The window sums come from running prefix sums of the blocks themselves
-// (h, cdBm, |h| <= 11000) over the block number K since the last renumbering,
-// kept up with each block (O(1)) instead of rebuilt at each one (O(300)):
-// sum h <= 2^16 x 11000 = 7.2e8, sum K h <= 4.8e13, sum K^2 h <= 1.1e18 (K <
-// kRenumberBlocks = 2^16), sum h^2 <= 8e12: inside int64 (9.2e18). A window's
-// sums relative to the newest reading follow exactly (integers) from the
-// differences of those; the products in that step stay below 3e16.
+// range), kept as int16 cdBm blocks, and judged relative to the newest block,
+// |y| <= 10^4 cdB. evaluate() takes each window's sums over its own block
+// index t (0 its oldest) once at the first split and then slides or grows
+// them one block per split (O(1) each, exact integers): over at most
+// kCapacity = 300 blocks, sum y <= 3e6, sum t y <= 9e8, sum t^2 y <= 2.7e11,
+// sum y^2 <= 3e10, all in int64 and far inside it; so there is nothing to
+// saturate. Drops and rms in Q8 cdB (1/256 cdB), computed in int64, the per-m
+// tables stored in int32 (an rms <= sqrt(1.5 x 6.6e12) = 3.2e6 even at the
+// largest noise, tails <= 2^16). Block sums of up to 10 readings in int32.
+// Divisions go through div_trunc(): the same quotients, in 32 bits where the
+// operands fit.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -98,7 +98,6 @@ class StepDetector {
   static constexpr std::size_t kMaxPre = 100;   // kPreMs at kMaxBlockHz
   static constexpr std::size_t kMaxGap = 20;    // 2 tau of a 0.1 s AGC at kMaxBlockHz
   static constexpr std::size_t kCapacity = 2 * kMaxPre + kMaxGap + kMaxPost;
-  static constexpr uint32_t kRenumberBlocks = 1u << 16;  // the prefix sums restart from the oldest block
   static constexpr uint32_t kPreMs = 1000;
   static constexpr uint32_t kBudgetMs = 500;    // the goal: a slip called within 0.5 s
   static constexpr int64_t kDetectSigmas = 5;
@@ -155,28 +154,84 @@ class StepDetector {
   uint32_t block_ms() const { return (1000u * block_ + config_.update_hz / 2) / config_.update_hz; }
 
  private:
-  // Sums over blocks [lo, lo + n) of the history (j = 0 the oldest), y
-  // relative to the newest block.
-  struct Sums {
-    int64_t sy, sjy, sjjy, syy;  // sum y, sum j y, sum j^2 y, sum y^2
+  // Sums over a window of n blocks, t = 0 its oldest, y relative to the
+  // newest block of the history.
+  // Over at most kCapacity blocks: |sum y| <= 3.3e6, |sum t y| <= 5e8 (int32),
+  // |sum t^2 y| <= 1e11, sum y^2 <= 3.7e10 (int64), for y relative to the
+  // newest block (|y| <= 10^4) and for h itself (cdBm, |h| <= 11000); each
+  // update's products (n^2 y <= 1e9) in int32, so an update is a few 32-bit
+  // multiplies. Defined here to be inlined: evaluate() runs them per split.
+  // A window's straight line: its count, sum y and sum t y.
+  struct Line {
+    int32_t n = 0;
+    int32_t sy = 0, sty = 0;  // sum y, sum t y
+    int64_t cxy2() const { return 2 * int64_t{sty} - int64_t{n - 1} * sy; }  // 2 sum (t - mean t) y
+    // The block before the window, y_in, joins it and its newest, y_out, leaves.
+    void slide_older(int32_t y_in, int32_t y_out) {
+      sy -= y_out;
+      sty -= (n - 1) * y_out;
+      sty += sy;
+      sy += y_in;
+    }
   };
-  struct Window {
-    int64_t n, sy, cxy2;  // count, sum y, 2 sum (j - mean j) y
+  struct Sums : Line {
+    int64_t stty = 0, syy = 0;  // sum t^2 y, sum y^2
+    // The block before the window joins it at t = 0, the others move up one:
+    // sum (t + 1) y = sum t y + sum y, sum (t + 1)^2 y = sum t^2 y + 2 sum t y + sum y.
+    void add_oldest(int32_t y) {
+      stty += 2 * int64_t{sty} + sy;
+      sty += sy;
+      sy += y;
+      syy += y * y;
+      ++n;
+    }
+    void drop_newest(int32_t y) {  // its newest block, y, leaves it
+      --n;  // its t
+      sy -= y;
+      sty -= n * y;
+      stty -= n * n * y;
+      syy -= y * y;
+    }
+    void add_newest(int32_t y) {  // the block after the window joins it, t = n
+      sy += y;
+      sty += n * y;
+      stty += n * n * y;
+      syy += y * y;
+      ++n;
+    }
+    void drop_oldest(int32_t y) {  // its oldest block leaves, the others move down one
+      sy -= y;
+      syy -= y * y;
+      stty -= 2 * int64_t{sty} - sy;
+      sty -= sy;
+      --n;
+    }
+    // These sums over h, for y = h - base: sum y = sum h - n base, sum t y =
+    // sum t h - base n (n - 1) / 2, sum t^2 y = sum t^2 h - base (n - 1) n (2n - 1) / 6,
+    // sum y^2 = sum h^2 - 2 base sum h + n base^2.
+    Sums relative_to(int32_t base) const;
   };
-  static constexpr std::size_t kRing = kCapacity + 1;  // prefix entries
-  std::size_t entry(std::size_t lo) const;
-  Sums sums(std::size_t lo, std::size_t n) const;
-  int64_t sum_y(std::size_t lo, std::size_t n) const;
-  Window window(std::size_t lo, std::size_t n) const;
-  bool is_level(const Window& w) const;
-  bool is_straight(std::size_t lo, std::size_t n) const;
-  bool stays(const Window& w, int64_t r_q8, std::size_t m) const;
-  bool flat_after(std::size_t count, std::size_t m, int64_t r_q8) const;
+  // Block j of the history (0 the oldest), relative to base_; a window of it
+  // is contiguous in the mirrored ring.
+  int32_t y(std::size_t j) const { return history_[oldest_ + j] - base_; }
+  int32_t blocks_ago(std::size_t k) const { return history_[next_ + kCapacity - 1 - k]; }  // k < count_
+  Sums sums(std::size_t lo, std::size_t n) const;  // taken afresh
+  void slide_older(Sums& w, std::size_t lo) const;  // [lo, lo + n) to [lo - 1, lo - 1 + n)
+  bool is_level(const Line& w) const;
+  bool is_straight(const Sums& w) const;
+  bool stays(const Line& w, int64_t r_q8, std::size_t m) const;
+  bool flat_after(const Line& after, int32_t oldest_third_sy, int64_t r_q8) const;  // the oldest m / 3 blocks: their sum y
   void push(int32_t block_cdbm);
-  void append_prefix(int32_t block_cdbm);
-  void renumber();
+  void lead(Sums& w, std::size_t len);
   void evaluate();
+  std::size_t change_point(std::size_t lo, std::size_t split) const;
   void derive_thresholds();
+  void derive_some(std::size_t count);
+  int64_t block_variance_q16() const { return sigma_b2_q4_ * 4096; }  // <= 1e8 x 16 x 4096 = 6.6e12
+  // derive_some() per block: the tables are done within the first evaluation's
+  // 2 kMinPre + kMinPost blocks after a restart().
+  static constexpr std::size_t kDerivePerBlock = 5;
+  static_assert(kDerivePerBlock * (2 * kMinPre + kMinPost) >= kMaxPost - kMinPost + 1);
 
   Config config_{};
   uint32_t block_ = 1;
@@ -193,24 +248,27 @@ class StepDetector {
   // Per m: the drop's rms, Q8 cdB; the AGC tail's tilt of "after" per cdB of
   // drop, Q16; the rms of the slope of m blocks, Q8 cdB per block.
   // (No initialiser: configure() fills them.)
-  std::array<int64_t, kMaxPost + 1> sigma_r_q8_;
-  std::array<int64_t, kMaxPost + 1> tail_q16_;
-  std::array<int64_t, kMaxPost + 1> slope_sigma_q8_;
+  std::array<int32_t, kMaxPost + 1> sigma_r_q8_;
+  std::array<int32_t, kMaxPost + 1> tail_q16_;
+  std::array<int32_t, kMaxPost + 1> slope_sigma_q8_;
   // Per m: the rms of the oldest third's mean less the rest's, Q8 cdB, and
   // the AGC tail's share in it per cdB of drop, Q16.
-  std::array<int64_t, kMaxPost + 1> third_sigma_q8_;
-  std::array<int64_t, kMaxPost + 1> third_tail_q16_;
+  std::array<int32_t, kMaxPost + 1> third_sigma_q8_;
+  std::array<int32_t, kMaxPost + 1> third_tail_q16_;
+  // Per m: the drop test's bound, floor((need N m - 2 N m) / 256) for
+  // sum_before y m - sum_after y N (see evaluate()), |.| <= 5e8.
+  std::array<int32_t, kMaxPost + 1> drop_bound_;
+  std::size_t derived_below_ = kMinPost;  // the rms tables hold m >= this for the noise set
 
-  std::array<int32_t, kCapacity> history_{};  // blocks, cdBm, ring
-  // Prefix sums over the blocks K < pushed_ since the last renumbering: sum h,
-  // sum K h, sum K^2 h, sum h^2, at [K % (kCapacity + 1)]; those of the
-  // blocks in the history (K >= pushed_ - count_) are kept.
-  std::array<int64_t, kRing> q_h_{}, q_kh_{}, q_kkh_{}, q_hh_{};
-  uint32_t pushed_ = 0;
-  // Set by evaluate() for the sums it takes: the newest block, cdBm (y = h -
-  // base_), and the oldest block's prefix entry.
-  int64_t base_ = 0;
-  std::size_t first_ = 0;
+  // Blocks, cdBm (within the ADC range): a ring of kCapacity, each block
+  // written twice (slots i and i + kCapacity), so that any kCapacity
+  // consecutive blocks lie in order without a wrap.
+  std::array<int16_t, 2 * kCapacity> history_{};
+  // The first split's (m = kMinPost) "before" and "trend" over h, kept up with
+  // each block (O(1)) instead of taken afresh at each evaluate() (O(3N)).
+  Sums lead_before_{}, lead_trend_{};
+  int32_t base_ = 0;  // set by evaluate(): the newest block, cdBm (y = h - base_)
+  std::size_t oldest_ = 0;  // set by evaluate(): the oldest block's slot
   std::size_t next_ = 0;
   std::size_t count_ = 0;
   int32_t block_sum_ = 0;
