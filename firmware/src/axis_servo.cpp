@@ -48,13 +48,12 @@ ConfigError AxisServo::check_config(const ServoConfig& config) {
        check_range("observer_bandwidth_rad_s", config.observer_bandwidth_rad_s, 1, max_bandwidth),
        check(config.pid.derivative_time_us < 0, "pid.derivative_time_us", "must not be negative")});
   if (!own.ok()) return own;
-  Trajectory trajectory;
-  Trajectory guard_curve;
-  Pid pid;
-  return first_error({check(trajectory.configure(config.trajectory) != hal::Status::ok, "trajectory",
+  // Whether the parts take it, without building them (two curve tables of
+  // 1 KiB each on the stack, and their integration, for a check).
+  return first_error({check(!Trajectory::accepts(config.trajectory), "trajectory",
                             "is refused by the trajectory generator (model, voltage or rate)"),
-                      check(pid.configure(pi_of(config.pid)) != hal::Status::ok, "pid", "is refused by the PID (gains or times)"),
-                      check(guard_curve.configure(guard_curve_config(config)) != hal::Status::ok, "pid.output_min",
+                      check(!Pid::accepts(pi_of(config.pid)), "pid", "is refused by the PID (gains or times)"),
+                      check(!Trajectory::accepts(guard_curve_config(config)), "pid.output_min",
                             "and pid.output_max must lie either side of 0: the limit guard brakes at them")});
 }
 

@@ -36,6 +36,8 @@ int64_t proportional_q32(const PidConfig& c, Q16_16 setpoint, Q16_16 measurement
 
 }  // namespace
 
+bool Pid::accepts(const PidConfig& config) { return valid(config); }
+
 hal::Status Pid::configure(const PidConfig& config) {
   if (!valid(config)) return hal::Status::out_of_range;
   if (has_last_sample_) {

@@ -46,6 +46,8 @@ bool StepDetector::configure(const Config& config) {
   // N = ceil(kPreMs f_b / 1000); g = ceil(2 tau f_b).
   pre_ = std::clamp(static_cast<std::size_t>((kPreMs * block_per_1000s + 999999) / 1000000), kMinPre, kMaxPre);
   gap_ = std::min(static_cast<std::size_t>((2 * config.agc_tau_ms * block_per_1000s + 999999) / 1000000), kMaxGap);
+  const std::size_t first_blocks = 2 * pre_ + gap_ + kMinPost;  // before the first evaluation
+  derive_per_block_ = (kMaxPost - kMinPost + first_blocks) / first_blocks;  // ceil(78 / first_blocks)
   // The AGC's decay per block, q = e^(-1 / (tau f_b)) (none without an AGC),
   // and the tilt its tail gives the least-squares slope of "after" per cdB of
   // the drop: at most q^(g-1) left at the first block of "after" (the fall
@@ -109,29 +111,34 @@ void StepDetector::derive_thresholds() {
   const int64_t g = static_cast<int64_t>(gap_);
   const int64_t sigma_b2_q16 = block_variance_q16();
   sigma_gap_q8_ = g == 0 ? 0 : sqrt_q(div_trunc(sigma_b2_q16, g) + div_trunc(sigma_b2_q16, n));
+  straight_tol_before_ = straight_tol_sq(n);
+  straight_tol_trend_ = straight_tol_sq(n2);
   // Half the fastest fade's slope, Q8 cdB per block: R b / (2 update_hz).
   half_fade_q8_ = int64_t{config_.max_fade_rate_cdb_per_s} * block_ * 128 / config_.update_hz;
   // Both of these compare a root, floor(sqrt(v)) <= q, as v < (q + 1)^2
-  // (the same for every integer v >= 0), so they need no root.
+  // (the same for every integer v >= 0), so they need no root; and v does
+  // not grow with m, so the least m that passes is found by bisection (7
+  // steps, not 78: at a large noise each is a 64-bit division).
+  const auto least_m = [](std::size_t lo, std::size_t hi, auto passes) {  // hi if none in [lo, hi)
+    while (lo < hi) {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      if (passes(static_cast<int64_t>(mid))) hi = mid;
+      else lo = mid + 1;
+    }
+    return lo;
+  };
   // separating: the least m whose slope tells the fastest fade from a level,
-  // kSlopeSigmasX2 sigma_slope(m) <= 2 half_fade.
+  // kSlopeSigmasX2 sigma_slope(m) <= 2 half_fade (kMaxPost if none).
   const int64_t slope_bound = half_fade_q8_ * 2 / kSlopeSigmasX2 + 1;
-  std::size_t separating = kMaxPost;
-  for (std::size_t mi = kMinPost; mi < kMaxPost; ++mi) {
-    if (div_trunc(sigma_b2_q16 * 12, spread12(static_cast<int64_t>(mi))) < slope_bound * slope_bound) {
-      separating = mi;
-      break;
-    }
-  }
-  // post_max: the first m with kDetectSigmas sigma_r(m) <= D_min / 2.
+  const std::size_t separating = least_m(kMinPost, kMaxPost, [&](int64_t m) {
+    return div_trunc(sigma_b2_q16 * 12, spread12(m)) < slope_bound * slope_bound;
+  });
+  // post_max: the first m with kDetectSigmas sigma_r(m) <= D_min / 2 (kMaxPost if none).
   const int64_t drop_bound = int64_t{config_.min_drop_cdb} * 256 / (kDetectSigmas * 2) + 1;
-  post_max_ = kMaxPost;
-  for (std::size_t mi = kMinPost; mi <= kMaxPost; ++mi) {
-    if (div_trunc(sigma_b2_q16, static_cast<int64_t>(mi)) + div_trunc(sigma_b2_q16, n) < drop_bound * drop_bound) {
-      post_max_ = mi;
-      break;
-    }
-  }
+  const int64_t sigma_b2_q16_n = div_trunc(sigma_b2_q16, n);
+  post_max_ = least_m(kMinPost, kMaxPost, [&](int64_t m) {
+    return div_trunc(sigma_b2_q16, m) + sigma_b2_q16_n < drop_bound * drop_bound;
+  });
   slope_min_post_ = std::min(std::max(separating, budget_post_), kMaxPost);
   // Fades told apart: the trend's slope rms, sigma_b sqrt(12 / (2N (4N^2 - 1)))
   // per block, times kCellSigmas, within kCellTrendCdbPerS / f_b:
@@ -187,7 +194,7 @@ void StepDetector::push(int32_t block_cdbm) {
   history_[next_ + kCapacity] = h;
   next_ = (next_ + 1) % kCapacity;
   if (count_ < kCapacity) ++count_;
-  derive_some(kDerivePerBlock);
+  derive_some(derive_per_block_);
   lead(lead_before_, pre_);
   lead(lead_trend_, 2 * pre_);
 }
@@ -246,15 +253,19 @@ bool StepDetector::stays(const Line& w, int64_t r_q8, std::size_t m) const {
 // 12 sum P2 y = 3 sum u^2 y - (n^2 - 1) sum y, u = 2 t - (n - 1),
 // sum u^2 y = 4 sum t^2 y - 4 (n - 1) sum t y + (n - 1)^2 sum y,
 // and sum P2^2 = n (n^2 - 1) (n^2 - 4) / 180.
-bool StepDetector::is_straight(const Sums& w) const {
+bool StepDetector::is_straight(const Sums& w, int64_t tol_sq) const {
   const int64_t nn = w.n;
   const int64_t c = nn - 1;
   const int64_t sy = w.sy, sty = w.sty;
   const int64_t p2y12 = 3 * (4 * w.stty - 4 * c * sty + c * c * sy) - (nn * nn - 1) * sy;  // |.| <= 1e12
   const int64_t p2y12_sq = (p2y12 / 16) * (p2y12 / 16);  // < 4e21 / 256: int64
-  // (12 kCurveSigmas)^2 sigma_b^2 sum P2^2, over 256 (the /16 above).
-  const int64_t tol_sq = 144 * kCurveSigmas * kCurveSigmas * sigma_b2_q4_ / 16 * (spread12(nn) * (nn * nn - 4) / 180) / 256;
   return p2y12_sq <= tol_sq;
+}
+
+// (12 kCurveSigmas)^2 sigma_b^2 sum P2^2, over 256 (the /16 in is_straight()),
+// for a window of n blocks: once per noise for "before" and "trend".
+int64_t StepDetector::straight_tol_sq(int64_t nn) const {
+  return 144 * kCurveSigmas * kCurveSigmas * sigma_b2_q4_ / 16 * (spread12(nn) * (nn * nn - 4) / 180) / 256;
 }
 
 // The oldest third of "after" (k = m / 3 blocks) against the rest: their
@@ -344,16 +355,8 @@ void StepDetector::evaluate() {
     if (r_q8 < kDetectSigmas * sigma_q8 || r_q8 < d_min_q8 || r_trend_q8 < d_min_q8) {
       continue;
     }
-    for (; full_lo_b > lo_b; --full_lo_b) {
-      slide_older(full_before, full_lo_b);
-      slide_older(full_trend, full_lo_b - n_pre);
-    }
-    // "before" fits its line: SSR = Syy - Sy^2 / N - 3 cxy2^2 / spread <= kFitSigmas^2 sigma_b^2 (N - 2).
-    const int64_t before_cxy2 = before.cxy2();
-    const int64_t ssr = full_before.syy - div_trunc(int64_t{before.sy} * before.sy, n) - div_trunc(3 * before_cxy2 * before_cxy2, spread_b);
-    if (ssr * 4 * 16 > kFitSigmasX2 * kFitSigmasX2 * sigma_b2_q4_ * (n - 2)) continue;
-    // "before" and "trend" are straight: their Legendre P2 coefficients.
-    if (!is_straight(full_before) || !is_straight(full_trend)) continue;
+    // The tests that need no more than the lines first (all must pass, so
+    // the order only sets the cost: after a deep drop most splits get here).
     // The fall lies in the gap: mean(before) - mean(gap) >= r f_gap - kGapSigmas sigma_gap.
     if (gap > 0) {
       const int64_t gap_fall_q8 = before_q8 - div_trunc(int64_t{gap_sy} * 256, g);
@@ -366,6 +369,16 @@ void StepDetector::evaluate() {
          !flat_after(after, oldest_third_sy, r_q8))) {
       continue;
     }
+    for (; full_lo_b > lo_b; --full_lo_b) {
+      slide_older(full_before, full_lo_b);
+      slide_older(full_trend, full_lo_b - n_pre);
+    }
+    // "before" fits its line: SSR = Syy - Sy^2 / N - 3 cxy2^2 / spread <= kFitSigmas^2 sigma_b^2 (N - 2).
+    const int64_t before_cxy2 = before.cxy2();
+    const int64_t ssr = full_before.syy - div_trunc(int64_t{before.sy} * before.sy, n) - div_trunc(3 * before_cxy2 * before_cxy2, spread_b);
+    if (ssr * 4 * 16 > kFitSigmasX2 * kFitSigmasX2 * sigma_b2_q4_ * (n - 2)) continue;
+    // "before" and "trend" are straight: their Legendre P2 coefficients.
+    if (!is_straight(full_before, straight_tol_before_) || !is_straight(full_trend, straight_tol_trend_)) continue;
     // The largest r / sigma_r of the splits that pass.
     if (r_q8 * best_sigma_q8 > best_r_q8 * sigma_q8) {
       best_r_q8 = r_q8;

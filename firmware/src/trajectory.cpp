@@ -15,12 +15,15 @@ int32_t to_q16(int64_t wide) { return sat_i32(rshift_round(wide, kWideFracBits -
 
 }  // namespace
 
-hal::Status Trajectory::configure(const TrajectoryConfig& config) {
+bool Trajectory::accepts(const TrajectoryConfig& config) {
   const Q16_16 zero{};
-  if (config.model.pole_a_per_s <= zero || config.model.gain_dps2_per_v <= zero || config.u_max_v <= zero ||
-      config.rate_limit_dps < zero || config.tick_hz < 100 || config.tick_hz > 10000) {
-    return hal::Status::out_of_range;
-  }
+  return config.model.pole_a_per_s > zero && config.model.gain_dps2_per_v > zero && config.u_max_v > zero &&
+         config.rate_limit_dps >= zero && config.tick_hz >= 100 && config.tick_hz <= 10000;
+}
+
+hal::Status Trajectory::configure(const TrajectoryConfig& config) {
+  if (!accepts(config)) return hal::Status::out_of_range;
+  const Q16_16 zero{};
   config_ = config;
   const int64_t hz = config.tick_hz;
   // The model's own top rate b u_max / a; the reference never quite reaches it.

@@ -283,4 +283,30 @@ TEST(WideHelpers, WideConversions) {
   }
 }
 
+
+// div_trunc() is the built-in quotient in both of its paths (both operands
+// in 32 bits, or not): edges, and 10^6 operands spread over all magnitudes.
+TEST(DivTrunc, IsTheBuiltInQuotient) {
+  const int64_t edges[] = {kInt64Min, kInt64Min + 1, kInt64Max, int64_t{kInt32Min} - 1, kInt32Min, kInt32Min + 1,
+                           kInt32Max, int64_t{kInt32Max} + 1, int64_t{1} << 32, (int64_t{1} << 32) - 1, -1, 0, 1,
+                           2, 3, 65535, 65536, 65537, -65536, 999900, 0x7FFF0000, -0x7FFF0001};
+  for (const int64_t a : edges) {
+    for (const int64_t b : edges) {
+      if (b == 0 || (a == kInt64Min && b == -1)) continue;
+      ASSERT_EQ(aa::fw::div_trunc(a, b), a / b) << a << " / " << b;
+    }
+  }
+  uint64_t state = 7;
+  const auto next = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return state;
+  };
+  for (int i = 0; i < 1000000; ++i) {
+    const int64_t a = static_cast<int64_t>(next()) >> (next() % 64);
+    int64_t b = static_cast<int64_t>(next()) >> (next() % 64);
+    if (b == 0 || (a == kInt64Min && b == -1)) continue;
+    ASSERT_EQ(aa::fw::div_trunc(a, b), a / b) << a << " / " << b;
+  }
+}
+
 }  // namespace

@@ -314,4 +314,29 @@ TEST(StepDetector, VerdictsOverLongHostileInputAreThoseOfThePrefixSumDetector) {
   }
 }
 
+
+// post_max, slope_min_post and fast over the whole noise range (0 .. 10000
+// cdB, past the 32-bit square roots at 256 cdB) at 30, 100 and 1000 Hz: the
+// figures of the detector that took them from its full rms tables, scanning
+// every m (now: bisection on squared bounds, no root).
+TEST(StepDetector, ThresholdsAcrossTheNoiseRangeAreThoseOfTheFullScan) {
+  struct Case {
+    uint32_t update_hz;
+    int32_t noise_cdb;
+    std::size_t post_max, slope_min_post;
+    int fast;
+  };
+  const Case cases[] = {{30, 0, 20, 10, 1}, {30, 1, 20, 10, 1}, {30, 5, 20, 10, 1}, {30, 30, 27, 12, 0}, {30, 181, 80, 38, 0}, {30, 182, 80, 38, 0}, {30, 255, 80, 47, 0}, {30, 256, 80, 47, 0}, {30, 1000, 80, 80, 0}, {30, 3000, 80, 80, 0}, {30, 10000, 80, 80, 0}, {100, 0, 76, 38, 1}, {100, 1, 76, 38, 1}, {100, 5, 76, 38, 1}, {100, 30, 76, 38, 1}, {100, 181, 80, 80, 0}, {100, 182, 80, 80, 0}, {100, 255, 80, 80, 0}, {100, 256, 80, 80, 0}, {100, 1000, 80, 80, 0}, {100, 3000, 80, 80, 0}, {100, 10000, 80, 80, 0}, {1000, 0, 76, 38, 1}, {1000, 1, 76, 38, 1}, {1000, 5, 76, 38, 1}, {1000, 30, 76, 38, 1}, {1000, 181, 80, 39, 0}, {1000, 182, 80, 39, 0}, {1000, 255, 80, 49, 0}, {1000, 256, 80, 49, 0}, {1000, 1000, 80, 80, 0}, {1000, 3000, 80, 80, 0}, {1000, 10000, 80, 80, 0}};
+  for (const Case& c : cases) {
+    StepDetector d;
+    StepDetector::Config config;
+    config.update_hz = c.update_hz;
+    config.noise_cdb = c.noise_cdb;
+    ASSERT_TRUE(d.configure(config));
+    EXPECT_EQ(d.post_max(), c.post_max) << c.update_hz << " Hz, " << c.noise_cdb << " cdB";
+    EXPECT_EQ(d.slope_min_post(), c.slope_min_post) << c.update_hz << " Hz, " << c.noise_cdb << " cdB";
+    EXPECT_EQ(d.fast() ? 1 : 0, c.fast) << c.update_hz << " Hz, " << c.noise_cdb << " cdB";
+  }
+}
+
 }  // namespace

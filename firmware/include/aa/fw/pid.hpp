@@ -78,6 +78,7 @@ class Pid {
   // Returns out_of_range, and changes nothing, when h <= 0, a time < 0 or
   // umin > umax.
   hal::Status configure(const PidConfig& config);
+  static bool accepts(const PidConfig& config);  // whether configure() takes it
 
   // One sample: returns u, in [umin, umax].
   Q16_16 step(Q16_16 setpoint, Q16_16 measurement, Q16_16 feed_forward = Q16_16{});

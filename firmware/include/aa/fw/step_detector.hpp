@@ -218,7 +218,8 @@ class StepDetector {
   Sums sums(std::size_t lo, std::size_t n) const;  // taken afresh
   void slide_older(Sums& w, std::size_t lo) const;  // [lo, lo + n) to [lo - 1, lo - 1 + n)
   bool is_level(const Line& w) const;
-  bool is_straight(const Sums& w) const;
+  bool is_straight(const Sums& w, int64_t tol_sq) const;
+  int64_t straight_tol_sq(int64_t n) const;
   bool stays(const Line& w, int64_t r_q8, std::size_t m) const;
   bool flat_after(const Line& after, int32_t oldest_third_sy, int64_t r_q8) const;  // the oldest m / 3 blocks: their sum y
   void push(int32_t block_cdbm);
@@ -228,10 +229,6 @@ class StepDetector {
   void derive_thresholds();
   void derive_some(std::size_t count);
   int64_t block_variance_q16() const { return sigma_b2_q4_ * 4096; }  // <= 1e8 x 16 x 4096 = 6.6e12
-  // derive_some() per block: the tables are done within the first evaluation's
-  // 2 kMinPre + kMinPost blocks after a restart().
-  static constexpr std::size_t kDerivePerBlock = 5;
-  static_assert(kDerivePerBlock * (2 * kMinPre + kMinPost) >= kMaxPost - kMinPost + 1);
 
   Config config_{};
   uint32_t block_ = 1;
@@ -245,6 +242,7 @@ class StepDetector {
   int64_t half_fade_q8_ = 0;   // half the fastest fade's fall per block, Q8 cdB
   int64_t gap_share_q16_ = 0;  // f_gap, Q16
   int64_t sigma_gap_q8_ = 0;   // rms of mean(before) - mean(gap), Q8 cdB
+  int64_t straight_tol_before_ = 0, straight_tol_trend_ = 0;  // is_straight()'s bound for N and 2N blocks
   // Per m: the drop's rms, Q8 cdB; the AGC tail's tilt of "after" per cdB of
   // drop, Q16; the rms of the slope of m blocks, Q8 cdB per block.
   // (No initialiser: configure() fills them.)
@@ -259,6 +257,9 @@ class StepDetector {
   // sum_before y m - sum_after y N (see evaluate()), |.| <= 5e8.
   std::array<int32_t, kMaxPost + 1> drop_bound_;
   std::size_t derived_below_ = kMinPost;  // the rms tables hold m >= this for the noise set
+  // derive_some() per block: the tables are done within the 2N + g + kMinPost
+  // blocks before the first evaluation after a restart() (1 at 100 Hz).
+  std::size_t derive_per_block_ = kMaxPost;
 
   // Blocks, cdBm (within the ADC range): a ring of kCapacity, each block
   // written twice (slots i and i + kCapacity), so that any kCapacity

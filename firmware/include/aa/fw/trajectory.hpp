@@ -50,6 +50,9 @@ class Trajectory {
   // Validates (a, b, u_max > 0, 100 <= tick_hz <= 10000) and tabulates the
   // deceleration curve. out_of_range on a bad config (the old one is kept).
   hal::Status configure(const TrajectoryConfig& config);
+  // Whether configure() takes config: a check without the table (a
+  // Trajectory is 1 KiB, too much for a check's stack frame).
+  static bool accepts(const TrajectoryConfig& config);
 
   // Starts (or re-aims) the reference at target, from the current reference
   // state: a new target mid-move is smooth. rate_limit_dps > 0 caps this
