@@ -3,11 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "aa/hal/channels.hpp"
+#include "aa/sil/alignment_metrics.hpp"
 #include "aamsg/command_ack_t.hpp"
 
 namespace aa::sil {
@@ -304,6 +306,55 @@ TEST(FirmwareSil, AJamIsLatchedBrakedAndClearedOnlyByClearFault) {
   EXPECT_NEAR(rig.world().truth().q_deg[0], 0.0, 0.02);
   EXPECT_EQ(rig.world().truth().hard_stop_contacts, 0);
 }
+
+// Every kind of fault, back to service by itself: the part breaks while the
+// mount is aligned, the mount slips 1.5 deg while it is broken, the part
+// works again after 20 s; the operator's look sends CLEAR_FAULT 5 s later
+// (refused for a transient fault, needed for a latched one). The supervisor
+// must end on the main beam, in monitor, with no fault left.
+struct FaultCase {
+  const char* name;
+  const char* toml;  // the fault's own keys
+};
+
+class FaultPathBack : public ::testing::TestWithParam<FaultCase> {};
+
+TEST_P(FaultPathBack, EndsRealignedInMonitorWithNoFaultLeft) {
+  const FaultCase c = GetParam();
+  const std::string toml = std::string("[[event]]\nt_s = 20.0\nkind = \"fault\"\nduration_s = 20.0\n") + c.toml +
+                           "\n[[event]]\nt_s = 20.5\nkind = \"slip\"\naz_deg = 1.2\nel_deg = 0.9\n";
+  Rig rig(0, toml);
+  rig.run_s(20.0);
+  bool fault_seen = false;  // the firmware noticed (or was reset by) the broken part
+  double worst_loss_db = 0.0;
+  for (int i = 0; i < 2500; ++i) {  // the part works again at 40 s
+    rig.run_s(0.01);
+    fault_seen = fault_seen || rig.host().restarts() > 0 || rig.host().firmware().faults().active() != 0;
+    worst_loss_db = std::max(worst_loss_db, sil::pointing_loss_db(rig.world()));
+  }
+  EXPECT_TRUE(fault_seen) << c.name;
+  EXPECT_GT(worst_loss_db, 3.0) << c.name << ": the slip must take the mount off its peak";
+  rig.send(sim::CommandKind::clear_fault);
+  rig.run_s(180.0);
+  const fw::Firmware& fw = rig.host().firmware();
+  EXPECT_EQ(fw.faults().active(), 0u) << c.name;
+  EXPECT_EQ(fw.alignment().mode(), fw::AlignMode::monitor) << c.name;
+  EXPECT_LE(sil::pointing_loss_db(rig.world()), 1.0) << c.name;
+  EXPECT_EQ(rig.world().truth().hard_stop_contacts, 0) << c.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryKind, FaultPathBack,
+    ::testing::Values(FaultCase{"stall", "fault = \"stall\"\naxis = \"az\""},
+                      FaultCase{"encoder_frozen", "fault = \"encoder\"\naxis = \"el\"\nmode = \"frozen\""},
+                      FaultCase{"limit_switch", "fault = \"limit_switch\"\naxis = \"az\""},
+                      FaultCase{"relay_welded", "fault = \"relay\"\nmode = \"welded\""},
+                      FaultCase{"relay_open", "fault = \"relay\"\nmode = \"open\""},
+                      FaultCase{"rsl_stuck", "fault = \"rsl_sensor\"\nmode = \"stuck\""},
+                      FaultCase{"rsl_silent", "fault = \"rsl_sensor\"\nmode = \"silent\""},
+                      FaultCase{"brownout", "fault = \"brownout\""},
+                      FaultCase{"overrun_slow", "fault = \"overrun\"\nmode = \"slow\""}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 // Both 32-bit counters, the 1 kHz tick and the cycle counter, started just
 // before the wrap: a scenario ends exactly as the same run from zero (the
