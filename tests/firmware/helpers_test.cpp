@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "align_fakes.hpp"
+#include "aa/fw/isqrt.hpp"
 #include "aa/fw/align_context.hpp"
 #include "aa/fw/fixed_point.hpp"
 #include "aa/fw/ticks.hpp"
@@ -74,6 +75,33 @@ TEST(Abs, SaturatesAtTheMostNegativeValue) {
   EXPECT_EQ(abs(Q16_16::from_raw(-1)), Q16_16::from_raw(1));
   EXPECT_EQ(abs(Q16_16::min()), Q16_16::max());
   EXPECT_EQ(abs(Q16_16::max()), Q16_16::max());
+}
+
+}  // namespace
+}  // namespace aa::fw
+
+namespace aa::fw {
+namespace {
+
+// floor(sqrt(x)): r^2 <= x < (r + 1)^2, on both word sizes and across their seam.
+TEST(Isqrt, IsTheFloorOfTheSquareRootOnBothWordSizes) {
+  const auto is_floor_root = [](uint64_t x) {
+    const uint64_t r = isqrt(x);  // < 2^32, so r * r does not wrap; (r + 1)^2 > x as r + 1 > x / (r + 1)
+    return r < (uint64_t{1} << 32) && r * r <= x && r + 1 > x / (r + 1);
+  };
+  for (const uint64_t x : {uint64_t{0}, uint64_t{1}, uint64_t{2}, uint64_t{3}, uint64_t{4}, uint64_t{UINT32_MAX} - 1,
+                           uint64_t{UINT32_MAX}, uint64_t{UINT32_MAX} + 1, uint64_t{65535} * 65535, uint64_t{65536} * 65536,
+                           uint64_t{UINT32_MAX} * UINT32_MAX, UINT64_MAX - 1, UINT64_MAX}) {
+    EXPECT_TRUE(is_floor_root(x)) << x;
+  }
+  uint64_t x = 0x9E3779B97F4A7C15u;
+  for (int i = 0; i < 200000; ++i) {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    ASSERT_TRUE(is_floor_root(x)) << x;
+    ASSERT_TRUE(is_floor_root(x >> 32)) << (x >> 32);
+  }
 }
 
 }  // namespace
