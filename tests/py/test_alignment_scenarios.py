@@ -155,6 +155,34 @@ def test_fault_during_search_takes_up_the_lost_beam_once_it_clears(aa_sim, tmp_p
     assert s["hard_stop_contacts"] == 0 and s["hot_switches"] == 0
 
 
+def test_fault_during_a_probe_in_rain_ends_realigned_after_the_operators_clear(aa_sim, tmp_path):
+    # Soak seed 4: a fault during a verify in rain kept the supervisor in fault
+    # for 14 hours; 92 CLEAR_FAULTs and 20 slips did not bring it back.
+    s, events, _, stdout = run_scenario(aa_sim, tmp_path, "fault_during_verify_in_rain")
+    why = f"\n{figures(s, 'outcome', 'final_loss_db', 'searches', 'faults')}\n{timeline(events)}"
+    into_fault = [e for e in events if e[2] == "fault"]
+    assert into_fault and into_fault[0][1] == "verify", why  # the weld came during the probe
+    out_of_fault = [e for e in events if e[1] == "fault"]
+    assert len(out_of_fault) == 1 and out_of_fault[0][0] == pytest.approx(600.0, abs=0.1), why  # on the first clear
+    assert "the loss remains" in out_of_fault[0][3], why
+    assert events[-1][2] == "monitor", why
+    assert s["final_loss_db"] < 1.0, why
+    assert [f["raised"] for f in s["faults"]] == [True, False], why
+    assert s["hard_stop_contacts"] == 0 and s["hot_switches"] == 0
+
+
+def test_slip_during_a_long_fault_is_found_once_the_fault_clears(aa_sim, tmp_path):
+    # Soak seed 7: a slip during a 563 s fault; the day ended 46.5 deg off, in fault.
+    s, events, _, stdout = run_scenario(aa_sim, tmp_path, "slip_during_long_fault")
+    why = f"\n{figures(s, 'outcome', 'final_loss_db', 'searches')}\n{timeline(events)}"
+    out_of_fault = [e for e in events if e[1] == "fault"]
+    assert out_of_fault and out_of_fault[0][2] == "verify" and "fell deep during the fault" in out_of_fault[0][3], why
+    assert s["outcome"] == "realigned", why
+    assert s["final_loss_db"] < 0.5, why
+    assert s["searches"] == 1, why
+    assert s["hard_stop_contacts"] == 0 and s["hot_switches"] == 0
+
+
 @pytest.mark.parametrize("seed", [21, 25, 27])
 def test_slip_in_a_fade_is_found_at_the_fade_level_without_taking_the_link_down(aa_sim, tmp_path, seed):
     # Soak seed 1: three slips of about a beamwidth in rain of 22-73 mm/h, each
