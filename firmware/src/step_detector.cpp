@@ -265,7 +265,12 @@ bool StepDetector::is_straight(const Sums& w, int64_t tol_sq) const {
 // (12 kCurveSigmas)^2 sigma_b^2 sum P2^2, over 256 (the /16 in is_straight()),
 // for a window of n blocks: once per noise for "before" and "trend".
 int64_t StepDetector::straight_tol_sq(int64_t nn) const {
-  return 144 * kCurveSigmas * kCurveSigmas * sigma_b2_q4_ / 16 * (spread12(nn) * (nn * nn - 4) / 180) / 256;
+  const int64_t per_noise = 144 * kCurveSigmas * kCurveSigmas * sigma_b2_q4_ / 16;  // 1296 sigma_b2_q4 < 4.1e18 at a noise of 100 dB: int64
+  const int64_t shape = spread12(nn) * (nn * nn - 4) / 180;
+  // Saturated: a noise this large (tens of dB) passes every window as straight,
+  // as the exact bound beyond int64 would.
+  if (shape > 0 && per_noise > INT64_MAX / shape) return INT64_MAX;
+  return per_noise * shape / 256;
 }
 
 // The oldest third of "after" (k = m / 3 blocks) against the rest: their
