@@ -60,7 +60,7 @@ void MonitorMode::update() {
   if (ctx_.relook_pending && !sudden) {
     if (!rsl.alarm()) {
       ctx_.relook_pending = false;  // the level came back: nothing to look at
-    } else if (!ctx_.motion.moving() && filtered > RslMonitor::floor_band_top_cdbm(rsl.config()) && level_settled()) {
+    } else if (!ctx_.motion.moving() && !at_floor && level_settled()) {
       ctx_.relook_pending = false;
       ++ctx_.alignments;
       next_.to_verify(ctx_.relook_for, "the level settled: probing again");
