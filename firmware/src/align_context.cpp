@@ -155,6 +155,13 @@ int32_t AlignContext::reading_sigma_cdb() const {
   return std::max<int32_t>({noise.rms_cdb(), config.resolution_cdb * 2 / 7, 5});
 }
 
+int32_t AlignContext::level_band_cdb() const {
+  // 3 sqrt 2 = 4.24 ~ 17 / 4; sqrt(16 w) = 4 sqrt(w) keeps the root's precision.
+  const int64_t window = std::max<uint32_t>(rsl.config().window_samples, 1);
+  const int64_t band = int64_t{17} * reading_sigma_cdb() / static_cast<int64_t>(isqrt(static_cast<uint64_t>(16 * window)));
+  return static_cast<int32_t>(std::clamp<int64_t>(band, kSettledFallCdb, 10000));
+}
+
 int32_t AlignContext::curvature_cdb_per_deg2() const {
   const int64_t hpbw = config.beamwidth_mdeg;
   return static_cast<int32_t>(int64_t{1200} * 1000000 / (hpbw * hpbw));

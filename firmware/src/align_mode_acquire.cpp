@@ -33,13 +33,11 @@ void AcquireMode::enter(bool resume) {
 }
 
 void AcquireMode::park(const char* reason) {
-  // The best of n raw readings of a flat level lies about sigma sqrt(2 ln n)
-  // above it: 4.3 sigma for 10^4 readings, 5 sigma with room. A best below
-  // the start's level plus that and the alarm margin is noise on a floor (or
-  // a fade down to it), not a beam: the mount goes back to where it began,
-  // not to a noise peak that would leave it off the beam once the fade ends.
-  const int32_t noise_of_best_cdb = 5 * ctx_.reading_sigma_cdb();
-  if (ctx_.best_cdbm < start_cdbm_ + ctx_.rsl.config().alarm_margin_cdb + noise_of_best_cdb) {
+  // A best below the start's level plus its noise and the alarm margin is
+  // noise on a floor (or a fade down to it), not a beam: the mount goes back
+  // to where it began, not to a noise peak that would leave it off the beam
+  // once the fade ends.
+  if (ctx_.best_cdbm < start_cdbm_ + ctx_.rsl.config().alarm_margin_cdb + ctx_.noise_of_best_cdb()) {
     ctx_.best_q_mdeg[0] = start_q_mdeg_[0];
     ctx_.best_q_mdeg[1] = start_q_mdeg_[1];
   }

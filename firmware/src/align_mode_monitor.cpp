@@ -60,7 +60,9 @@ void MonitorMode::update() {
   if (ctx_.relook_pending && !sudden) {
     if (!rsl.alarm()) {
       ctx_.relook_pending = false;  // the level came back: nothing to look at
-    } else if (!ctx_.motion.moving() && !at_floor && level_settled()) {
+    } else {
+      // The re-look stands for any other trigger until the level settles.
+      if (ctx_.motion.moving() || at_floor || !level_settled()) return;
       ctx_.relook_pending = false;
       ++ctx_.alignments;
       next_.to_verify(ctx_.relook_for, "the level settled: probing again");
@@ -104,11 +106,16 @@ void MonitorMode::update() {
 }
 
 bool MonitorMode::level_falling() const {
-  return ctx_.levels.ago(2000) - ctx_.rsl.filtered_cdbm() > AlignContext::kSettledFallCdb;
+  return ctx_.levels.ago(2000) - ctx_.rsl.filtered_cdbm() > ctx_.level_band_cdb();
 }
 
 bool MonitorMode::level_settled() const {
-  return abs32(ctx_.levels.ago(2000) - ctx_.rsl.filtered_cdbm()) <= AlignContext::kSettledFallCdb;
+  // Within the band over 2 s and over 4 s: a noisy reading's band is wide
+  // (3 dB at 1.5 dB rms), and a fade still falling at half of it per second
+  // leaves it over the longer span.
+  const int32_t now = ctx_.rsl.filtered_cdbm();
+  const int32_t band = ctx_.level_band_cdb();
+  return abs32(ctx_.levels.ago(2000) - now) <= band && abs32(ctx_.levels.ago(4000) - now) <= band;
 }
 
 void MonitorMode::note_trigger(bool sudden, bool far_below, int32_t before_cdbm) {

@@ -161,11 +161,13 @@ void PeakMode::judge_round() {
   ++round_;
   const bool last_round = round_ >= ctx_.config.max_peak_rounds;
   const bool worse = average < round_start_cdbm_ - Sweep::kRiseCdb;
-  if (worse && !last_round && ctx_.best_cdbm > average + Sweep::kRiseCdb) {
+  // The best reading is one reading: only beyond its noise is it a better level.
+  const int32_t best_level_cdbm = ctx_.best_cdbm - std::max(ctx_.noise_of_best_cdb(), Sweep::kFallCdb);
+  if (worse && !last_round && best_level_cdbm > average + Sweep::kRiseCdb) {
     // The round lost level (noise led a fit astray): back to where the best
     // reading was, and peak again from there. A peak never ends below its start.
     ctx_.go(ctx_.best_q_mdeg[0], ctx_.best_q_mdeg[1]);
-    round_start_cdbm_ = ctx_.best_cdbm - Sweep::kFallCdb;  // the best was one reading: judge the next round against less
+    round_start_cdbm_ = best_level_cdbm;
     axis_ = ctx_.motion.connected_axis();
     second_axis_ = false;
     stage_ = Stage::back_to_best;

@@ -73,8 +73,10 @@ void VerifyMode::update_slope_probe() {
       const int64_t g_probed = slope_cdb_per_deg_[probed];
       const int64_t g_other = second_pass_ ? slope_cdb_per_deg_[1 - probed] : 0;
       const auto slope = static_cast<int32_t>(isqrt(static_cast<uint64_t>(g_probed * g_probed + g_other * g_other)));
-      const bool level_moved = abs32(ctx_.rsl.filtered_cdbm() - start_level_cdbm_) > 2 * AlignContext::kSettledFallCdb;
+      const bool level_moved = abs32(ctx_.rsl.filtered_cdbm() - start_level_cdbm_) > 2 * ctx_.level_band_cdb();
       if (level_moved) {  // a fall onto the floor during the probe included
+        ctx_.relook_pending = true;
+        ctx_.relook_for = why_;
         next_.to_monitor("the level moved during the probe: looking again once it settles");
       } else if (bounded_) {
         conclude_below_range();
@@ -160,6 +162,8 @@ void VerifyMode::update_shape_probe() {
       }
       break;
     case Shape::level_moved:
+      // A slip falls once; a level still falling after the drop is a fade's.
+      if (levels_cdbm_[5] < levels_cdbm_[0]) ctx_.sudden_start = false;
       ctx_.relook_pending = true;
       ctx_.relook_for = why_;
       next_.to_monitor("the level moved during the probe: looking again once it settles");

@@ -117,6 +117,7 @@ AlignmentSupervisor::Status AlignmentSupervisor::status() const {
           ctx_.fade,
           ctx_.beyond_mount,
           ctx_.reference_measured,
+          ctx_.relook_pending,
           ctx_.best_cdbm,
           {ctx_.best_q_mdeg[0], ctx_.best_q_mdeg[1]},
           {ctx_.last_good.q_mdeg[0], ctx_.last_good.q_mdeg[1]},

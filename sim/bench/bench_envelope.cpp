@@ -35,6 +35,7 @@ constexpr double kDisturbAtS = 12.0;  // after the firmware has stored its commi
 // disturbance, has rested (monitor, parked, fault) this long with the events
 // over; the reproducing command carries the time it ended.
 constexpr double kSettledS = 10.0;
+constexpr double kPeakReadings = 600.0;  // readings a slow reading's peak may need (after_s below)
 constexpr double kFarEndPeakDb = 0.5; // far_end: "ended on its own peak" = our pointing loss at most this
 constexpr double kInBudgetScanDps = 3.0;  // gross: a 30 deg blind search fits its budget at this scan speed or more
 constexpr double kEfficiency = 0.6;   // both dishes (the keys' default)
@@ -241,12 +242,18 @@ Draw draw_run(uint64_t base_seed, int klass, int index, const std::vector<Readin
     const auto [az, el] = direction_split(rng, magnitude_deg);
     d.events_toml += event_toml("slip", {{"t_s", t0}, {"az_deg", az}, {"el_deg", el}});
   };
-  double after_s = 60.0;  // simulated time after the disturbance, at most
+  // Simulated time after the disturbance, at most. A peak needs about as
+  // many readings at any rate (its sweeps, dwells and probes are counted in
+  // readings), so a classes' window holds kPeakReadings update periods on
+  // top of its seconds: 600 s more at 1 Hz, 6 s at 100 Hz. The time goals
+  // (in-lobe median 4 s) are those of readings at 30 Hz or faster.
+  const double peak_window_s = kPeakReadings / d.update_hz;
+  double after_s = 60.0 + peak_window_s;
   if (name == "in_lobe") {
     slip(uniform(rng, 0.25, 1.0) * h.hpbw_deg);
   } else if (name == "near") {
     slip(uniform(rng, 1.0, 4.0) * h.hpbw_deg);
-    after_s = 180.0;
+    after_s = 180.0 + peak_window_s;
   } else if (name == "gross") {
     slip(uniform(rng, 4.0 * h.hpbw_deg, 30.0));
     after_s = search_budget_s + 120.0;  // room to park after the budget
@@ -282,7 +289,7 @@ Draw draw_run(uint64_t base_seed, int klass, int index, const std::vector<Readin
     const double off_s = uniform(rng, 0.5, 5.0);
     d.events_toml += event_toml("power_loss", {{"t_s", off_at_s}, {"duration_s", off_s}});
     d.end_of_events_s = off_at_s + off_s;
-    after_s = 180.0;
+    after_s = 180.0 + peak_window_s;
   }
   d.duration_s = t0 + after_s;
   return d;
@@ -360,7 +367,9 @@ Result run_one(const Draw& d, double axis_dps) {
     host.step();
     metrics.observe(world, host);
     const fw::AlignMode mode = host.firmware().alignment().mode();
-    const bool resting = mode == fw::AlignMode::monitor || mode == fw::AlignMode::parked || mode == fw::AlignMode::fault;
+    // Resting: nothing under way, and no spoiled probe waiting to be looked at again.
+    const bool resting = (mode == fw::AlignMode::monitor || mode == fw::AlignMode::parked || mode == fw::AlignMode::fault) &&
+                         !host.firmware().alignment().status().relook_pending;
     triggered = triggered || (world.time_s() >= kDisturbAtS && !resting);
     if (!triggered || !resting || !host.powered() || world.time_s() < d.end_of_events_s) quiet_since_s = -1.0;
     else if (quiet_since_s < 0) quiet_since_s = world.time_s();

@@ -66,3 +66,22 @@ def test_rain_is_probed_and_not_searched(aa_sim, tmp_path, record_property, name
     assert s["searches"] == 0, why
     assert s["final_loss_db"] < 0.1, why
     assert s["hot_switches"] == 0, why
+
+
+def test_in_lobe_slip_read_noisily_at_5hz_is_peaked_in_one_go(aa_sim, tmp_path, record_property):
+    # 1.25 dB of noise at 5.4 Hz: the peak's rounds must not chase the best
+    # single reading (4-5 sigma above the level) back and forth (160 s before).
+    s, why = run_envelope(aa_sim, tmp_path, record_property, "envelope_in_lobe_noisy_5hz")
+    assert not s["harmed"], why
+    assert s["outcome"] == "realigned", why
+    assert s["searches"] == 0, why
+    assert s["realign_time_s"] <= 100.0, why  # 183 s before
+    assert s["final_loss_db"] <= 0.5, why
+
+
+def test_a_coarse_steady_reading_is_no_stuck_sensor(aa_sim, tmp_path, record_property):
+    # 1 dB steps, 0.03 dB of noise: one code held for seconds is a steady link.
+    s, why = run_envelope(aa_sim, tmp_path, record_property, "envelope_coarse_reading")
+    assert s["faults"] == [], why + f", faults={s['faults']}"
+    assert s["outcome"] == "realigned", why
+    assert s["final_loss_db"] <= 0.2, why

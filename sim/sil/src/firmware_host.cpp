@@ -27,6 +27,30 @@ fw::AxisModel identified_model(const plant::MotorParams& motor) {
   return {q16(c.tf_pole_a_per_s), q16(c.tf_gain_k * c.gear_ratio * 180.0 / std::numbers::pi)};
 }
 
+// How long one identical ADC code means a stuck reading. The noise sigma
+// dithers the reading across its step q (the coarser of the ODU's resolution
+// and the ADC's LSB in dB); on a steady level sitting mid-step a new reading
+// keeps the code with p = erf(q / (2 sqrt 2 sigma)) (it leaves only past
+// +-q/2). N readings in a row keep it with p^N: a false stuck fault per day
+// of 100 Hz readings (8.6e6) stays below 1 % for p^N <= 1e-9, N = ln 1e-9 /
+// ln p (21 readings at sigma = q, 54 at q / 2, 445 at q / 4). Where the noise
+// cannot dither the step (N beyond 2 000: sigma < q / 5.2), or without noise,
+// one code held is a steady link as much as a stuck sensor: no check.
+uint32_t rsl_stuck_ms(const plant::RslSensorParams& rsl, uint32_t floor_ms) {
+  const plant::RslPortParams& port = rsl.port;
+  const double lsb_db = port.adc_full_scale_v * 1000.0 / port.code_max() / std::abs(port.slope_mv_per_db);
+  const double step_db = std::max(rsl.resolution_db, lsb_db);
+  if (rsl.noise_db_rms <= 0.0) return 0;
+  const double p_same = std::erf(step_db / (2.0 * std::numbers::sqrt2 * rsl.noise_db_rms));
+  constexpr double kMaxReadings = 2000.0;
+  if (!(p_same < 1.0)) return 0;  // erf rounds to 1: no dither at all
+  const double readings = p_same <= 0.0 ? 1.0 : std::ceil(std::log(1e-9) / std::log(p_same));
+  if (readings > kMaxReadings) return 0;
+  // At least 20 readings and the configured floor (a live AGC moves within a second).
+  const double ms = std::max(20.0, readings) * 1000.0 / rsl.update_hz;
+  return std::max(floor_ms, static_cast<uint32_t>(std::ceil(ms)));
+}
+
 }  // namespace
 
 fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
@@ -60,8 +84,8 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   // (one late update is no fault), an average over at most 0.16 s of readings
   // (16 at 100 Hz, fewer for a slower reading, whose filter would otherwise
   // trail a slip by seconds), and the fault monitor's rules a few periods
-  // beyond: an invalid status for stale + 2 T, one code for 20 updates (with
-  // any noise, 20 equal readings in a row do not happen).
+  // beyond: an invalid status for stale + 2 T, one code for as many updates
+  // as the noise makes unlikely on a live reading (rsl_stuck_ms above).
   const double period_ms = 1000.0 / scenario.rsl.update_hz;
   config.rsl.stale_ms = std::max<uint32_t>(100, static_cast<uint32_t>(std::ceil(2.5 * period_ms)));
   // The filter: at most 0.16 s of readings (16 at 100 Hz), but enough that
@@ -73,7 +97,7 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
       std::clamp(std::lround(std::max(0.16 * scenario.rsl.update_hz, quiet_samples)), 1L, 64L));
   config.faults.rsl_invalid_ms = std::max<uint32_t>(config.faults.rsl_invalid_ms,
                                                     config.rsl.stale_ms + static_cast<uint32_t>(std::ceil(2.0 * period_ms)));
-  config.faults.rsl_stuck_ms = std::max<uint32_t>(config.faults.rsl_stuck_ms, static_cast<uint32_t>(std::ceil(20.0 * period_ms)));
+  config.faults.rsl_stuck_ms = rsl_stuck_ms(scenario.rsl, config.faults.rsl_stuck_ms);
   config.align.peak_sweep_mdeg = config.align.beamwidth_mdeg * 6 / 10;
   config.align.search_step_mdeg = config.align.beamwidth_mdeg / 2;
   // The firmware times the transfer in whole 1 ms ticks: a relay faster than
@@ -95,7 +119,6 @@ fw::FirmwareConfig firmware_config_for(const sim::ScenarioConfig& scenario) {
   config.rsl.adc.attenuator_off_cdbm = static_cast<int32_t>(std::lround(port.attenuator_off_dbm * 100.0));
   config.rsl.floor_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.min_dbm * 100.0));
   config.rsl.ceiling_cdbm = static_cast<int32_t>(std::lround(scenario.rsl.max_dbm * 100.0));
-  if (scenario.rsl.noise_db_rms == 0.0) config.faults.rsl_stuck_ms = 0;  // after the rule above: off
   const int32_t soft_limit_mdeg = milli(scenario.mount.soft_limit_deg);
   for (fw::ServoConfig& servo : config.servo) servo.soft_limit_deg = fw::Q16_16::from_ratio(soft_limit_mdeg, 1000);
   config.commands.soft_limit_mdeg = soft_limit_mdeg;

@@ -92,6 +92,10 @@ class AlignContext {
   AlignDerived derive() const;
   // The noise the averages must beat: the online estimate, floored.
   int32_t reading_sigma_cdb() const;
+  // How far the best of many raw readings of a flat level lies above it:
+  // about sigma sqrt(2 ln n), 4.3 sigma for 10^4 readings; 5 sigma with room.
+  // A best reading counts as a better level only beyond this.
+  int32_t noise_of_best_cdb() const { return 5 * reading_sigma_cdb(); }
   // The level the main beam gives in the present conditions: the reference,
   // or lower, the fade level, though never below the receiver threshold (the
   // reference less the plan's clear-sky margin: the link was up then). What
@@ -116,6 +120,11 @@ class AlignContext {
   uint32_t link_down_for_ms() const;
   static constexpr int32_t kLinkUpGuardCdb = 300;  // "up": 3 dB above the threshold (the reading's accuracy)
   static constexpr int32_t kSettledFallCdb = 50;   // a level falling less than 0.5 dB in 2 s has settled
+  // How far two filtered levels of a steady link may differ: 3 rms of their
+  // difference, 3 sqrt 2 sigma / sqrt(window readings), and kSettledFallCdb
+  // at least. A noisy reading's filtered level moves by more than 0.5 dB on
+  // noise alone (1.5 dB over 4 readings: 0.75 dB rms, 3.2 dB band).
+  int32_t level_band_cdb() const;
 
   // Angle history, one entry per tick, for pairing lagged readings with angles.
   // Sized for the slowest reading served at 100 Hz: lag = AGC tau + half an

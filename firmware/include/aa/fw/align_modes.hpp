@@ -82,8 +82,8 @@ class MonitorMode final : public SupervisorMode {
   // level before it kept as the fade level in a judged fade), or far below
   // the reference just after a start.
   void note_trigger(bool sudden, bool far_below, int32_t before_cdbm);
-  bool level_falling() const;  // by more than kSettledFallCdb over the last 2 s
-  bool level_settled() const;  // moved by at most kSettledFallCdb over the last 2 s
+  bool level_falling() const;  // by more than the level band (AlignContext) over the last 2 s
+  bool level_settled() const;  // moved by at most the level band over the last 2 s and 4 s
 
   static constexpr uint32_t kCommissionS = 10;
   // A loss under the alarm margin (0.8 dB) that stays: the service goal is

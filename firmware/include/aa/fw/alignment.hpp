@@ -61,6 +61,7 @@ class AlignmentSupervisor final : private ModeSwitch {
     bool fade;
     bool beyond_mount;         // on our own peak after a sudden drop: the loss lies beyond this mount
     bool reference_measured;   // the reference is a level measured on the peak (else the plan)
+    bool relook_pending;       // a probe the level's own change spoiled is probed again once it settles
     int32_t best_cdbm;
     int32_t best_q_mdeg[2];
     int32_t last_good_q_mdeg[2];
