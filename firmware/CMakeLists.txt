@@ -20,6 +20,8 @@ add_library(aa_firmware STATIC
   src/fixed_point.cpp
   src/motion_sequencer.cpp
   src/nv_position.cpp
+  src/param_store.cpp
+  src/params.cpp
   src/peak_fit.cpp
   src/pid.cpp
   src/relay_switch.cpp

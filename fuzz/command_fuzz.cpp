@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "aa/fw/commands.hpp"
+#include "aa/fw/params.hpp"
 #include "aa/hal/byte_port.hpp"
 #include "aa/hal/channels.hpp"
 #include "aa/sil/firmware_host.hpp"
@@ -72,7 +73,7 @@ aa::fw::DecodedCommand check_decode(const std::vector<uint8_t>& bytes, const aa:
   }
   const aa::fw::Command& c = d.command;
   require(d.reason[0] == '\0' && d.seq == c.seq && d.kind == static_cast<int8_t>(c.kind));
-  require(within(d.kind, 0, static_cast<int32_t>(aa::fw::CommandKind::clear_fault)));
+  require(within(d.kind, 0, static_cast<int32_t>(aa::fw::CommandKind::set_param)));
   const int64_t limit_raw = int64_t{limits.soft_limit_mdeg} * 65536 / 1000;  // Q16.16 degrees, rounded down
   switch (c.kind) {
     case aa::fw::CommandKind::go_to:
@@ -82,11 +83,17 @@ aa::fw::DecodedCommand check_decode(const std::vector<uint8_t>& bytes, const aa:
       require(c.delta_deg.raw() >= -2 * limit_raw - 1 && c.delta_deg.raw() <= 2 * limit_raw + 1);
       break;
     case aa::fw::CommandKind::set_gains:
-      require(within(c.gains.kp_mv_per_deg, 1, limits.max_kp_mv_per_deg));
-      require(within(c.gains.ti_ms, 0, limits.max_ti_ms) && within(c.gains.td_ms, 0, limits.max_td_ms));
+      require(within(c.gains.kp_mv_per_deg, 1, 32768000));
+      require(within(c.gains.ti_ms, 0, 60000) && within(c.gains.td_ms, 0, 10000));
+      break;
+    case aa::fw::CommandKind::get_param:
+    case aa::fw::CommandKind::set_param:
+      require(within(c.param_id, 0, static_cast<int32_t>(aa::fw::kParamCount) - 1));
+      require(c.kind == aa::fw::CommandKind::get_param ||
+              aa::fw::param_range_refusal(static_cast<aa::fw::ParamId>(c.param_id), c.param_value) == nullptr);
       break;
     case aa::fw::CommandKind::set_expected_rsl:
-      require(within(c.expected_rsl_cdbm, -9000, -1100));
+      require(within(c.expected_rsl_cdbm, -20000, 5000));
       break;
     case aa::fw::CommandKind::set_thresholds:
       require(within(c.alarm_margin_cdb, 1, 10000) && within(c.hysteresis_cdb, 0, c.alarm_margin_cdb));

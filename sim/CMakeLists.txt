@@ -13,7 +13,7 @@ configure_file(world/src/default_scenario.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/def
 file(GLOB aa_world_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/world/src/*.cpp)
 add_library(aa_world STATIC ${aa_world_sources} ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp)
 target_include_directories(aa_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/world/include)
-target_link_libraries(aa_world PUBLIC aa_plant PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(aa_world PUBLIC aa_plant PRIVATE aa_firmware tomlplusplus::tomlplusplus)  # aa_firmware: the parameter keys of [[command]]
 aa_strict_warnings(aa_world)
 
 # Option checks and one-line parse errors shared by aa-sim and aa-bench.

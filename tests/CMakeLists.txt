@@ -46,6 +46,8 @@ aa_pytest(command_abuse test_command_abuse.py)
 set_tests_properties(py.command_abuse PROPERTIES LABELS abuse TIMEOUT 60)
 aa_pytest(open_loop_vs_control test_open_loop_vs_control.py)
 aa_pytest(determinism test_determinism.py)
+# Gains set by command are in force after a power loss (scenarios/params_persist_power_loss.toml).
+aa_pytest(params_persist test_params_persist.py)
 # Hostile inputs for the world (issue 10, items 14-16): huge event lists, overlapping power losses.
 aa_pytest(abuse_world test_abuse_world.py)
 # 20 s: the 10^5-event run took 33 s when every step rescanned the events. Sanitizers
@@ -73,6 +75,13 @@ add_subdirectory(cortex_m4)
 add_test(NAME pil.identity_goto_combined
          COMMAND ${PROJECT_SOURCE_DIR}/tools/pil-compare ${PROJECT_SOURCE_DIR}/scenarios/goto_combined.toml)
 set_tests_properties(pil.identity_goto_combined PROPERTIES
+  ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_LCMGEN=${PROJECT_BINARY_DIR}/lcmgen"
+  LABELS pil FIXTURES_REQUIRED cortex_m4_image TIMEOUT 180)
+# The image keeps the parameters set before a power loss as the host build
+# does (py.params_persist asserts the values): acks and timeline identical.
+add_test(NAME pil.identity_params_persist
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/pil-compare ${PROJECT_SOURCE_DIR}/scenarios/params_persist_power_loss.toml)
+set_tests_properties(pil.identity_params_persist PROPERTIES
   ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_LCMGEN=${PROJECT_BINARY_DIR}/lcmgen"
   LABELS pil FIXTURES_REQUIRED cortex_m4_image TIMEOUT 180)
 aa_pytest(pil_link test_pil_link.py)

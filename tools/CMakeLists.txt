@@ -1,0 +1,5 @@
+# aa-params-doc: docs/parameters.md from the firmware's parameter table.
+add_executable(aa-params-doc ${CMAKE_CURRENT_SOURCE_DIR}/params_doc/main.cpp)
+target_link_libraries(aa-params-doc PRIVATE aa_firmware CLI11::CLI11)
+aa_strict_warnings(aa-params-doc)
+add_test(NAME params.doc_current COMMAND aa-params-doc --check ${PROJECT_SOURCE_DIR}/docs/parameters.md)

@@ -1,8 +1,24 @@
 #include "aa/fw/command_handler.hpp"
 
 #include <cstddef>
+#include <initializer_list>
 
 namespace aa::fw {
+namespace {
+
+constexpr uint32_t bits(std::initializer_list<ParamId> ids) {
+  uint32_t mask = 0;
+  for (const ParamId id : ids) mask |= param_bit(id);
+  return mask;
+}
+
+// The groups set as one (by apply_group's index).
+constexpr uint32_t kGroups[] = {bits({ParamId::q1_kp, ParamId::q1_ti, ParamId::q1_td}),
+                                bits({ParamId::q2_kp, ParamId::q2_ti, ParamId::q2_td}),
+                                bits({ParamId::expected_rsl}),
+                                bits({ParamId::alarm_margin, ParamId::hysteresis, ParamId::hold})};
+
+}  // namespace
 
 const char* CommandHandler::run(const Command& c) {
   const char* refusal = fault_refusal(c);
@@ -34,22 +50,33 @@ const char* CommandHandler::run(const Command& c) {
     case CommandKind::hold:
       p_.align.hold();
       return nullptr;
+    case CommandKind::get_param:
+      return nullptr;
     case CommandKind::set_expected_rsl:
-      return p_.align.set_reference(c.expected_rsl_cdbm) == hal::Status::ok ? nullptr : "expected RSL rejected by the monitor";
     case CommandKind::set_thresholds:
-      return p_.rsl.set_thresholds(c.alarm_margin_cdb, c.hysteresis_cdb, static_cast<uint32_t>(c.hold_ms)) == hal::Status::ok
-                 ? nullptr
-                 : "thresholds rejected by the monitor";
-    case CommandKind::set_gains: {
-      AxisServo& servo = p_.servos[hal::index(c.axis)];
-      PidConfig pid = servo.config().pid;
-      pid.gain = Q16_16::from_ratio(c.gains.kp_mv_per_deg, 1000);
-      pid.integral_time_us = c.gains.ti_ms * 1000;
-      pid.derivative_time_us = c.gains.td_ms * 1000;
-      pid.derivative_filter_time_us = pid.derivative_time_us / 20;
-      const char* unstable = servo.gains_refusal(pid);
-      if (servo.set_pid(pid) == hal::Status::ok) return nullptr;
-      return unstable != nullptr ? unstable : "gains rejected by the PID";
+    case CommandKind::set_gains:
+    case CommandKind::set_param: {
+      int32_t v[kParamCount];
+      values_in_force(v);
+      uint32_t changed = 0;
+      const auto put = [&](ParamId id, int32_t value) {
+        v[index(id)] = value;
+        changed |= param_bit(id);
+      };
+      if (c.kind == CommandKind::set_expected_rsl) put(ParamId::expected_rsl, c.expected_rsl_cdbm);
+      if (c.kind == CommandKind::set_thresholds) {
+        put(ParamId::alarm_margin, c.alarm_margin_cdb);
+        put(ParamId::hysteresis, c.hysteresis_cdb);
+        put(ParamId::hold, c.hold_ms);
+      }
+      if (c.kind == CommandKind::set_gains) {
+        const ParamId(&gains)[3] = kGainParams[hal::index(c.axis)];
+        put(gains[0], c.gains.kp_mv_per_deg);
+        put(gains[1], c.gains.ti_ms);
+        put(gains[2], c.gains.td_ms);
+      }
+      if (c.kind == CommandKind::set_param) put(static_cast<ParamId>(c.param_id), c.param_value);
+      return set_params(v, changed);
     }
   }
   return "unknown command";  // unreachable: the decoder accepts only the kinds above
@@ -78,6 +105,78 @@ const char* CommandHandler::clear_fault() {
   const char* reason = p_.faults.clear(p_.relay_contact.read_contact(), p_.clock.ticks());
   if (reason == nullptr && relay_was) p_.relay.clear_fault();
   return reason;
+}
+
+int32_t CommandHandler::param_value(ParamId id) const {
+  return aa::fw::param_value({p_.servos[0].config().pid, p_.servos[1].config().pid, p_.rsl.config()}, id);
+}
+
+void CommandHandler::values_in_force(int32_t (&values)[kParamCount]) const {
+  for (std::size_t i = 0; i < kParamCount; ++i) values[i] = param_value(static_cast<ParamId>(i));
+}
+
+// Puts the values of one group (kGroups) in force; why not (nullptr: they are).
+const char* CommandHandler::apply_group(std::size_t group, const int32_t (&v)[kParamCount]) {
+  const auto at = [&v](ParamId id) { return v[index(id)]; };
+  if (group < hal::kAxisCount) {
+    AxisServo& servo = p_.servos[group];
+    const ParamId(&gains)[3] = kGainParams[group];
+    const PidConfig pid = with_gains(servo.config().pid, {at(gains[0]), at(gains[1]), at(gains[2])});
+    const char* unstable = servo.gains_refusal(pid);
+    if (servo.set_pid(pid) == hal::Status::ok) return nullptr;
+    return unstable != nullptr ? unstable : "gains rejected by the PID";
+  }
+  if (group == hal::kAxisCount) {
+    return p_.align.set_reference(at(ParamId::expected_rsl)) == hal::Status::ok ? nullptr : "expected RSL rejected by the monitor";
+  }
+  return p_.rsl.set_thresholds(at(ParamId::alarm_margin), at(ParamId::hysteresis),
+                               static_cast<uint32_t>(at(ParamId::hold))) == hal::Status::ok
+             ? nullptr
+             : "thresholds rejected by the monitor";
+}
+
+// An operator's set (the changed values are range-checked; the rest are
+// those in force): in force, then stored. Only one group changes per command.
+const char* CommandHandler::set_params(const int32_t (&v)[kParamCount], uint32_t changed) {
+  for (std::size_t g = 0; g < sizeof kGroups / sizeof kGroups[0]; ++g) {
+    if ((changed & kGroups[g]) == 0) continue;
+    const char* refusal = apply_group(g, v);
+    if (refusal != nullptr) return refusal;
+  }
+  for (std::size_t i = 0; i < kParamCount; ++i) {
+    if ((changed & (uint32_t{1} << i)) != 0) stored_.value[i] = v[i];
+  }
+  stored_.set |= changed;
+  store_state_ = p_.store.save(stored_) == hal::Status::ok ? ParamStoreState::loaded : ParamStoreState::write_failed;
+  return nullptr;
+}
+
+void CommandHandler::restore() {
+  StoredParams loaded{};
+  store_state_ = p_.store.load(loaded);
+  stored_ = StoredParams{};
+  if (store_state_ != ParamStoreState::loaded) return;
+  int32_t v[kParamCount];
+  values_in_force(v);
+  for (std::size_t i = 0; i < kParamCount; ++i) {
+    if ((loaded.set & (uint32_t{1} << i)) != 0) v[i] = loaded.value[i];
+  }
+  for (std::size_t g = 0; g < sizeof kGroups / sizeof kGroups[0]; ++g) {
+    const uint32_t group = loaded.set & kGroups[g];
+    if (group == 0) continue;
+    bool in_range = true;
+    for (std::size_t i = 0; i < kParamCount; ++i) {
+      if ((group & (uint32_t{1} << i)) != 0) in_range = in_range && param_range_refusal(static_cast<ParamId>(i), v[i]) == nullptr;
+    }
+    if (!in_range || apply_group(g, v) != nullptr) {
+      store_state_ = ParamStoreState::refused;
+      continue;
+    }
+    stored_.set |= group;
+  }
+  for (std::size_t i = 0; i < kParamCount; ++i) {
+    if ((stored_.set & (uint32_t{1} << i)) != 0) stored_.value[i] = v[i];
+  }
 }
 
 }  // namespace aa::fw

@@ -1,5 +1,6 @@
 #include "aa/fw/commands.hpp"
 
+#include "aa/fw/params.hpp"
 #include "aamsg_command_t.h"
 
 namespace aa::fw {
@@ -8,6 +9,8 @@ namespace {
 Q16_16 mdeg_to_deg(int32_t mdeg) { return Q16_16::from_ratio(mdeg, 1000); }
 
 bool within(int32_t value, int32_t lo, int32_t hi) { return value >= lo && value <= hi; }
+
+bool in_range(ParamId id, int32_t value) { return param_range_refusal(id, value) == nullptr; }
 
 DecodedCommand reject(DecodedCommand decoded, const char* reason) {
   decoded.accepted = false;
@@ -29,7 +32,7 @@ DecodedCommand decode_command(const uint8_t* frame, std::size_t len, const Comma
   decoded.kind = message.kind;
   Command& c = decoded.command;
   c.seq = message.seq;
-  if (!within(message.kind, 0, 9)) return reject(decoded, "unknown command kind");
+  if (!within(message.kind, 0, 11)) return reject(decoded, "unknown command kind");
   c.kind = static_cast<CommandKind>(message.kind);
   const bool needs_axis = c.kind == CommandKind::jog || c.kind == CommandKind::set_gains;
   if (needs_axis && !within(message.axis, 0, 1)) return reject(decoded, "axis must be 0 (q1) or 1 (q2)");
@@ -51,25 +54,38 @@ DecodedCommand decode_command(const uint8_t* frame, std::size_t len, const Comma
       }
       c.delta_deg = mdeg_to_deg(message.delta_mdeg);
       break;
-    case CommandKind::set_gains:
-      if (!within(message.kp_mv_per_deg, 1, limits.max_kp_mv_per_deg)) return reject(decoded, "kp out of range");
-      if (!within(message.ti_ms, 0, limits.max_ti_ms)) return reject(decoded, "ti out of range");
-      if (!within(message.td_ms, 0, limits.max_td_ms)) return reject(decoded, "td out of range");
+    case CommandKind::set_gains: {
+      const ParamId(&gains)[3] = kGainParams[hal::index(c.axis)];
+      if (!in_range(gains[0], message.kp_mv_per_deg)) return reject(decoded, "kp out of range");
+      if (!in_range(gains[1], message.ti_ms)) return reject(decoded, "ti out of range");
+      if (!in_range(gains[2], message.td_ms)) return reject(decoded, "td out of range");
       c.gains = {message.kp_mv_per_deg, message.ti_ms, message.td_ms};
       break;
+    }
     case CommandKind::set_expected_rsl:
-      // Inside the ADC's range with room for the alarm margin below it.
-      if (!within(message.expected_rsl_cdbm, -9000, -1100)) return reject(decoded, "expected RSL out of range");
+      // The levels the firmware converts; the monitor checks it against the ADC's range.
+      if (!in_range(ParamId::expected_rsl, message.expected_rsl_cdbm)) return reject(decoded, "expected RSL out of range");
       c.expected_rsl_cdbm = message.expected_rsl_cdbm;
       break;
     case CommandKind::set_thresholds:
-      if (!within(message.alarm_margin_cdb, 1, 10000)) return reject(decoded, "alarm margin out of range");
-      if (!within(message.hysteresis_cdb, 0, message.alarm_margin_cdb)) return reject(decoded, "hysteresis out of range");
-      if (!within(message.hold_ms, 0, 600000)) return reject(decoded, "hold time out of range");
+      if (!in_range(ParamId::alarm_margin, message.alarm_margin_cdb)) return reject(decoded, "alarm margin out of range");
+      if (!in_range(ParamId::hysteresis, message.hysteresis_cdb) || message.hysteresis_cdb > message.alarm_margin_cdb) {
+        return reject(decoded, "hysteresis out of range");
+      }
+      if (!in_range(ParamId::hold, message.hold_ms)) return reject(decoded, "hold time out of range");
       c.alarm_margin_cdb = message.alarm_margin_cdb;
       c.hysteresis_cdb = message.hysteresis_cdb;
       c.hold_ms = message.hold_ms;
       break;
+    case CommandKind::get_param:
+    case CommandKind::set_param: {
+      if (!within(message.param_id, 0, static_cast<int32_t>(kParamCount) - 1)) return reject(decoded, "unknown parameter id");
+      c.param_id = message.param_id;
+      const char* out_of_range = param_range_refusal(static_cast<ParamId>(c.param_id), message.param_value);
+      if (c.kind == CommandKind::set_param && out_of_range != nullptr) return reject(decoded, out_of_range);
+      c.param_value = message.param_value;
+      break;
+    }
     case CommandKind::start_align:
     case CommandKind::abort:
     case CommandKind::hold:

@@ -74,7 +74,7 @@ FirmwareConfig default_firmware_config() {
   // vertical at the load). The servo has already brought the joint to rest.
   c.relay.stop_rate_counts_per_s = 20;
   c.relay.stop_window_ms = 100;
-  c.commands = {44000, 1000000, 60000, 10000};
+  c.commands = {44000};
   // Realign when the RSL is 0.8 dB below plan for 2 s: operators accept 1-2 dB,
   // and the filtered reading's noise (0.3 dB / sqrt(16)) is far below it.
   c.rsl.alarm_margin_cdb = 80;

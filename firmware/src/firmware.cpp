@@ -15,21 +15,48 @@ constexpr std::array<Task<Firmware>, Firmware::kTaskCount> kFirmwareTasks = {{
     {"telemetry", &Firmware::telemetry_task, 50, 7, 400}, // 20 Hz: servo_status_t, align_status_t
 }};
 
+// Every parameter of the table within its range, the error naming its key
+// (part.field).
+ConfigError check_params(const FirmwareConfig& config) {
+  const ParamSources values{config.servo[0].pid, config.servo[1].pid, config.rsl};
+  for (std::size_t i = 0; i < kParamCount; ++i) {
+    const ParamInfo& p = kParams[i];
+    const ConfigError e = check_range(p.field, param_value(values, static_cast<ParamId>(i)), p.min, p.max);
+    if (!e.ok()) return in_part(p.part, e);
+  }
+  return {};
+}
+
+// The parameter store apart from the last good position, and inside the storage.
+ConfigError check_nv(const FirmwareConfig& config, std::size_t nv_bytes) {
+  const uint64_t params_end = uint64_t{config.nv_params_offset} + 2 * ParamStore::kSlotBytes;
+  const uint64_t position_end = uint64_t{config.nv_position_offset} + 2 * NvPosition::kSlotBytes;
+  const bool overlap = config.nv_params_offset < position_end && config.nv_position_offset < params_end;
+  const auto saturated = [](uint64_t x) { return static_cast<uint32_t>(x > UINT32_MAX ? UINT32_MAX : x); };
+  return first_error({check(overlap, "nv_params_offset", "overlaps the last good position's slots", config.nv_params_offset,
+                            saturated(position_end)),
+                      check(params_end > nv_bytes, "nv_params_offset", "leaves the parameter store beyond the NV storage",
+                            saturated(params_end), saturated(nv_bytes))});
+}
+
 }  // namespace
 
 Firmware::Firmware(hal::Board& board)
     : board_(board),
       relay_(board.relay_coil, board.relay_contact, board.encoders),
       nv_position_(board.nv),
+      param_store_(board.nv),
       sequencer_(servos_, relay_, faults_),
       align_(sequencer_, rsl_, nv_position_),
-      commands_({align_, sequencer_, servos_, rsl_, faults_, relay_, board.relay_contact, board.clock}),
+      commands_({align_, sequencer_, servos_, rsl_, faults_, relay_, board.relay_contact, board.clock, param_store_}),
       telemetry_(board.telemetry, board.clock),
       scheduler_(*this, kFirmwareTasks, board.cycles) {}
 
 ConfigError Firmware::check_config(const FirmwareConfig& config) {
   static constexpr const char* kServo[hal::kAxisCount] = {"servo[0]", "servo[1]"};
   if (config.supply_v <= Q16_16{}) return in_part("firmware", check(true, "supply_v", "must be positive"));
+  const ConfigError params = check_params(config);
+  if (!params.ok()) return params;
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
     const ConfigError e = AxisServo::check_config(config.servo[i]);
     if (!e.ok()) return in_part(kServo[i], e);
@@ -54,6 +81,8 @@ ConfigError Firmware::init(const FirmwareConfig& config) {
   if (configured_) return in_part("firmware", check(true, "init", "was already called"));
   const ConfigError refused = check_config(config);
   if (!refused.ok()) return refused;
+  const ConfigError nv = in_part("firmware", check_nv(config, board_.nv.size_bytes()));
+  if (!nv.ok()) return nv;
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) servos_[i].configure(config.servo[i]);
   relay_.init(config.relay);
   rsl_.configure(config.rsl);
@@ -66,6 +95,8 @@ ConfigError Firmware::init(const FirmwareConfig& config) {
   faults_.boot(board_.watchdog.reset_cause(), board_.clock.ticks());
   sequencer_.configure(config.commands.soft_limit_mdeg);
   commands_.configure(config.commands);
+  param_store_.set_offset(config.nv_params_offset);
+  commands_.restore();
   config_ = config;
   configured_ = true;
   return {};
@@ -190,9 +221,13 @@ void Firmware::command_task() {
     const char* refusal = decoded.accepted ? commands_.run(decoded.command) : decoded.reason;
     send_fault_events();  // a CLEAR_FAULT's, before its ack
     if (refusal != nullptr) ++commands_rejected_;
+    // A GET_PARAM's or SET_PARAM's known parameter: its value in force (a refused SET's unchanged).
+    const int16_t param = decoded.command.param_id;
+    const AckParam about =
+        param >= 0 ? AckParam{param, commands_.param_value(static_cast<ParamId>(param))} : AckParam{};
     telemetry_.ack(decoded.seq, decoded.kind,
                    refusal == nullptr ? AAMSG_COMMAND_ACK_T_RESULT_ACCEPTED : AAMSG_COMMAND_ACK_T_RESULT_REJECTED,
-                   refusal == nullptr ? "" : refusal);
+                   refusal == nullptr ? "" : refusal, about);
   }
 }
 
@@ -208,7 +243,8 @@ void Firmware::telemetry_task() {
                      .align = align_,
                      .rsl = rsl_,
                      .faults = faults_,
-                     .brake_released = brake_released()});
+                     .brake_released = brake_released(),
+                     .param_store = commands_.param_store()});
 }
 
 }  // namespace aa::fw

@@ -39,7 +39,7 @@ int32_t count32(uint32_t n) { return static_cast<int32_t>(std::min<uint32_t>(n, 
 
 }  // namespace
 
-void TelemetryEncoder::ack(int32_t seq, int8_t kind, int8_t result, const char* reason) {
+void TelemetryEncoder::ack(int32_t seq, int8_t kind, int8_t result, const char* reason, const AckParam& param) {
   char reason_text[96] = {};
   std::strncpy(reason_text, reason, sizeof reason_text - 1);
   aamsg_command_ack_t ack{};
@@ -48,6 +48,8 @@ void TelemetryEncoder::ack(int32_t seq, int8_t kind, int8_t result, const char* 
   ack.kind = kind;
   ack.result = result;
   ack.reason = reason_text;
+  ack.param_id = param.id;
+  ack.param_value = param.value;
   send_record(port_, hal::Channel::command_ack, ack, aamsg_command_ack_t_encode);
 }
 
@@ -107,6 +109,7 @@ void TelemetryEncoder::status(const Status& in) {
   s.commands_rejected = count32(in.commands_rejected);
   s.commands_busy = count32(in.commands_busy);
   s.commands_lost = count32(in.commands_lost);
+  s.param_store = static_cast<int8_t>(in.param_store);
   send_record(port_, hal::Channel::servo_status, s, aamsg_servo_status_t_encode);
   const AlignmentSupervisor::Status a = in.align.status();
   aamsg_align_status_t m{};

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "aa/fw/alignment.hpp"
+#include "aa/fw/params.hpp"
 #include "aa/hal/channels.hpp"
 #include "aamsg/align_event_t.hpp"
 #include "aamsg/command_ack_t.hpp"
@@ -101,6 +102,8 @@ const char* kind_name(int8_t kind) {
     case 7: return "set_expected_rsl";
     case 8: return "set_thresholds";
     case 9: return "clear_fault";
+    case 10: return "get_param";
+    case 11: return "set_param";
     default: return "?";
   }
 }
@@ -117,6 +120,10 @@ void Timeline::observe_frame(double t_s, const hal_sim::Frame& frame) {
                  : ack.result == aamsg::command_ack_t::RESULT_BUSY   ? "BUSY"
                                                                      : "REJECTED",
                  ack.reason.empty() ? "" : ": ", ack.reason.c_str());
+    if (ack.param_id >= 0 && static_cast<std::size_t>(ack.param_id) < fw::kParamCount) {
+      const fw::ParamInfo& p = fw::kParams[static_cast<std::size_t>(ack.param_id)];
+      std::fprintf(out_, "%9.3f s    %s.%s = %d\n", t_s, p.part, p.field, ack.param_value);
+    }
   } else if (frame.channel == static_cast<uint8_t>(hal::Channel::align_event)) {
     aamsg::align_event_t e;
     if (e.decode(frame.bytes.data(), 0, len) < 0) return;

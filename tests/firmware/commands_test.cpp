@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "aa/fw/config.hpp"
+#include "aa/fw/params.hpp"
 #include "aamsg_command_t.h"
 #include "aamsg_command_ack_t.h"
 
@@ -61,9 +62,10 @@ void expect_accepted(const DecodedCommand& d, int32_t seq, int8_t kind) {
 
 TEST(Commands, DefaultLimitsAreThePositionersOnes) {
   EXPECT_EQ(kLimits.soft_limit_mdeg, 44000);
-  EXPECT_EQ(kLimits.max_kp_mv_per_deg, 1000000);
-  EXPECT_EQ(kLimits.max_ti_ms, 60000);
-  EXPECT_EQ(kLimits.max_td_ms, 10000);
+  // The gains' ranges are the parameter table's.
+  EXPECT_EQ(param_info(ParamId::q1_kp).max, 32768000);
+  EXPECT_EQ(param_info(ParamId::q2_ti).max, 60000);
+  EXPECT_EQ(param_info(ParamId::q1_td).max, 10000);
 }
 
 // ---- Each kind ---------------------------------------------------------------
@@ -161,7 +163,7 @@ TEST(Commands, SeqIsEchoedWhateverItsValue) {
 // ---- Rejections with their reasons -------------------------------------------
 
 TEST(Commands, UnknownKindIsRejectedAndEchoed) {
-  for (int kind : {10, 11, 127, -1, -128}) {
+  for (int kind : {12, 13, 127, -1, -128}) {
     aamsg_command_t m = message(static_cast<int8_t>(kind));
     m.seq = 7;
     expect_rejected(decode(m), "unknown command kind", 7, static_cast<int8_t>(kind));
@@ -219,7 +221,7 @@ TEST(Commands, GainsOutOfRangeAreRejectedWithTheirReason) {
   };
   constexpr int32_t kMin = std::numeric_limits<int32_t>::min();
   constexpr int32_t kMax = std::numeric_limits<int32_t>::max();
-  for (int32_t kp : {0, -1, 1000001, kMin, kMax}) expect_rejected(gains(kp, 100, 100), "kp out of range", 42, 3);
+  for (int32_t kp : {0, -1, 32768001, kMin, kMax}) expect_rejected(gains(kp, 100, 100), "kp out of range", 42, 3);
   for (int32_t ti : {-1, 60001, kMin, kMax}) expect_rejected(gains(1000, ti, 100), "ti out of range", 42, 3);
   for (int32_t td : {-1, 10001, kMin, kMax}) expect_rejected(gains(1000, 100, td), "td out of range", 42, 3);
   // Checked in the order kp, ti, td.
@@ -241,7 +243,7 @@ TEST(Commands, EveryTruncationOfAValidFrameIsRejected) {
   aamsg_command_t m = message(AAMSG_COMMAND_T_KIND_GOTO);
   m.q_mdeg[0] = 1000;
   const std::vector<uint8_t> bytes = encode(m);
-  ASSERT_EQ(bytes.size(), 62u);  // 8 fingerprint + 8 + 4 + 1 + 1 + 2 x 4 + 8 x 4
+  ASSERT_EQ(bytes.size(), 68u);  // 8 fingerprint + 8 + 4 + 1 + 1 + 2 x 4 + 8 x 4 + 2 + 4
   expect_accepted(decode(bytes), 42, 1);
   for (std::size_t len = 0; len < bytes.size(); ++len) {
     // A copy of exactly len bytes, so that reading past it would be caught by ASan.
@@ -308,15 +310,20 @@ bool in_range(const DecodedCommand& d) {
              c.delta_deg >= -(limit + limit);
     case CommandKind::set_gains:
       return (c.axis == hal::Axis::q1 || c.axis == hal::Axis::q2) && c.gains.kp_mv_per_deg >= 1 &&
-             c.gains.kp_mv_per_deg <= kLimits.max_kp_mv_per_deg && c.gains.ti_ms >= 0 &&
-             c.gains.ti_ms <= kLimits.max_ti_ms && c.gains.td_ms >= 0 && c.gains.td_ms <= kLimits.max_td_ms;
+             c.gains.kp_mv_per_deg <= 32768000 && c.gains.ti_ms >= 0 && c.gains.ti_ms <= 60000 &&
+             c.gains.td_ms >= 0 && c.gains.td_ms <= 10000;
+    case CommandKind::get_param:
+      return c.param_id >= 0 && c.param_id < static_cast<int16_t>(kParamCount);
+    case CommandKind::set_param:
+      return c.param_id >= 0 && c.param_id < static_cast<int16_t>(kParamCount) &&
+             param_range_refusal(static_cast<ParamId>(c.param_id), c.param_value) == nullptr;
     case CommandKind::start_align:
     case CommandKind::abort:
     case CommandKind::hold:
     case CommandKind::clear_fault:
       return true;
     case CommandKind::set_expected_rsl:
-      return c.expected_rsl_cdbm >= -9000 && c.expected_rsl_cdbm <= -1100;
+      return c.expected_rsl_cdbm >= -20000 && c.expected_rsl_cdbm <= 5000;
     case CommandKind::set_thresholds:
       return c.alarm_margin_cdb >= 1 && c.alarm_margin_cdb <= 10000 && c.hysteresis_cdb >= 0 &&
              c.hysteresis_cdb <= c.alarm_margin_cdb && c.hold_ms >= 0 && c.hold_ms <= 600000;
@@ -373,10 +380,10 @@ TEST(Commands, RandomFramesNeverCrashAndEveryResultIsConsistent) {
     if (d.seq == -1 && d.kind == -1 && std::strcmp(d.reason, kNotACommand) == 0) {
       ++not_decoded;
       ASSERT_FALSE(d.accepted);
-      ASSERT_TRUE(len < 62 || std::memcmp(frame.data(), valid.data(), 8) != 0) << n;
+      ASSERT_TRUE(len < 68 || std::memcmp(frame.data(), valid.data(), 8) != 0) << n;
     } else {
       ++decoded;
-      ASSERT_GE(len, 62u) << n;  // decoded only a whole frame
+      ASSERT_GE(len, 68u) << n;  // decoded only a whole frame
       ASSERT_EQ(std::memcmp(frame.data(), valid.data(), 8), 0) << n;
     }
   }
@@ -423,10 +430,10 @@ TEST(Commands, JogTargetOkWithExtremeValuesDoesNotOverflow) {
   // A saturated current target brought back in by a jog (in 64 bits, not wrapped).
   EXPECT_TRUE(jog_target_ok(max, -(max - Q16_16::from_int(10)), kLimits));
   // Extreme limits.
-  const CommandLimits wide{std::numeric_limits<int32_t>::max(), 1, 0, 0};
+  const CommandLimits wide{std::numeric_limits<int32_t>::max()};
   EXPECT_TRUE(jog_target_ok(max, max, wide));
   EXPECT_TRUE(jog_target_ok(min, min, wide));
-  const CommandLimits zero{0, 1, 0, 0};
+  const CommandLimits zero{0};
   EXPECT_TRUE(jog_target_ok(Q16_16{}, Q16_16{}, zero));
   EXPECT_FALSE(jog_target_ok(Q16_16{}, deg_of_mdeg(1), zero));
 }

@@ -9,7 +9,7 @@ namespace aa::fw {
 namespace {
 
 using hal_testing::FakeClock;
-using hal_testing::FakeNvStorage;  // 64 bytes, erased; writes can be torn (tear_after) or fail
+using hal_testing::FakeNvStorage;  // 256 bytes, erased; writes can be torn (tear_after) or fail
 
 TEST(NvPosition, BlankStorageHasNothing) {
   FakeClock clock;
@@ -76,7 +76,7 @@ TEST(NvPosition, StorageErrorsAreReported) {
   NvPosition store(nv);
   nv.fail = true;
   EXPECT_EQ(store.save({1, 2}), hal::Status::io_error);
-  store.set_offset(60);  // 32 bytes do not fit from here
+  store.set_offset(250);  // the first 16-byte slot does not fit from here
   nv.fail = false;
   EXPECT_EQ(store.save({1, 2}), hal::Status::out_of_range);
 }

@@ -126,6 +126,12 @@ aamsg::command_t to_command(const sim::CommandEntry& entry, int32_t seq) {
       c.ti_ms = milli(entry.ti_s);
       c.td_ms = milli(entry.td_s);
       break;
+    case sim::CommandKind::get_param:
+    case sim::CommandKind::set_param:
+      c.kind = entry.kind == sim::CommandKind::get_param ? aamsg::command_t::KIND_GET_PARAM : aamsg::command_t::KIND_SET_PARAM;
+      c.param_id = static_cast<int16_t>(entry.param_id);
+      c.param_value = static_cast<int32_t>(std::clamp(entry.value, -2147483648.0, 2147483647.0));
+      break;
   }
   return c;
 }

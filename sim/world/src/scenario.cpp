@@ -12,6 +12,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "aa/fw/params.hpp"
 #include "aa/sim/keys.hpp"
 #include "aa/sim/printable.hpp"
 
@@ -325,6 +326,11 @@ const std::map<std::string, std::pair<CommandKind, std::vector<CommandField>>>& 
       {"jog", {CommandKind::jog, {{"delta_deg", &CommandEntry::delta_deg, -kAny, kAny, true, "deg", "relative move of the axis"}}}},
       {"stop", {CommandKind::stop, {}}},
       {"clear_fault", {CommandKind::clear_fault, {}}},
+      {"get_param", {CommandKind::get_param, {}}},
+      {"set_param",
+       {CommandKind::set_param,
+        {{"value", &CommandEntry::value, -2147483648.0, 2147483647.0, true, "-",
+          "the new value, an integer in the parameter's unit (the firmware checks its range)"}}}},
       {"set_gains",
        {CommandKind::set_gains,
         {{"kp_v_per_deg", &CommandEntry::kp_v_per_deg, -kAny, kAny, true, "V/deg", "servo proportional gain"},
@@ -461,13 +467,24 @@ void read_drives(const toml::array& array, const std::string& source, ScenarioCo
   }
 }
 
+// A firmware parameter's key ("servo[0].kp_mv_per_deg": docs/parameters.md) as its id.
+int read_param_key(const toml::table& entry, const std::string& source, const std::string& context) {
+  const std::string key = read_word(entry, source, context, "key");
+  const std::size_t dot = key.find('.');
+  fw::ParamId id{};
+  if (dot == std::string::npos || !fw::find_param(key.substr(0, dot).c_str(), key.substr(dot + 1).c_str(), id)) {
+    fail(where_of(source, *entry.get("key")), context + ".key", "'" + echo(key) + "' is not a firmware parameter (docs/parameters.md)");
+  }
+  return static_cast<int>(id);
+}
+
 void read_commands(const toml::array& array, const std::string& source, ScenarioConfig& config) {
   for (const auto& node : array) {
     const auto& entry = as_entry_table(node, source, "command");
     const std::string kind = read_word(entry, source, "command", "kind");
     const auto found = command_schema().find(kind);
     if (found == command_schema().end()) {
-      fail(where_of(source, *entry.get("kind")), "command.kind", "'" + echo(kind) + "' is not one of goto | jog | stop | set_gains | clear_fault");
+      fail(where_of(source, *entry.get("kind")), "command.kind", "'" + echo(kind) + "' is not one of goto | jog | stop | set_gains | clear_fault | get_param | set_param");
     }
     CommandEntry command;
     command.kind = found->second.first;
@@ -482,7 +499,14 @@ void read_commands(const toml::array& array, const std::string& source, Scenario
       command.axis = axis == "el" || axis == "q2" ? 1 : 0;
       handled.push_back("axis");
     }
+    if (command.kind == CommandKind::get_param || command.kind == CommandKind::set_param) {
+      command.param_id = read_param_key(entry, source, "command." + kind);
+      handled.push_back("key");
+    }
     read_fields(entry, source, "command." + kind, found->second.second, handled, command);
+    if (command.kind == CommandKind::set_param && command.value != std::round(command.value)) {
+      fail(where_of(source, *entry.get("value")), "command.set_param.value", "must be an integer (in the parameter's unit)");
+    }
     config.commands.push_back(command);
   }
 }
@@ -750,6 +774,9 @@ std::vector<KeyDoc> list_keys() {
     docs.push_back({"command." + kind + ".t_s", "-", "s", "when the operator sends it (required)"});
     if (entry.first == CommandKind::jog || entry.first == CommandKind::set_gains) {
       docs.push_back({"command." + kind + ".axis", "required", "-", "az | el (or q1 | q2)"});
+    }
+    if (entry.first == CommandKind::get_param || entry.first == CommandKind::set_param) {
+      docs.push_back({"command." + kind + ".key", "required", "-", "a firmware parameter's key, e.g. servo[0].kp_mv_per_deg (docs/parameters.md)"});
     }
     for (const auto& f : entry.second) {
       docs.push_back({"command." + kind + "." + f.name, f.required ? "required" : format_number(CommandEntry{}.*(f.member)), f.unit, f.meaning});

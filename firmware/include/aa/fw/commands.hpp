@@ -14,6 +14,7 @@ namespace aa::fw {
 enum class CommandKind : int8_t {
   stop = 0, go_to = 1, jog = 2, set_gains = 3,
   start_align = 4, abort = 5, hold = 6, set_expected_rsl = 7, set_thresholds = 8, clear_fault = 9,
+  get_param = 10, set_param = 11,
 };
 
 struct GainsCommand {
@@ -33,13 +34,14 @@ struct Command {
   int32_t alarm_margin_cdb = 0;             // set_thresholds
   int32_t hysteresis_cdb = 0;               // set_thresholds
   int32_t hold_ms = 0;                      // set_thresholds
+  int16_t param_id = -1;                    // get_param, set_param: a known ParamId (else -1)
+  int32_t param_value = 0;                  // set_param: within the parameter's range
 };
 
+// The gains', thresholds' and expected RSL's ranges are the parameter
+// table's (params.hpp).
 struct CommandLimits {
   int32_t soft_limit_mdeg;       // |target| of a goto or the result of a jog
-  int32_t max_kp_mv_per_deg;     // set_gains: 0 < kp <= this
-  int32_t max_ti_ms;             // set_gains: 0 <= ti <= this
-  int32_t max_td_ms;             // set_gains: 0 <= td <= this
 };
 
 struct DecodedCommand {
@@ -51,7 +53,7 @@ struct DecodedCommand {
 };
 
 // Decodes one frame and checks what can be checked without the mount's
-// state: the type fingerprint, kind, axis and value ranges. A jog's range is
+// state: the type fingerprint, kind, axis, parameter id and value ranges. A jog's range is
 // checked by the caller against its current target (jog_target_ok).
 DecodedCommand decode_command(const uint8_t* frame, std::size_t len, const CommandLimits& limits);
 

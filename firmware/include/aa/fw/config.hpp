@@ -23,6 +23,7 @@ struct FirmwareConfig {
   AlignmentSupervisor::Config align{};
   FaultMonitor::Config faults{};
   uint32_t nv_position_offset = 0;  // where the last good position lives in NV storage (fixed width: the PIL link sends the config as bytes)
+  uint32_t nv_params_offset = 64;   // where the parameter store lives (2 x ParamStore::kSlotBytes), apart from the position's 32 bytes
 };
 
 // Defaults for the paper's positioner with 65536-count encoders on the motor

@@ -20,6 +20,7 @@
 #include "aa/fw/fault_monitor.hpp"
 #include "aa/fw/motion_sequencer.hpp"
 #include "aa/fw/nv_position.hpp"
+#include "aa/fw/param_store.hpp"
 #include "aa/fw/relay_switch.hpp"
 #include "aa/fw/rsl_monitor.hpp"
 #include "aa/fw/scheduler.hpp"
@@ -60,6 +61,7 @@ class Firmware final {
   const AlignmentSupervisor& alignment() const { return align_; }
   const RslMonitor& rsl() const { return rsl_; }
   const FaultMonitor& faults() const { return faults_; }
+  const CommandHandler& commands() const { return commands_; }
 
   // The tasks (public for the task table; a board calls only tick()).
   void servo_task();
@@ -81,6 +83,7 @@ class Firmware final {
   RelaySwitch relay_;
   RslMonitor rsl_;
   NvPosition nv_position_;
+  ParamStore param_store_;
   FaultMonitor faults_;
   MotionSequencer sequencer_;
   AlignmentSupervisor align_;

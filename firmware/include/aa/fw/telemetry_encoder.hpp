@@ -9,12 +9,19 @@
 #include "aa/fw/axis_servo.hpp"
 #include "aa/fw/fault_monitor.hpp"
 #include "aa/fw/motion_sequencer.hpp"
+#include "aa/fw/param_store.hpp"
 #include "aa/fw/relay_switch.hpp"
 #include "aa/fw/rsl_monitor.hpp"
 #include "aa/hal/byte_port.hpp"
 #include "aa/hal/clock.hpp"
 
 namespace aa::fw {
+
+// The parameter a GET_PARAM's or SET_PARAM's ack is about, and its value in force.
+struct AckParam {
+  int16_t id = -1;  // -1: not about a parameter
+  int32_t value = 0;
+};
 
 class TelemetryEncoder {
  public:
@@ -32,12 +39,14 @@ class TelemetryEncoder {
     const RslMonitor& rsl;
     const FaultMonitor& faults;
     bool brake_released;
+    ParamStoreState param_store;
   };
+
 
   TelemetryEncoder(hal::TelemetryPort& port, const hal::TickClock& clock) : port_(port), clock_(clock) {}
 
   // command_ack_t; result is one of its RESULT_* codes, reason "" when accepted.
-  void ack(int32_t seq, int8_t kind, int8_t result, const char* reason);
+  void ack(int32_t seq, int8_t kind, int8_t result, const char* reason, const AckParam& param = {});
   // align_event_t: a mode change, with the level and the angles it happened at.
   void align_event(const AlignmentSupervisor::Event& event, int32_t rsl_cdbm, const int32_t (&q_mdeg)[hal::kAxisCount]);
   // fault_event_t: a fault raised or cleared (time stamped at its detection).

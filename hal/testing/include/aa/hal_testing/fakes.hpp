@@ -126,7 +126,7 @@ class FakeNvStorage final : public hal::NvStorage {
     std::size_t len;
     bool operator==(const Write&) const = default;
   };
-  explicit FakeNvStorage(const hal::TickClock& clock, std::size_t size = 64) : bytes(size, 0xFF), clock_(clock) {}
+  explicit FakeNvStorage(const hal::TickClock& clock, std::size_t size = 256) : bytes(size, 0xFF), clock_(clock) {}
   std::size_t size_bytes() const override { return bytes.size(); }
   hal::Status read(std::size_t offset, uint8_t* dst, std::size_t len) override {
     if (offset > bytes.size() || len > bytes.size() - offset) return hal::Status::out_of_range;

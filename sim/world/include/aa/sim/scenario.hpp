@@ -85,7 +85,7 @@ struct DriveEntry {
   int line = 0;
 };
 
-enum class CommandKind { go_to, jog, stop, set_gains, clear_fault };
+enum class CommandKind { go_to, jog, stop, set_gains, clear_fault, get_param, set_param };
 
 // One [[command]] entry: an operator command sent to the firmware at t_s, as
 // it would arrive over LCM. Values are not range-checked here: judging them
@@ -100,6 +100,8 @@ struct CommandEntry {
   double kp_v_per_deg = 0.0;  // set_gains
   double ti_s = 0.0;          // set_gains, 0: no integral action
   double td_s = 0.0;          // set_gains, 0: no derivative action
+  int param_id = -1;          // get_param, set_param: the firmware parameter `key` names (docs/parameters.md)
+  double value = 0.0;         // set_param: in the parameter's unit (an integer)
   int line = 0;
 };
 
