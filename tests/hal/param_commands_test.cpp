@@ -246,5 +246,23 @@ TEST_F(Params, AStoredValueOutsideItsRangeIsNotPutInForceAndSaysSo) {
   EXPECT_EQ(param_store(), AAMSG_SERVO_STATUS_T_PARAMS_REFUSED);
 }
 
+TEST(ParamStorePlace, AStoreOverlappingThePositionOrBeyondTheStorageIsRefused) {
+  for (const uint32_t offset : {0u, 31u, 200u}) {  // over the position's 32 bytes; 200 + 108 > 256
+    FakeBoard fake;
+    fw::Firmware firmware{fake.board};
+    fw::FirmwareConfig config = fw::default_firmware_config();
+    config.nv_params_offset = offset;
+    const fw::ConfigError e = firmware.init(config);
+    ASSERT_FALSE(e.ok()) << offset;
+    EXPECT_STREQ(e.part, "firmware");
+    EXPECT_STREQ(e.field, "nv_params_offset");
+  }
+  FakeBoard fake;
+  fw::Firmware firmware{fake.board};
+  fw::FirmwareConfig config = fw::default_firmware_config();
+  config.nv_params_offset = 32;  // right after the position's slots, 148 bytes in all
+  EXPECT_TRUE(firmware.init(config).ok());
+}
+
 }  // namespace
 }  // namespace aa::hal_testing
