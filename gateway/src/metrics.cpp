@@ -11,6 +11,8 @@ namespace {
 constexpr std::array<const char*, 8> kModeNames{"monitor", "verify", "peak", "acquire", "hold", "manual", "fault", "parked"};
 constexpr std::array<const char*, 8> kFaultNames{"stall", "encoder", "limit", "relay", "rsl_sensor", "brownout", "overrun", "watchdog"};
 constexpr std::array<const char*, 2> kJointNames{"q1", "q2"};
+// servo_status_t.PARAMS_* by value (docs/parameters.md).
+constexpr std::array<const char*, 6> kParamStoreNames{"blank", "loaded", "corrupt", "other_version", "write_failed", "refused"};
 
 std::string number(double value) {
   char text[40];
@@ -147,6 +149,11 @@ void servo_families(Exposition& out, const MountView& mount) {
   out.sample("aa_relay_operations_total", "", number(servo.relay_switches));
   out.family("aa_commands_rejected_total", "counter", "count", "commands the firmware rejected since it booted");
   out.sample("aa_commands_rejected_total", "", number(servo.commands_rejected));
+  out.family("aa_param_store", "gauge", "bool",
+             "1 for what the firmware's parameter store held at boot or its last write (docs/parameters.md)");
+  for (std::size_t k = 0; k < kParamStoreNames.size(); ++k) {
+    out.sample("aa_param_store", label("state", kParamStoreNames[k]), servo.param_store == static_cast<int>(k) ? "1" : "0");
+  }
 }
 
 void fault_families(Exposition& out, const MountView& mount) {

@@ -33,6 +33,7 @@ TEST(Metrics, ValuesFromTheTelemetry) {
   servo.position_mdeg[1] = -2'500;
   servo.relay_axis = 1;
   servo.relay_switches = 7;
+  servo.param_store = aamsg::servo_status_t::PARAMS_CORRUPT;
   mount.servo.set(servo, now);
   aamsg::fault_status_t fault{};
   fault.raised[0] = 2;
@@ -62,6 +63,8 @@ TEST(Metrics, ValuesFromTheTelemetry) {
            "aa_joint_angle_degrees{joint=\"q2\"} -2.5",
            "aa_relay_driver_axis{joint=\"q2\"} 1",
            "aa_relay_operations_total 7",
+           "aa_param_store{state=\"corrupt\"} 1",
+           "aa_param_store{state=\"loaded\"} 0",
            "aa_faults_total{kind=\"stall\"} 2",
            "aa_fault_active{kind=\"relay\"} 1",
            "aa_error_performance_es_seconds_total 3",
