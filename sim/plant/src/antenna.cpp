@@ -114,19 +114,27 @@ AntennaPattern::AntennaPattern(const AntennaParams& params, double frequency_hz)
                      20.0 * std::log10(std::fabs(normalized_bessel(n, u_sidelobe)))};
 
   // Nodes 0 .. ceil(u_max / h) + 1: interval i and node i + 1 exist for every u <= u_max.
+  // Each is computed when first read (node()): a run reads the few near its
+  // pointing errors, and all of them (two Bessel functions each, thousands
+  // for a large dish) took most of a short run's start-up.
   const auto count = static_cast<std::size_t>(std::ceil(u_per_sin_ / kTableStepU)) + 2;
-  field_.resize(count);
+  field_.assign(count, kNotYet);
   slope_times_step_.resize(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    const double u = static_cast<double>(i) * kTableStepU;
-    field_[i] = normalized_bessel(n, u);
-    slope_times_step_[i] = kTableStepU * normalized_bessel_slope(n, u);
-  }
+}
+
+void AntennaPattern::node(std::size_t i) const {
+  if (!std::isnan(field_[i])) return;
+  const int n = params_.taper_p + 1;
+  const double u = static_cast<double>(i) * kTableStepU;
+  field_[i] = normalized_bessel(n, u);
+  slope_times_step_[i] = kTableStepU * normalized_bessel_slope(n, u);
 }
 
 double AntennaPattern::aperture_field_interp(double u) const {
   const double t = u / kTableStepU;
   const auto i = static_cast<std::size_t>(t);  // <= size - 2 since u <= u_per_sin_
+  node(i);
+  node(i + 1);
   const double s = t - static_cast<double>(i);
   const double r = 1.0 - s;
   // Cubic Hermite basis on [i, i+1] with the exact slopes at both ends.

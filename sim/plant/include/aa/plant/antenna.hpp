@@ -4,6 +4,7 @@
 // sidelobes, plus a scatter floor that fills the nulls and is all that is left
 // behind the dish. Also the ITU-R F.699 reference envelope used to check it.
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace aa::plant {
@@ -47,7 +48,8 @@ struct Sidelobe {
 };
 
 // Gain of our dish versus off-axis angle. The pattern is rotationally
-// symmetric (the off-axis angle is all that matters). Immutable; cheap to call.
+// symmetric (the off-axis angle is all that matters). Cheap to call; its
+// table fills as it is read, so one instance serves one thread at a time.
 class AntennaPattern {
  public:
   // Throws std::invalid_argument on non-physical params or a dish too small
@@ -84,9 +86,15 @@ class AntennaPattern {
   double hpbw_deg_;
   double first_null_deg_;
   Sidelobe first_sidelobe_;
-  // E(u) and h dE/du at u = i h, h = kTableStepU, for u in 0 .. u_per_sin_.
-  std::vector<double> field_;
-  std::vector<double> slope_times_step_;
+  // Computes node i of the table unless it has been (the same values as
+  // computing every node at construction, in any order of calls).
+  void node(std::size_t i) const;
+  static constexpr double kNotYet = std::numeric_limits<double>::quiet_NaN();  // a node not computed yet
+
+  // E(u) and h dE/du at u = i h, h = kTableStepU, for u in 0 .. u_per_sin_;
+  // filled on first use (so one instance is not for concurrent threads).
+  mutable std::vector<double> field_;
+  mutable std::vector<double> slope_times_step_;
 };
 
 }  // namespace aa::plant
