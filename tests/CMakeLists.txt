@@ -37,7 +37,7 @@ add_subdirectory(integration)
 function(aa_pytest name file)
   add_test(NAME py.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/py/${file})
   set_tests_properties(py.${name} PROPERTIES
-    ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_GATEWAY=$<TARGET_FILE:aa-gateway>;AA_LCMGEN_DIR=${AA_LCM_PYTHON_PATH};PYTHONPATH=${PROJECT_BINARY_DIR}/lcmgen"
+    ENVIRONMENT "AA_SIM=$<TARGET_FILE:aa-sim>;AA_BENCH=$<TARGET_FILE:aa-bench>;AA_GATEWAY=$<TARGET_FILE:aa-gateway>;AA_LCMGEN_DIR=${AA_LCM_PYTHON_PATH};PYTHONPATH=${PROJECT_BINARY_DIR}/lcmgen"
     TIMEOUT 300)
 endfunction()
 aa_pytest(cli test_cli.py)
@@ -101,6 +101,9 @@ set_tests_properties(py.campaign PROPERTIES TIMEOUT 900)
 aa_pytest(campaign_report test_campaign_report.py)
 # The cluster path as separate processes: a scheduler and two workers on loopback, one killed mid-campaign.
 aa_pytest(campaign_cluster test_campaign_cluster.py)
+# aa-bench envelope as an [envelope] campaign: 3 runs per class both ways, the same per-run outcomes and figures.
+aa_pytest(campaign_envelope test_campaign_envelope.py)
+set_tests_properties(py.campaign_envelope PROPERTIES TIMEOUT 900)
 
 # The hostile cases of issue 10: one ctest per test function of test_abuse.py
 # (read from the file, so none is left out), labelled "abuse": `tools/abuse`

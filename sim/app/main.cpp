@@ -24,6 +24,7 @@
 #include "aa/sil/alignment_metrics.hpp"
 #include "aa/sil/config_refusal.hpp"
 #include "aa/sil/firmware_host.hpp"
+#include "aa/sil/settled_stop.hpp"
 #include "aa/sim/fault_schedule.hpp"
 #include "aa/sim/keys.hpp"
 #include "aa/sim/open_loop_drive.hpp"
@@ -56,7 +57,17 @@ struct Options {
   std::optional<std::string> image;           // fw-pil.elf (default: next to this build's aa-sim)
   std::string qemu = "qemu-system-arm";
   uint32_t pil_corrupt_every = 0;
+  double armed_from_s = 0.0;                  // the alignment metrics' trigger counts from here
+  std::optional<double> stop_settled_s;       // end once settled this long (aa-sim.md, "Ending a run when it settles")
+  std::optional<double> events_end_s;         // when the events are over (default: the latest event's end)
 };
+
+// The end of the scenario's last event (its start for an instant one).
+double events_end_s(const aa::sim::ScenarioConfig& config) {
+  double end_s = 0.0;
+  for (const auto& e : config.events) end_s = std::max(end_s, e.t_s + e.duration_s);
+  return end_s;
+}
 
 // build/bin/aa-sim -> build/cortex-m4/fw-pil.elf, where the cortex-m4 preset puts it.
 std::string default_pil_image() {
@@ -137,7 +148,9 @@ int run(const Options& o) {
 
   aa::sim::Timeline timeline(config, o.quiet ? nullptr : stdout);
   aa::sim::RunSummary summary(config);
-  aa::sil::AlignmentMetrics metrics;
+  aa::sil::AlignmentMetrics metrics(1.0, o.armed_from_s);
+  std::optional<aa::sil::SettledStop> settled;
+  if (o.stop_settled_s && firmware) settled.emplace(o.armed_from_s, o.events_end_s.value_or(events_end_s(config)), *o.stop_settled_s);
   aa::plant::LinkQualityParams quality_params;
   quality_params.rx_threshold_dbm = config.link.rx_threshold_dbm;
   aa::plant::LinkQualityMonitor quality(quality_params, config.sim.seed + 17);
@@ -192,6 +205,10 @@ int run(const Options& o) {
       std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(world.time_s()));
     }
     if (aa::sim::stop_signal() != 0) break;  // the tick is complete in every output
+    if (settled && i > 0 &&
+        settled->observe(truth.t_s, static_cast<aa::fw::AlignMode>(firmware->probe().align_mode), firmware->powered())) {
+      break;
+    }
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (csv) csv->close();
@@ -247,6 +264,15 @@ int main(int argc, char** argv) {
   app.add_option("--qemu", o.qemu, "with --board qemu: the QEMU program");
   app.add_option("--pil-corrupt-every", o.pil_corrupt_every, "with --board qemu: damage every Nth tick request (0: none)")
       ->check(CLI::Range(0u, 1000000u));
+  app.add_option("--armed-from", o.armed_from_s, "alignment metrics: the trigger is the first departure from monitor at or "
+                                               "after this time, s (earlier ones are early_triggers; default 0)")
+      ->check(aa::cli::finite_range(0.0, 1e9));
+  app.add_option("--stop-settled", o.stop_settled_s, "end the run once the supervisor, triggered, has rested this long, s, "
+                                                     "powered and past --events-end (aa-bench envelope's early end)")
+      ->check(aa::cli::finite_range(0.0, 1e9));
+  app.add_option("--events-end", o.events_end_s, "with --stop-settled: when the events are over, s (default: the latest "
+                                                 "event's t_s + duration_s)")
+      ->check(aa::cli::finite_range(0.0, 1e9));
   if (const auto code = aa::cli::parse(app, argc, argv, "aa-sim")) return *code;
   if (o.list_keys) {
     print_keys();

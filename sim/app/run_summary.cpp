@@ -42,6 +42,7 @@ void RunSummary::set_alignment(const sil::AlignmentOutcome& a) {
   nlohmann::ordered_json head = {
       {"outcome", a.outcome},
       {"trigger_time_s", a.trigger_time_s ? nlohmann::json(*a.trigger_time_s) : nlohmann::json(nullptr)},
+      {"early_triggers", a.early_triggers},
       {"realign_time_s", a.realign_time_s ? nlohmann::json(*a.realign_time_s) : nlohmann::json(nullptr)},
       {"final_loss_db", a.final_loss_db},
       {"final_loss_vs_best_db", a.final_loss_vs_best_db},
@@ -58,6 +59,7 @@ void RunSummary::set_alignment(const sil::AlignmentOutcome& a) {
       {"alignments", a.alignments},
       {"searches", a.searches},
       {"travel_deg", a.travel_deg},
+      {"ended_in", a.ended_in},
   };
   for (auto& [key, value] : json_.items()) {
     if (!head.contains(key)) head[key] = value;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <numbers>
 #include <random>
@@ -23,6 +24,7 @@
 #include "aa/plant/motor.hpp"
 #include "aa/sil/alignment_metrics.hpp"
 #include "aa/sil/firmware_host.hpp"
+#include "aa/sil/settled_stop.hpp"
 #include "aa/sim/keys.hpp"
 #include "aa/sim/scenario.hpp"
 #include "aa/sim/world.hpp"
@@ -354,17 +356,11 @@ Result run_one(const Draw& d, double axis_dps) {
     return r;
   }
   sil::AlignmentMetrics metrics(1.0, kDisturbAtS);  // triggers before the disturbance are false ones
-  double quiet_since_s = -1.0;
-  bool triggered = false;
+  sil::SettledStop settled(kDisturbAtS, d.end_of_events_s, kSettledS);
   while (world.time_s() < config.sim.duration_s) {
     host.step();
     metrics.observe(world, host);
-    const fw::AlignMode mode = host.firmware().alignment().mode();
-    const bool resting = mode == fw::AlignMode::monitor || mode == fw::AlignMode::parked || mode == fw::AlignMode::fault;
-    triggered = triggered || (world.time_s() >= kDisturbAtS && !resting);
-    if (!triggered || !resting || !host.powered() || world.time_s() < d.end_of_events_s) quiet_since_s = -1.0;
-    else if (quiet_since_s < 0) quiet_since_s = world.time_s();
-    if (quiet_since_s >= 0 && world.time_s() - quiet_since_s > kSettledS) break;
+    if (settled.observe(world.time_s(), host.firmware().alignment().mode(), host.powered())) break;
   }
   const sil::AlignmentOutcome a = metrics.finish(world, host);
   r.outcome = a.outcome;
@@ -372,7 +368,7 @@ Result run_one(const Draw& d, double axis_dps) {
   r.sidelobe = a.sidelobe_lock;
   r.searched = a.searches > 0;
   r.early = a.early_triggers > 0;
-  r.ended_in = fw::align_mode_name(host.firmware().alignment().mode());
+  r.ended_in = a.ended_in;
   if (a.trigger_time_s) r.detection_s = *a.trigger_time_s - kDisturbAtS;
   if (a.realign_time_s) r.realign_s = *a.realign_time_s;
   r.service_s = r.detection_s + r.realign_s;
@@ -395,6 +391,34 @@ Result run_one(const Draw& d, double axis_dps) {
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return r;
+}
+
+// A run as aa-sim runs it to the same end: the events as its scenario, the
+// keys, and the bench's early end (--armed-from, --stop-settled, --events-end;
+// the end of the events exact, as the bench compares it, not as the TOML rounds it).
+nlohmann::ordered_json listing_of(const Draw& d, double step_s) {
+  // The bench steps while time < duration: its last step, in whole steps (aa-sim rounds its duration to one).
+  auto steps = static_cast<uint64_t>(std::ceil(d.duration_s / step_s));
+  while (steps > 0 && static_cast<double>(steps - 1) * step_s >= d.duration_s) --steps;
+  while (static_cast<double>(steps) * step_s < d.duration_s) ++steps;
+  char duration[48];
+  std::snprintf(duration, sizeof duration, "sim.duration_s=%.17g", static_cast<double>(steps) * step_s);
+  std::vector<std::string> sets = d.sets;
+  sets.push_back(duration);
+  char events_end[40];
+  std::snprintf(events_end, sizeof events_end, "%.17g", d.end_of_events_s);
+  return {{"class", kClasses[static_cast<std::size_t>(d.klass)].name}, {"index", d.index}, {"seed", d.seed},
+          {"scenario", d.events_toml}, {"sets", sets},
+          {"args", {"--armed-from", number_text(kDisturbAtS), "--stop-settled", number_text(kSettledS), "--events-end", events_end}}};
+}
+
+void write_listing(const std::vector<Draw>& draws, double step_s, const std::string& path) {
+  std::ofstream file;
+  if (path != "-") file.open(path);
+  std::ostream& out = path == "-" ? std::cout : file;
+  for (const Draw& d : draws) out << listing_of(d, step_s).dump() << '\n';
+  out.flush();
+  if (!out) throw std::runtime_error("cannot write " + path);
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -485,6 +509,10 @@ int run_envelope_bench(const EnvelopeBenchOptions& o) {
   for (int c = 0; c < static_cast<int>(kClasses.size()); ++c) {
     if (o.only_class && *o.only_class != kClasses[static_cast<std::size_t>(c)].name) continue;
     for (int i = 0; i < o.runs; ++i) draws.push_back(draw_run(o.seed, c, i, readings, search_budget_s));
+  }
+  if (o.list_path) {
+    write_listing(draws, defaults.sim.step_s, *o.list_path);
+    return 0;
   }
   std::vector<Result> results(draws.size());
   std::atomic<std::size_t> next{0};

@@ -11,6 +11,9 @@ struct EnvelopeBenchOptions {
   std::optional<std::string> only_class;   // one class only
   int jobs = 1;                            // runs in parallel threads
   std::optional<std::string> json_path;    // every run, with the aa-sim line that reproduces it
+  // Only write the runs, one JSON object a line, as aa-sim runs them to the
+  // same end (aa-campaign's [envelope] specs); "-" is stdout.
+  std::optional<std::string> list_path;
 };
 
 // Monte Carlo over the operating envelope (issue 9, "It must show"): hops of

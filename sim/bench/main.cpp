@@ -4,7 +4,7 @@
 //   aa-bench soak [--hours H] [--seed N] [--json FILE]
 //   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME]
 //   aa-bench faults [--runs N] [--seed N] [--timeout S] [--json FILE]
-//   aa-bench envelope [--runs N] [--seed N] [--class NAME] [--jobs N] [--json FILE]
+//   aa-bench envelope [--runs N] [--seed N] [--class NAME] [--jobs N] [--json FILE] [--list-runs FILE]
 // Every option is checked as aa-sim's are (aa/cli/checks.hpp): finite numbers
 // in a range, seeds in 0 .. 9e15, one-line errors with exit code 2.
 #include <algorithm>
@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"in_lobe", "near", "gross", "rain", "far_end", "wind", "power_loss"}));
   envelope->add_option("--jobs", envelope_options.jobs, "runs in parallel threads")->check(CLI::Range(1, 256));
   envelope->add_option("--json", envelope_options.json_path, "also write every run (with its aa-sim command) as JSON");
+  envelope->add_option("--list-runs", envelope_options.list_path,
+                       "write the runs as JSON lines (scenario, keys, aa-sim options) without running them ('-': stdout)");
   if (const auto code = aa::cli::parse(app, argc, argv, "aa-bench")) return *code;
   if (envelope->parsed()) return aa::bench::run_envelope_bench(envelope_options);
   if (soak->parsed()) return aa::bench::run_soak_bench(soak_options);

@@ -73,6 +73,7 @@ AlignmentOutcome AlignmentMetrics::finish(const sim::World& world, const Firmwar
   const auto mode = static_cast<fw::AlignMode>(probe.align_mode);
   r.trigger_time_s = trigger_s_;
   r.early_triggers = early_triggers_;
+  r.ended_in = fw::align_mode_name(mode);
   r.final_loss_db = pointing_loss_db(world);
   r.final_loss_vs_best_db = r.final_loss_db;
   r.far_end_loss_db = world.truth().far_loss_db;

@@ -16,7 +16,7 @@ import csv
 import os
 import sys
 
-from . import runner, spec
+from . import spec
 from .store import Store
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -70,7 +70,7 @@ def cmd_list(a) -> int:
     c = spec.load(a.spec)
     aa_sim = aa_sim_path(a.aa_sim, c)
     for r in c.runs():
-        print(r.run_id, runner.command_text(runner.command(aa_sim, r.scenario_path, r.sets, r.seed)))
+        print(r.run_id, r.command_text(aa_sim))
     return 0
 
 

@@ -101,7 +101,7 @@ def run_campaign(c: Campaign, store: Store, aa_sim: str, scheduler: str | None =
 
         def submit(run):
             task = {"aa_sim": aa_sim, "scenario_text": run.scenario_text, "sets": list(run.sets), "seed": run.seed,
-                    "timeout_s": timeout_s, "metrics": c.metrics}
+                    "args": list(run.args), "timeout_s": timeout_s, "metrics": c.metrics}
             attempts[run.run_id] = attempts.get(run.run_id, 0) + 1
             # pure=False: a retry is a new task, not the cached first one.
             future = client.submit(runner.run, task, pure=False, key=f"run-{run.run_id}-{attempts[run.run_id]}")
@@ -121,8 +121,7 @@ def run_campaign(c: Campaign, store: Store, aa_sim: str, scheduler: str | None =
                     outcome.retried += 1
                     pending.add(submit(run))
                     continue
-                cmd = runner.command_text(runner.command(aa_sim, run.scenario_path, run.sets, run.seed))
-                if store.add(run, result, attempts[run.run_id], first_failure.get(run.run_id), cmd):
+                if store.add(run, result, attempts[run.run_id], first_failure.get(run.run_id), run.command_text(aa_sim)):
                     outcome.stored += 1
                     outcome.failed += result["status"] != "ok"
                 bar.update(1)

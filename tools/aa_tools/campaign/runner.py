@@ -30,14 +30,14 @@ def _die_with_worker():
         _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
 
 
-def command(aa_sim: str, scenario_path: str | None, sets, seed: int) -> list:
-    """The aa-sim argument vector of a run (also the reproducing command line)."""
+def command(aa_sim: str, scenario_path: str | None, sets, seed: int, args=()) -> list:
+    """The aa-sim argument vector of a run (also the reproducing command line); args: more aa-sim options."""
     argv = [aa_sim]
     if scenario_path:
         argv.append(scenario_path)
     for s in sets:
         argv += ["--set", s]
-    return argv + ["--seed", str(seed)]
+    return argv + ["--seed", str(seed)] + list(args)
 
 
 def command_text(argv) -> str:
@@ -60,7 +60,7 @@ def _pick(summary: dict, metric: str):
 
 
 def run(task: dict) -> dict:
-    """task: aa_sim, scenario_text, sets, seed, timeout_s, metrics.
+    """task: aa_sim, scenario_text, sets, seed, args (optional), timeout_s, metrics.
 
     Returns status (ok | exit | crash | timeout | no_summary), exit_code, stderr_tail
     (stderr's last line, or what happened when it printed none), the metrics, wall_s, worker.
@@ -74,7 +74,8 @@ def run(task: dict) -> dict:
             with open(scenario, "w") as f:
                 f.write(task["scenario_text"])
         summary_path = os.path.join(tmp, "summary.json")
-        argv = command(task["aa_sim"], scenario, task["sets"], task["seed"]) + ["-q", "--summary-json", summary_path]
+        argv = command(task["aa_sim"], scenario, task["sets"], task["seed"], task.get("args", ())) + [
+            "-q", "--summary-json", summary_path]
         # Its own process group, so that a timeout ends whatever it started too.
         try:
             proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,

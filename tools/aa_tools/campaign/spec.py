@@ -29,6 +29,16 @@
     key = "scenario"                             # classes); paths relative to the spec
     list = ["../scenarios/slip_in_lobe.toml", "../scenarios/slip_near.toml"]
 
+Or the runs of `aa-bench envelope` (its seeded draws of hops, readings and
+disturbances, each run by aa-sim to the same end as the bench's), instead of
+axes, with the columns class and index:
+
+    [envelope]
+    runs = 3                                     # per class, as aa-bench envelope --runs
+    seed = 20240901                              # its --seed (default: the bench's)
+    class = "near"                               # one class only (default: all)
+    aa_bench = "/path/to/aa-bench"               # default: $AA_BENCH, else this checkout's build/bin/aa-bench
+
 The report's fields (outcome, realign_time_s, hpbw_deg) are collected
 whatever `metrics` says. The runs are the product of the grid and list axes, times `samples` draws of
 the random axes, times the seeds. A run's id is a hash of what it runs (its
@@ -44,10 +54,17 @@ import json
 import math
 import os
 import random
+import shlex
+import subprocess
 import tomllib
+
+from . import runner
 
 DEFAULT_TIMEOUT_S = 300.0
 SCENARIO_AXIS = "scenario"  # the axis over base scenarios
+ENVELOPE_PARAMS = ["class", "index"]  # the columns of an [envelope] spec's runs
+ENVELOPE_SEED = 20240901  # aa-bench envelope's default --seed
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 REPORT_METRICS = ["outcome", "realign_time_s", "hpbw_deg"]  # what aa-campaign report maps
 # Columns of the results table that a metric or a key may not be named after.
 RESERVED = {"run_id", "seed", "status", "exit_code", "stderr_tail", "attempts", "first_failure", "wall_s",
@@ -74,8 +91,17 @@ class Run:
     seed: int
     params: dict  # key -> value, for every axis
     sets: tuple  # "key=value" for aa-sim --set: the spec's [set] then the axes
-    scenario_path: str | None  # None: aa-sim's built-in default
+    scenario_path: str | None  # None: aa-sim's built-in default, or scenario_text alone
     scenario_text: str
+    args: tuple = ()  # more aa-sim options (an [envelope] run's early end)
+
+    def command_text(self, aa_sim: str) -> str:
+        """The shell command that reproduces the run; a scenario without a file goes in by process substitution."""
+        text = runner.command_text(runner.command(aa_sim, self.scenario_path, self.sets, self.seed, self.args))
+        if self.scenario_text and not self.scenario_path:
+            head = shlex.quote(aa_sim)
+            text = f"{head} <(printf %s {shlex.quote(self.scenario_text)}){text[len(head):]}"
+        return text
 
 
 @dataclasses.dataclass
@@ -96,12 +122,13 @@ class Campaign:
     aa_sim: str | None
     success: list  # outcomes that count as a success in the report
     class_by: str | None
+    envelope: dict | None = None  # [envelope]: runs, seed, class, aa_bench
 
     def param_keys(self) -> list:
-        return [a.key for a in self.axes]
+        return list(ENVELOPE_PARAMS) if self.envelope else [a.key for a in self.axes]
 
     def runs(self) -> list:
-        return expand(self)
+        return expand_envelope(self) if self.envelope else expand(self)
 
 
 def value_text(v) -> str:
@@ -206,9 +233,10 @@ def load(path: str) -> Campaign:
         raise SpecError(f"{path}: {e}") from None
     c = doc.get("campaign", {})
     where = f"{path}: [campaign]"
-    unknown = set(doc) - {"campaign", "set", "axis", "report"}
+    unknown = set(doc) - {"campaign", "set", "axis", "report", "envelope"}
     if unknown:
-        raise SpecError(f"{path}: unknown table(s) {', '.join(sorted(unknown))} (campaign, set, axis, report)")
+        raise SpecError(f"{path}: unknown table(s) {', '.join(sorted(unknown))} (campaign, set, axis, report, envelope)")
+    envelope = _envelope(path, doc) if "envelope" in doc else None
     report = doc.get("report", {})
     success = report.get("success", ["realigned"])
     if not isinstance(success, list) or not all(isinstance(x, str) for x in success):
@@ -225,7 +253,7 @@ def load(path: str) -> Campaign:
             if c.get("scenario"):
                 raise SpecError(f"{where}: 'scenario' and a scenario axis: one or the other")
             scenarios = {v: _read_scenario(f"{path}: [[axis]] #{i + 1}", path, v) for v in a.values}
-    keys = [a.key for a in axes]
+    keys = [a.key for a in axes] + (ENVELOPE_PARAMS if envelope else [])
     clash = ({k for k in keys if keys.count(k) > 1} | (set(keys) | set(metrics)) & RESERVED
              | set(keys) & set(metrics))
     if clash:
@@ -253,8 +281,49 @@ def load(path: str) -> Campaign:
         axes=axes,
         aa_sim=c.get("aa_sim"),
         success=success,
-        class_by=report.get("class_by"),
+        class_by=report.get("class_by") or ("class" if envelope else None),
+        envelope=envelope,
     )
+
+
+def _envelope(path: str, doc: dict) -> dict:
+    where = f"{path}: [envelope]"
+    if doc.get("axis") or doc.get("set") or any(k in doc.get("campaign", {}) for k in ("scenario", "seeds", "samples")):
+        raise SpecError(f"{where}: the bench's draws make the runs: no [[axis]], [set], scenario, seeds or samples")
+    e = doc["envelope"]
+    unknown = set(e) - {"runs", "seed", "class", "aa_bench"}
+    if unknown:
+        raise SpecError(f"{where}: unknown field(s) {', '.join(sorted(unknown))} (runs, seed, class, aa_bench)")
+    runs, seed = e.get("runs"), e.get("seed", ENVELOPE_SEED)
+    for name, v in (("runs", runs), ("seed", seed)):
+        if not isinstance(v, int) or isinstance(v, bool) or v < (1 if name == "runs" else 0):
+            raise SpecError(f"{where}: '{name}' must be an integer >= {1 if name == 'runs' else 0}")
+    klass = e.get("class")
+    if klass is not None and not isinstance(klass, str):
+        raise SpecError(f"{where}: 'class' must be a class name (aa-bench envelope --class)")
+    return {"runs": runs, "seed": seed, "class": klass, "aa_bench": e.get("aa_bench")}
+
+
+def expand_envelope(c: Campaign) -> list:
+    """The runs of aa-bench envelope --list-runs, each one aa-sim process that ends where the bench's run does."""
+    e = c.envelope
+    bench = e["aa_bench"] or os.environ.get("AA_BENCH") or os.path.join(REPO, "build", "bin", "aa-bench")
+    argv = [bench, "envelope", "--runs", str(e["runs"]), "--seed", str(e["seed"]), "--list-runs", "-"]
+    if e["class"]:
+        argv += ["--class", e["class"]]
+    try:
+        out = subprocess.run(argv, capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError) as err:
+        raise SpecError(f"{c.path}: [envelope]: {shlex.join(argv)}: {err}") from None
+    runs = []
+    for line in out.splitlines():
+        d = json.loads(line)
+        sets = tuple(d["sets"])
+        args = tuple(d["args"])
+        rid = hashlib.sha256(json.dumps({"scenario": d["scenario"], "sets": list(sets), "seed": d["seed"], "args": list(args)},
+                                        sort_keys=True).encode()).hexdigest()[:16]
+        runs.append(Run(rid, d["seed"], {"class": d["class"], "index": d["index"]}, sets, None, d["scenario"], args))
+    return runs
 
 
 def _draw(axis: Axis, rng: random.Random):

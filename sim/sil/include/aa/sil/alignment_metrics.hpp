@@ -53,6 +53,7 @@ struct AlignmentOutcome {
   std::string outcome = "no_trigger";
   std::optional<double> trigger_time_s;  // first time the supervisor left monitor (from armed_from_s)
   int early_triggers = 0;                // times it left monitor before armed_from_s
+  std::string ended_in = "monitor";      // the supervisor's mode at the end (fw::align_mode_name)
   std::optional<double> realign_time_s;  // trigger until the pointing loss is within 1 dB of the best and stays
   double final_loss_db = 0.0;            // pointing loss at the end (peak gain - gain towards the far end)
   // Against the best RSL achievable given the far end's state (our dish on
