@@ -59,6 +59,14 @@ def test_envelope_campaign_gives_the_benchs_runs(tmp_path):
         assert (row["early_triggers"] > 0) == b["early_trigger"]
         # The bench's HPBW is its draw's; aa-sim's is of the keys as --set (6 significant digits).
         assert math.isclose(row["hpbw_deg"], b["hpbw_deg"], rel_tol=1e-4)
+    # The stored command (one line, the scenario by process substitution) reproduces a run in bash.
+    row = stored[0]
+    assert "\n" not in row["command"]
+    summary = tmp_path / "again.json"
+    subprocess.run(["bash", "-c", row["command"] + f" -q --summary-json {summary}"], check=True, timeout=300)
+    again = json.loads(summary.read_text())
+    assert (again["outcome"], again["final_loss_db"], again["duration_s"]) == (row["outcome"], row["final_loss_db"],
+                                                                                row["duration_s"])
     # Not a vacuous match: the runs differ among themselves.
     assert len({row["outcome"] for row in stored}) >= 2
     assert len({row["duration_s"] for row in stored}) >= 10

@@ -96,11 +96,13 @@ class Run:
     args: tuple = ()  # more aa-sim options (an [envelope] run's early end)
 
     def command_text(self, aa_sim: str) -> str:
-        """The shell command that reproduces the run; a scenario without a file goes in by process substitution."""
+        """The bash command that reproduces the run, on one line; a scenario without a file goes in by
+        process substitution, as an ANSI-C quoted string ($'...\\n...')."""
         text = runner.command_text(runner.command(aa_sim, self.scenario_path, self.sets, self.seed, self.args))
         if self.scenario_text and not self.scenario_path:
             head = shlex.quote(aa_sim)
-            text = f"{head} <(printf %s {shlex.quote(self.scenario_text)}){text[len(head):]}"
+            quoted = self.scenario_text.replace("\\", "\\\\").replace("'", "\\'").replace("\n", "\\n")
+            text = f"{head} <(printf %s $'{quoted}'){text[len(head):]}"
         return text
 
 
