@@ -12,6 +12,7 @@ inline Probe probe_of(const fw::Firmware& firmware) {
   p.align_mode = static_cast<int8_t>(firmware.alignment().mode());
   if (firmware.alignment().status().beyond_mount) p.flags = static_cast<uint8_t>(p.flags | kProbeBeyondMount);
   if (firmware.alignment().status().fade) p.flags = static_cast<uint8_t>(p.flags | kProbeFade);
+  if (firmware.alignment().status().relook_pending) p.flags = static_cast<uint8_t>(p.flags | kProbeRelookPending);
   for (std::size_t a = 0; a < hal::kAxisCount; ++a) {
     const fw::AxisServo& servo = firmware.servo(static_cast<hal::Axis>(a));
     p.target_raw[a] = servo.target_deg().raw();

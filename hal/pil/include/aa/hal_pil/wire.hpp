@@ -145,6 +145,7 @@ inline constexpr uint8_t kProbeBeyondMount = 1u << 0;
 inline constexpr uint8_t kProbeFade = 1u << 1;
 inline constexpr uint8_t kProbeWantsDrive = 1u << 2;   // << axis
 inline constexpr uint8_t kProbeInPosition = 1u << 4;   // << axis
+inline constexpr uint8_t kProbeRelookPending = 1u << 6;  // a spoiled probe waits to be looked at again
 
 // The firmware state the host's judge reads (what a debugger would watch):
 // the alignment mode and flags, the servos' targets and states.
