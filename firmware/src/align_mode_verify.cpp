@@ -162,8 +162,6 @@ void VerifyMode::update_shape_probe() {
       }
       break;
     case Shape::level_moved:
-      // A slip falls once; a level still falling after the drop is a fade's.
-      if (levels_cdbm_[5] < levels_cdbm_[0]) ctx_.sudden_start = false;
       ctx_.relook_pending = true;
       ctx_.relook_for = why_;
       next_.to_monitor("the level moved during the probe: looking again once it settles");
