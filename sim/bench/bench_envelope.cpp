@@ -553,6 +553,9 @@ int run_envelope_bench(const EnvelopeBenchOptions& o) {
   for (const ClassSpec& c : kClasses) std::printf("  %-11s %s\n", c.name, c.rule);
   std::printf("  gross coverage bound: scan = min(reading rate x HPBW / 3, slowest axis) deg/s; in budget when >= %.0f deg/s\n",
               kInBudgetScanDps);
+  std::printf("windows after the disturbance: in_lobe, far_end 60 s, near, power_loss 180 s, each + %.0f update periods (a\n"
+              "  peak needs readings, not seconds); gross the search budget + 120 s; rain, wind the event + 60 / 30 s\n",
+              kPeakReadings);
   std::printf("columns: det = disturbance to trigger, real = trigger to within 1 dB and staying, svc = det + real (s); loss =\n"
               "  our final pointing loss, far = far-end loss (dB); md = median, 95 = 95th percentile; relay/a = relay operations\n"
               "  per alignment started; search = runs that entered acquire; early = runs where the supervisor left monitor\n"

@@ -589,6 +589,24 @@ TEST(AlignContext, BeamLevelIsTheFadeLevelButNeverBelowTheThreshold) {
   EXPECT_EQ(rig.ctx.beam_level_cdbm(), reference);
 }
 
+TEST(AlignContext, TheSettledBandWidensWithTheFilteredLevelsNoise) {
+  // Two filtered levels of a steady link differ by noise: 3 rms of that
+  // difference, 3 sqrt 2 sigma / sqrt(window), is the band a level may move
+  // within and still be settled; 0.5 dB at least.
+  ModeRig rig;
+  const uint32_t window = rig.rsl.config().window_samples;  // 16
+  rig.config.resolution_cdb = 35;  // the quantisation's rms, 35 x 2 / 7 = 10 cdB, is the sigma floor
+  rig.ctx.configure(rig.config);
+  EXPECT_EQ(rig.ctx.level_band_cdb(), AlignContext::kSettledFallCdb);  // 4.24 x 10 / 4: below the floor
+  rig.config.resolution_cdb = 1050;  // a reading of 10.5 dB steps: sigma 3 dB
+  rig.ctx.configure(rig.config);
+  const double sigma_cdb = rig.ctx.reading_sigma_cdb();
+  ASSERT_GE(sigma_cdb, 300.0);
+  const double band_cdb = 3.0 * std::sqrt(2.0) * sigma_cdb / std::sqrt(static_cast<double>(window));
+  EXPECT_NEAR(rig.ctx.level_band_cdb(), band_cdb, band_cdb * 0.01);  // 17/4 for 3 sqrt 2: 0.2 % low
+  EXPECT_GT(rig.ctx.level_band_cdb(), 2 * AlignContext::kSettledFallCdb);
+}
+
 TEST(MonitorMode, ASuddenDropInAJudgedFadeKeepsTheLevelBeforeIt) {
   ModeRig rig;
   rig.fade_db = 20.0;  // rain the supervisor had judged a fade
