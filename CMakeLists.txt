@@ -21,9 +21,12 @@ option(AA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; see the fuzz preset
 # libraries (Eigen, LCM's runtime, GTest, ...) is configured there.
 if(CMAKE_CROSSCOMPILING)
   set(AA_HOST OFF)
-  # Size first, every function and object in its own section for --gc-sections;
-  # -fstack-usage: the .su files tools/build-cortex-m4.sh reports.
-  add_compile_options(-Os -ffunction-sections -fdata-sections -fstack-usage)
+  # Size first: -Os, link-time optimisation (aa_cm4_image links with -flto:
+  # 58.9 KB of text without it, 52.5 KB with it), every function and object
+  # in its own section for --gc-sections. -ffat-lto-objects: the objects and
+  # libaa_firmware.a also hold machine code, which tools/build-cortex-m4.sh
+  # disassembles for its no-FPU check.
+  add_compile_options(-Os -flto -ffat-lto-objects -ffunction-sections -fdata-sections)
 else()
   set(AA_HOST ON)
 endif()

@@ -59,6 +59,13 @@ log=$out/build.log
 if [[ -f $out/CMakeCache.txt ]] && ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$root" "$out/CMakeCache.txt"; then
   rm -rf "$out/CMakeCache.txt" "$out/CMakeFiles"
 fi
+# The toolchain's CPU flags reach the cache only at the first configure
+# (CMAKE_CXX_FLAGS_INIT): a tree configured with other ones (the hard-float
+# ABI before the soft-float one) starts afresh too.
+cpu_flags=$(sed -n 's/^set(AA_CPU_FLAGS "\(.*\)")$/\1/p' "$root/hal/cortex_m4/toolchain-arm-none-eabi.cmake")
+if [[ -f $out/CMakeCache.txt ]] && ! grep -qF "CMAKE_CXX_FLAGS:STRING=$cpu_flags" "$out/CMakeCache.txt"; then
+  rm -rf "$out/CMakeCache.txt" "$out/CMakeFiles"
+fi
 if [[ $out == "$root/build/cortex-m4" ]]; then
   configure=(cmake --preset cortex-m4 "${defines[@]}")
   build=(cmake --build --preset cortex-m4)
@@ -102,8 +109,8 @@ say "SIZE text=$text data=$data bss=$bss: flash $flash B ($(pct $flash $flash_si
 say "largest objects in RAM:"
 arm-none-eabi-nm -C -S --size-sort -r "$elf" | awk '$3 ~ /^[bBdD]$/ && ++n <= 3' |
   while read -r _ size _ name; do printf '  %6d B  %s\n' "$((16#$size))" "$name"; done
-say "largest stack frames (-fstack-usage):"
-find "$out" -name '*.su' -exec cat {} + | sort -t$'\t' -k2,2nr | awk 'NR <= 4' |
+say "largest stack frames of fw.elf (-fstack-usage at its link-time optimisation):"
+cat "$out"/fw.elf.ltrans*.su | sort -t$'\t' -k2,2nr | awk 'NR <= 4' |
   awk -F'\t' '{ n = $1; sub(/^.*\//, "", n); printf "  %6d B  %s\n", $2, n }'
 
 # ---- 3. Checks -------------------------------------------------------------------------

@@ -57,15 +57,16 @@ ConfigError AxisServo::check_config(const ServoConfig& config) {
 
 hal::Status AxisServo::configure(const ServoConfig& config) {
   if (!check_config(config).ok()) return hal::Status::out_of_range;
-  Trajectory trajectory;
+  // Checked, so neither configure() can fail: both tables are built in
+  // place (a Trajectory staged on the stack took 1.1 KiB of it on the
+  // Cortex-M4), and the reset below leaves nothing of the old reference.
   Pid pid;
-  trajectory.configure(config.trajectory);
+  trajectory_.configure(config.trajectory);
   pid.configure(pi_of(config.pid));
   guard_curve_.configure(guard_curve_config(config));
   count_deg_ = counts_to_deg(1, config.encoder) - counts_to_deg(0, config.encoder);
   config_ = config;
   deg_stale_ = true;
-  trajectory_ = trajectory;
   pid_ = pid;
   kd_v_per_dps_ = config.pid.gain * Q16_16::from_ratio(config.pid.derivative_time_us, 1000000);
   const int64_t wo = config.observer_bandwidth_rad_s;
@@ -152,12 +153,14 @@ hal::Status AxisServo::set_pid(const PidConfig& pid) {
   PidConfig pi = pid;
   pi.derivative_time_us = 0;
   pi.derivative_filter_time_us = 0;
-  Trajectory guard_curve;
-  if (pid.derivative_time_us < 0 || gains_refusal(pid) != nullptr ||
-      guard_curve.configure(guard_curve_config(next)) != hal::Status::ok || pid_.configure(pi) != hal::Status::ok) {
+  // Trajectory::configure() refuses exactly what accepts() does: the guard's
+  // curve is checked first and built in place once the PID took the gains.
+  const TrajectoryConfig guard_config = guard_curve_config(next);
+  if (pid.derivative_time_us < 0 || gains_refusal(pid) != nullptr || !Trajectory::accepts(guard_config) ||
+      pid_.configure(pi) != hal::Status::ok) {
     return hal::Status::out_of_range;
   }
-  guard_curve_ = guard_curve;
+  guard_curve_.configure(guard_config);
   config_ = next;
   kd_v_per_dps_ = pid.gain * Q16_16::from_ratio(pid.derivative_time_us, 1000000);
   return hal::Status::ok;

@@ -23,7 +23,13 @@ function(aa_cm4_image name main_source)
   # new, __cxa_*, personality routines or RTTI support can be resolved) and
   # no libnosys (no _sbrk: a reachable malloc does not link). What is left is
   # spelled out: newlib-nano for mem*/str*, libgcc for 64-bit division.
+  # -flto: the whole image optimised as one unit (-flto-partition=one: one
+  # unit, 0.2 KB smaller than the default partitions); -fstack-usage then
+  # writes ${name}.elf.ltrans0.ltrans.su, the frames tools/build-cortex-m4.sh
+  # reports. --undefined=main: Reset_Handler's "bl main" is inline assembly,
+  # which the link-time optimiser does not see.
   target_link_options(${name} PRIVATE
+    -Os -flto -flto-partition=one -fstack-usage -Wl,--undefined=main
     -nostdlib -T ${linker_script}
     -Wl,--gc-sections -Wl,-Map=${PROJECT_BINARY_DIR}/${name}.map -Wl,--cref
     -Wl,--print-memory-usage -Wl,--fatal-warnings)

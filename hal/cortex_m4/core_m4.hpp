@@ -20,8 +20,6 @@ inline constexpr uint32_t kSysTickMaxReload = 0x00FFFFFF;
 
 // System control block.
 inline constexpr uintptr_t kScbShpr3 = 0xE000ED20;  // priorities of PendSV [23:16] and SysTick [31:24]
-inline constexpr uintptr_t kScbCpacr = 0xE000ED88;  // coprocessor access: CP10/CP11 = the FPU
-inline constexpr uint32_t kCpacrFpuFullAccess = 0xFu << 20;
 inline constexpr uintptr_t kScbCfsr = 0xE000ED28;  // configurable fault status (MemManage, BusFault, UsageFault)
 inline constexpr uintptr_t kScbHfsr = 0xE000ED2C;  // HardFault status
 inline constexpr uintptr_t kScbBfar = 0xE000ED38;  // BusFault address
@@ -36,8 +34,6 @@ inline constexpr uintptr_t kDwtCyccnt = 0xE0001004;
 inline constexpr uint32_t kDwtCyccntEna = 1u << 0;
 inline constexpr uint32_t kDwtNoCyccnt = 1u << 25;  // read-only: the part has no cycle counter
 
-inline void dsb() { __asm volatile("dsb" ::: "memory"); }
-inline void isb() { __asm volatile("isb" ::: "memory"); }
 inline void disable_irq() { __asm volatile("cpsid i" ::: "memory"); }
 inline void enable_irq() { __asm volatile("cpsie i" ::: "memory"); }
 inline void wait_for_interrupt() { __asm volatile("wfi" ::: "memory"); }

@@ -19,8 +19,12 @@ MEMORY
   RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
 }
 
-/* Reserved for the main stack at the top of RAM (exceptions use it too). */
-__stack_size = DEFINED(__stack_size) ? __stack_size : 8K;
+/* Reserved for the main stack at the top of RAM (exceptions use it too).
+ * 4 KiB: the painted high-water mark is 2 788 B in fw-selftest.elf (init,
+ * 1000 ticks, a go_to and a stop; tools/build-cortex-m4.sh prints it), which
+ * leaves 1.3 KiB (32 %) for what the self-test does not reach (an exception
+ * frame, a deeper command path); the PIL runs report theirs too. */
+__stack_size = DEFINED(__stack_size) ? __stack_size : 4K;
 
 SECTIONS
 {

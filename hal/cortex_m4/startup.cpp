@@ -67,13 +67,8 @@ constexpr VectorTable make_vector_table(std::index_sequence<I...>) {
 
 extern "C" void Reset_Handler() {
   using namespace aa::port::cm4;
-  // Full access to the FPU (CP10, CP11) before anything runs: the hard-float
-  // ABI lets the compiler use it anywhere, even though this firmware's code
-  // has no floating point (tools/build-cortex-m4.sh checks that).
-  reg32(kScbCpacr) = reg32(kScbCpacr) | kCpacrFpuFullAccess;
-  dsb();
-  isb();
-
+  // The FPU stays off (CPACR's reset value): the image is built for the
+  // soft-float ABI and has no floating point (tools/build-cortex-m4.sh).
   // .data from its load address in flash, .bss to zero. Word loops over
   // linker-aligned bounds; volatile so they are not turned into memcpy/memset
   // calls (nothing of the C library runs before its data is in place).
