@@ -97,7 +97,8 @@ ConfigError Firmware::init(const FirmwareConfig& config) {
   commands_.configure(config.commands);
   param_store_.set_offset(config.nv_params_offset);
   commands_.restore();
-  config_ = config;
+  supply_v_ = config.supply_v;
+  command_limits_ = config.commands;
   configured_ = true;
   return {};
 }
@@ -166,7 +167,7 @@ bool Firmware::brake_released() const {
 }
 
 Q16_16 Firmware::volts_of(DriveCommand drive) const {
-  const Q16_16 volts = Q16_16::from_raw(sat_i32(int64_t{config_.supply_v.raw()} * drive.duty_q15 / hal::kDutyFullQ15));
+  const Q16_16 volts = Q16_16::from_raw(sat_i32(int64_t{supply_v_.raw()} * drive.duty_q15 / hal::kDutyFullQ15));
   if (drive.mode == hal::DriveMode::forward) return volts;
   if (drive.mode == hal::DriveMode::reverse) return -volts;
   return Q16_16{};
@@ -174,7 +175,7 @@ Q16_16 Firmware::volts_of(DriveCommand drive) const {
 
 DriveCommand Firmware::drive_for(Q16_16 volts) const {
   if (volts == Q16_16{}) return {hal::DriveMode::brake, 0};  // hold: shorted winding resists being turned
-  const Q16_16 fraction = std::min(abs(volts) / config_.supply_v, Q16_16::from_int(1));
+  const Q16_16 fraction = std::min(abs(volts) / supply_v_, Q16_16::from_int(1));
   const auto duty = static_cast<uint16_t>(rshift_round(int64_t{fraction.raw()} * hal::kDutyFullQ15, 16));
   return {volts > Q16_16{} ? hal::DriveMode::forward : hal::DriveMode::reverse, duty};
 }
@@ -210,7 +211,7 @@ void Firmware::command_task() {
       telemetry_.ack(-1, -1, AAMSG_COMMAND_ACK_T_RESULT_REJECTED, "frame too long for the command port");
       continue;
     }
-    const DecodedCommand decoded = decode_command(frame.data(), len, config_.commands);
+    const DecodedCommand decoded = decode_command(frame.data(), len, command_limits_);
     // A refusal costs nothing to run; a valid command beyond this cycle's queue is not run.
     if (decoded.accepted && run == kCommandsPerRun) {
       commands_busy_ = sat_inc(commands_busy_);

@@ -77,7 +77,10 @@ class Firmware final {
   bool brake_released() const;
 
   hal::Board& board_;
-  FirmwareConfig config_{};
+  // What the tasks read of the FirmwareConfig after init(); each module keeps
+  // its own part (the whole config held here took 476 B of RAM).
+  Q16_16 supply_v_{};
+  CommandLimits command_limits_{};
   bool configured_ = false;
   AxisServo servos_[hal::kAxisCount];
   RelaySwitch relay_;
