@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Cross build of the firmware for a bare-metal Cortex-M4F and checks of the
-# image (ctest: firmware.cortex_m4_build).
+# Cross build of the firmware for a bare-metal Cortex-M4 (soft-float ABI: an
+# M4F runs it too) and checks of the image (ctest: firmware.cortex_m4_build).
 #
 #   1. cmake --preset cortex-m4 && cmake --build --preset cortex-m4: the
 #      project's own aa_firmware and aa_lcmtypes_c targets, cross-compiled
@@ -75,14 +75,14 @@ else
 fi
 if ! (cd "$root" && "${configure[@]}" && "${build[@]}") >"$log" 2>&1; then
   cat "$log" >&2
-  fail "cross build (arm-none-eabi-g++, Cortex-M4F) did not compile or link; log: $log"
+  fail "cross build (arm-none-eabi-g++, Cortex-M4) did not compile or link; log: $log"
 fi
 elf=$out/fw.elf
 map=$out/fw.map
 [[ -f $elf && -f $map ]] || fail "no $elf / $map after the build"
 
 # ---- 2. Sizes ------------------------------------------------------------------------
-say "== Cortex-M4F image: $elf (map: $map)"
+say "== Cortex-M4 image: $elf (map: $map)"
 arm-none-eabi-size "$elf" | tee "$out/fw.size"
 read -r text data bss _ < <(arm-none-eabi-size "$elf" | sed -n 2p)
 symbols=$(arm-none-eabi-nm "$elf")
@@ -192,4 +192,4 @@ esac
 if [[ $failed -ne 0 ]]; then
   fail "Cortex-M4 image checks failed (see above)"
 fi
-say "PASS: firmware builds for Cortex-M4F without heap, exceptions, RTTI or floating point, and boots"
+say "PASS: firmware builds for Cortex-M4 without heap, exceptions, RTTI or floating point, and boots"
