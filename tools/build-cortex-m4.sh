@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Cross build of the firmware for a bare-metal Cortex-M4F and checks of the
-# image (ctest: firmware.cortex_m4_build).
+# Cross build of the firmware for a bare-metal Cortex-M4 (soft-float ABI: an
+# M4F runs it too) and checks of the image (ctest: firmware.cortex_m4_build).
 #
 #   1. cmake --preset cortex-m4 && cmake --build --preset cortex-m4: the
 #      project's own aa_firmware and aa_lcmtypes_c targets, cross-compiled
@@ -59,6 +59,13 @@ log=$out/build.log
 if [[ -f $out/CMakeCache.txt ]] && ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$root" "$out/CMakeCache.txt"; then
   rm -rf "$out/CMakeCache.txt" "$out/CMakeFiles"
 fi
+# The toolchain's CPU flags reach the cache only at the first configure
+# (CMAKE_CXX_FLAGS_INIT): a tree configured with other ones (the hard-float
+# ABI before the soft-float one) starts afresh too.
+cpu_flags=$(sed -n 's/^set(AA_CPU_FLAGS "\(.*\)")$/\1/p' "$root/hal/cortex_m4/toolchain-arm-none-eabi.cmake")
+if [[ -f $out/CMakeCache.txt ]] && ! grep -qF "CMAKE_CXX_FLAGS:STRING=$cpu_flags" "$out/CMakeCache.txt"; then
+  rm -rf "$out/CMakeCache.txt" "$out/CMakeFiles"
+fi
 if [[ $out == "$root/build/cortex-m4" ]]; then
   configure=(cmake --preset cortex-m4 "${defines[@]}")
   build=(cmake --build --preset cortex-m4)
@@ -68,14 +75,14 @@ else
 fi
 if ! (cd "$root" && "${configure[@]}" && "${build[@]}") >"$log" 2>&1; then
   cat "$log" >&2
-  fail "cross build (arm-none-eabi-g++, Cortex-M4F) did not compile or link; log: $log"
+  fail "cross build (arm-none-eabi-g++, Cortex-M4) did not compile or link; log: $log"
 fi
 elf=$out/fw.elf
 map=$out/fw.map
 [[ -f $elf && -f $map ]] || fail "no $elf / $map after the build"
 
 # ---- 2. Sizes ------------------------------------------------------------------------
-say "== Cortex-M4F image: $elf (map: $map)"
+say "== Cortex-M4 image: $elf (map: $map)"
 arm-none-eabi-size "$elf" | tee "$out/fw.size"
 read -r text data bss _ < <(arm-none-eabi-size "$elf" | sed -n 2p)
 symbols=$(arm-none-eabi-nm "$elf")
@@ -102,8 +109,8 @@ say "SIZE text=$text data=$data bss=$bss: flash $flash B ($(pct $flash $flash_si
 say "largest objects in RAM:"
 arm-none-eabi-nm -C -S --size-sort -r "$elf" | awk '$3 ~ /^[bBdD]$/ && ++n <= 3' |
   while read -r _ size _ name; do printf '  %6d B  %s\n' "$((16#$size))" "$name"; done
-say "largest stack frames (-fstack-usage):"
-find "$out" -name '*.su' -exec cat {} + | sort -t$'\t' -k2,2nr | awk 'NR <= 4' |
+say "largest stack frames of fw.elf (-fstack-usage at its link-time optimisation):"
+cat "$out"/fw.elf.ltrans*.su | sort -t$'\t' -k2,2nr | awk 'NR <= 4' |
   awk -F'\t' '{ n = $1; sub(/^.*\//, "", n); printf "  %6d B  %s\n", $2, n }'
 
 # ---- 3. Checks -------------------------------------------------------------------------
@@ -185,4 +192,4 @@ esac
 if [[ $failed -ne 0 ]]; then
   fail "Cortex-M4 image checks failed (see above)"
 fi
-say "PASS: firmware builds for Cortex-M4F without heap, exceptions, RTTI or floating point, and boots"
+say "PASS: firmware builds for Cortex-M4 without heap, exceptions, RTTI or floating point, and boots"
