@@ -12,7 +12,6 @@ void VerifyMode::enter(VerifyFor why) {
   // Nothing of an earlier probe counts: its slopes were of another pointing.
   slope_cdb_per_deg_[0] = slope_cdb_per_deg_[1] = 0;
   cut_short_ = false;
-  inner_only_ = false;
   bounded_ = false;
 }
 
@@ -76,6 +75,8 @@ void VerifyMode::update_slope_probe() {
       const auto slope = static_cast<int32_t>(isqrt(static_cast<uint64_t>(g_probed * g_probed + g_other * g_other)));
       const bool level_moved = abs32(ctx_.rsl.filtered_cdbm() - start_level_cdbm_) > 2 * ctx_.level_band_cdb();
       if (level_moved) {  // a fall onto the floor during the probe included
+        ctx_.relook_pending = true;
+        ctx_.relook_for = why_;
         next_.to_monitor("the level moved during the probe: looking again once it settles");
       } else if (bounded_) {
         conclude_below_range();
@@ -133,40 +134,24 @@ void VerifyMode::update_shape_probe() {
       stage_ = Stage::judge;
       return;
     }
-    if (i == 2 && near_drop_rules_out_main_beam()) {
+    if (i == 2 && (near_drop_rules_out_main_beam() || outer_pair_risks_link())) {
       move_axis(origin_mdeg_);
       stage_ = Stage::judge;
       cut_short_ = true;
-      return;
-    }
-    if (i == 2 && outer_pair_risks_link()) {
-      // Not out to 2d: the centre once more (the drift), and the +-d pair
-      // judges alone. Cutting the probe to spare the link and then searching
-      // blind would take the link down for much longer.
-      move_axis(origin_mdeg_);
-      stage_ = Stage::back;
-      inner_only_ = true;
       return;
     }
     if (i < 5) move_axis(origin_mdeg_ + kOffsets[i + 1] * probe);
     return;
   }
   if ((cut_short_ || bounded_) && ctx_.motion.moving()) return;  // back at the centre first
-  // After a peak that ended far below the reference a sidelobe is the
-  // suspicion, and only the outer pair tells one from the main beam.
-  const Shape shape = bounded_                                 ? Shape::below_range
-                      : cut_short_                             ? Shape::not_main_beam
-                      : inner_only_ && why_ == VerifyFor::peak_end ? Shape::not_main_beam
-                      : inner_only_                            ? judge_inner_pair()
-                                                               : judge_shape();
+  const Shape shape = bounded_ ? Shape::below_range : cut_short_ ? Shape::not_main_beam : judge_shape();
   // A peak that follows (now, or after a search that sees the beam at once)
   // first sweeps this axis towards its higher side: the outer pair's, or
   // the inner one's if the probe stopped there.
-  const bool outer = !cut_short_ && !inner_only_;
+  const bool outer = !cut_short_;
   ctx_.sweep_direction[hal::index(axis_)] =
       (outer ? levels_cdbm_[3] >= levels_cdbm_[4] : levels_cdbm_[1] >= levels_cdbm_[2]) ? 1 : -1;
   cut_short_ = false;
-  inner_only_ = false;
   switch (shape) {
     case Shape::below_range:
       if (ctx_.sudden_start || ctx_.started_far_below || ctx_.searching) {
@@ -270,23 +255,6 @@ VerifyMode::Shape VerifyMode::judge_shape() const {
   // each pair's later reading is one dwell later, so 3 tau is added back.
   const int64_t slope = (2 * (int64_t{r[3]} - r[4]) + (int64_t{r[1]} - r[2]) + 3 * drift / 5) * 1000 /
                         (10 * int64_t{ctx_.derived.shape_probe_mdeg});
-  const int64_t needed = ctx_.derived.slope_needed_cdb_per_deg;
-  return slope >= needed || slope <= -needed ? Shape::mispointed : Shape::on_peak;
-}
-
-VerifyMode::Shape VerifyMode::judge_inner_pair() const {
-  // Dwells 0 (centre), 1 (+d), 2 (-d), 5 (centre, one dwell later): the
-  // centres' mean time is the pair's, so the drift cancels in the drop. The
-  // main beam drops shape_drop at +-d (the band as in judge_shape); whether
-  // it is mispointed, the pair's slope tells, its later reading corrected by
-  // the drift per dwell (a third of it).
-  const int32_t* r = levels_cdbm_;
-  const int64_t expected = ctx_.derived.shape_drop_cdb;
-  const int64_t drift = int64_t{r[5]} - r[0];
-  if (drift > expected || drift < -expected) return Shape::level_moved;
-  const int64_t near_drop = (int64_t{r[0]} + r[5] - r[1] - r[2]) / 2;
-  if (near_drop < expected / 2 || near_drop > 2 * expected) return Shape::not_main_beam;
-  const int64_t slope = (int64_t{r[1]} - r[2] + drift / 3) * 1000 / (2 * int64_t{ctx_.derived.shape_probe_mdeg});
   const int64_t needed = ctx_.derived.slope_needed_cdb_per_deg;
   return slope >= needed || slope <= -needed ? Shape::mispointed : Shape::on_peak;
 }

@@ -678,33 +678,5 @@ TEST(VerifyMode, ShapeProbeStopsShortOfTakingAFadedLinkDown) {
   EXPECT_EQ(rig.ctx.sweep_direction[0], 1);  // the beam lies towards +q1: a peak sweeps that way first
 }
 
-TEST(VerifyMode, OnThePeakWithTheOuterPairTooRiskyTheInnerPairJudgesAndNothingIsSearched) {
-  // The far end turned: a sudden 24 dB loss, the mount still on its own
-  // peak, the link 6 dB above its threshold. The +-2d readings could take it
-  // down, so the probe stops at +-d; the inner pair shows the main beam's
-  // drop and no slope: on our peak, the loss beyond this mount. (The probe
-  // cut short was judged "not the main beam", and searched blind.)
-  ModeRig rig;
-  rig.config.fade_margin_cdb = 3000;
-  rig.ctx.configure(rig.config);
-  rig.fade_db = 24.0;
-  rig.idle_s(7.0);
-  rig.ctx.sudden_start = true;
-  VerifyMode verify(rig.ctx, rig.next);
-  verify.enter(VerifyFor::deep_drop);
-  const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
-  double lowest_dbm = 0.0;
-  bool moved_on = false;
-  for (int i = 0; i < 12000 && !moved_on; ++i) {
-    moved_on = rig.run_until_transition(verify, 0.01);
-    lowest_dbm = std::min(lowest_dbm, rig.rsl_dbm());
-  }
-  ASSERT_TRUE(moved_on);
-  EXPECT_GE(lowest_dbm, threshold_dbm) << "the probe took the link down";
-  EXPECT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
-  EXPECT_NE(rig.next.reasons.back().find("beyond this mount"), std::string::npos) << rig.next.reasons.back();
-  EXPECT_LT(rig.pointing_error_mdeg(), 50.0);
-}
-
 }  // namespace
 }  // namespace aa::fw

@@ -123,7 +123,6 @@ class VerifyMode final : public SupervisorMode {
   void update_slope_probe();
   void update_shape_probe();
   Shape judge_shape() const;
-  Shape judge_inner_pair() const;
   bool near_drop_rules_out_main_beam() const;
   bool outer_pair_risks_link() const;
   void move_axis(int32_t q_mdeg);  // axis_ to q, then a dwell
@@ -140,7 +139,6 @@ class VerifyMode final : public SupervisorMode {
   int32_t slope_cdb_per_deg_[2] = {0, 0};
   int32_t levels_cdbm_[6] = {};         // shape probe, in order: 0, +d, -d, +2d, -2d, 0
   bool cut_short_ = false;              // the +-d pair already ruled out the main beam
-  bool inner_only_ = false;             // the +-2d pair would risk the link: the +-d pair judges alone
   bool bounded_ = false;                // a mean of this probe read below the detector's range
   void conclude_below_range();
 };
