@@ -34,29 +34,21 @@ bool NvPosition::read_slot(std::size_t index, StoredPosition& out) {
 bool NvPosition::load(StoredPosition& out) {
   StoredPosition slot[2]{};
   const bool valid[2] = {read_slot(0, slot[0]), read_slot(1, slot[1])};
-  if (!valid[0] && !valid[1]) return false;
-  // Newer by wrap-safe sequence comparison.
-  const bool first_newer = valid[0] && (!valid[1] || static_cast<int32_t>(slot[0].seq - slot[1].seq) > 0);
-  const std::size_t newest = first_newer ? 0 : 1;
+  const uint32_t seq[2] = {slot[0].seq, slot[1].seq};
+  const int newest = slots_.pick(valid, seq);
+  if (newest < 0) return false;
   out = slot[newest];
-  last_seq_ = out.seq;
-  next_slot_ = 1 - newest;
   return true;
 }
 
 hal::Status NvPosition::save(const int32_t (&q_mdeg)[2]) {
   std::array<uint8_t, kSlotBytes> b{};
   put_u16(&b[0], kMagic);
-  put_u32(&b[2], last_seq_ + 1);
+  put_u32(&b[2], slots_.next_seq());
   put_u32(&b[6], static_cast<uint32_t>(q_mdeg[0]));
   put_u32(&b[10], static_cast<uint32_t>(q_mdeg[1]));
   put_u16(&b[14], crc16(b.data(), 14));
-  const hal::Status status = nv_.write(base_ + next_slot_ * kSlotBytes, b.data(), b.size());
-  if (status == hal::Status::ok) {
-    ++last_seq_;
-    next_slot_ = 1 - next_slot_;
-  }
-  return status;
+  return slots_.write(nv_, base_, b.data(), b.size());
 }
 
 }  // namespace aa::fw

@@ -35,19 +35,13 @@ ParamStoreState ParamStore::load(StoredParams& out) {
   const Slot state[2] = {read_slot(0, slot[0], seq[0]), read_slot(1, slot[1], seq[1])};
   const bool valid[2] = {state[0] == Slot::valid, state[1] == Slot::valid};
   out = StoredParams{};
-  if (!valid[0] && !valid[1]) {
-    last_seq_ = 0;
-    next_slot_ = 0;
+  const int newest = slots_.pick(valid, seq);
+  if (newest < 0) {
     if (state[0] == Slot::other_version || state[1] == Slot::other_version) return ParamStoreState::other_version;
     if (state[0] == Slot::blank && state[1] == Slot::blank) return ParamStoreState::blank;
     return ParamStoreState::corrupt;
   }
-  // Newer by wrap-safe sequence comparison.
-  const bool first_newer = valid[0] && (!valid[1] || static_cast<int32_t>(seq[0] - seq[1]) > 0);
-  const std::size_t newest = first_newer ? 0 : 1;
   out = slot[newest];
-  last_seq_ = seq[newest];
-  next_slot_ = 1 - newest;
   return ParamStoreState::loaded;
 }
 
@@ -56,16 +50,11 @@ hal::Status ParamStore::save(const StoredParams& params) {
   put_u16(&b[0], kMagic);
   b[2] = kVersion;
   b[3] = static_cast<uint8_t>(kParamCount);
-  put_u32(&b[4], last_seq_ + 1);
+  put_u32(&b[4], slots_.next_seq());
   put_u32(&b[8], params.set);
   for (std::size_t i = 0; i < kParamCount; ++i) put_u32(&b[12 + 4 * i], static_cast<uint32_t>(params.value[i]));
   put_u16(&b[kCrcAt], NvPosition::crc16(b.data(), kCrcAt));
-  const hal::Status status = nv_.write(base_ + next_slot_ * kSlotBytes, b.data(), b.size());
-  if (status == hal::Status::ok) {
-    ++last_seq_;
-    next_slot_ = 1 - next_slot_;
-  }
-  return status;
+  return slots_.write(nv_, base_, b.data(), b.size());
 }
 
 }  // namespace aa::fw

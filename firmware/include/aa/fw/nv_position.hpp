@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "aa/fw/nv_slot_pair.hpp"
 #include "aa/hal/nv_storage.hpp"
 
 namespace aa::fw {
@@ -37,8 +38,7 @@ class NvPosition {
 
   hal::NvStorage& nv_;
   std::size_t base_ = 0;
-  uint32_t last_seq_ = 0;
-  std::size_t next_slot_ = 0;
+  NvSlotPair slots_;
 };
 
 }  // namespace aa::fw
