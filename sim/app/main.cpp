@@ -206,10 +206,12 @@ int run(const Options& o) {
       std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(world.time_s()));
     }
     if (aa::sim::stop_signal() != 0) break;  // the tick is complete in every output
-    if (settled && i > 0 &&
-        settled->observe(truth.t_s, static_cast<aa::fw::AlignMode>(firmware->probe().align_mode),
-                         (firmware->probe().flags & aa::hal_pil::kProbeRelookPending) != 0, firmware->powered())) {
-      break;
+    if (settled && i > 0) {
+      const aa::hal_pil::Probe probe = firmware->probe();
+      if (settled->observe(truth.t_s, static_cast<aa::fw::AlignMode>(probe.align_mode),
+                           (probe.flags & aa::hal_pil::kProbeRelookPending) != 0, firmware->powered())) {
+        break;
+      }
     }
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

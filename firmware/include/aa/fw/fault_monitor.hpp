@@ -25,8 +25,9 @@
 //             with the coil: lost, welded, transfer failed).
 //   rsl_sensor the RSL monitor's status is not ok (stale, rail, read error)
 //             for rsl_invalid_ms, or new samples keep one identical code for
-//             rsl_stuck_ms (a live AGC reading always moves by a code or more)
-//             away from the ends of the ODU's range (where it clips).
+//             rsl_stuck_ms (long enough that the reading's noise would have
+//             moved it by a code; the host derives it from the step and the
+//             noise) away from the ends of the ODU's range (where it clips).
 //   overrun   overrun_ticks consecutive ticks whose measured work exceeded
 //             overrun_slot_us.
 //   brownout, watchdog: the reset cause at start-up.

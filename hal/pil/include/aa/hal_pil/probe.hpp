@@ -10,16 +10,17 @@ namespace aa::hal_pil {
 inline Probe probe_of(const fw::Firmware& firmware) {
   Probe p;
   p.align_mode = static_cast<int8_t>(firmware.alignment().mode());
-  if (firmware.alignment().status().beyond_mount) p.flags = static_cast<uint8_t>(p.flags | kProbeBeyondMount);
-  if (firmware.alignment().status().fade) p.flags = static_cast<uint8_t>(p.flags | kProbeFade);
-  if (firmware.alignment().status().relook_pending) p.flags = static_cast<uint8_t>(p.flags | kProbeRelookPending);
+  const fw::AlignmentSupervisor::Status status = firmware.alignment().status();
+  if (status.beyond_mount) p.flags = static_cast<uint8_t>(p.flags | kProbeBeyondMount);
+  if (status.fade) p.flags = static_cast<uint8_t>(p.flags | kProbeFade);
+  if (status.relook_pending) p.flags = static_cast<uint8_t>(p.flags | kProbeRelookPending);
   for (std::size_t a = 0; a < hal::kAxisCount; ++a) {
     const fw::AxisServo& servo = firmware.servo(static_cast<hal::Axis>(a));
     p.target_raw[a] = servo.target_deg().raw();
     if (servo.wants_drive()) p.flags = static_cast<uint8_t>(p.flags | (kProbeWantsDrive << a));
     if (servo.in_position()) p.flags = static_cast<uint8_t>(p.flags | (kProbeInPosition << a));
   }
-  p.alignments = firmware.alignment().status().alignments;
+  p.alignments = status.alignments;
   return p;
 }
 
