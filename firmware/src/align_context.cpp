@@ -65,11 +65,17 @@ void AlignContext::configure(const AlignConfig& c) {
 void AlignContext::tick() {
   ++ticks;
   mode_ticks = sat_inc(mode_ticks);  // saturates: after 497 days in one mode its timers stay expired
+  still_ticks = motion.moving() ? 0 : sat_inc(still_ticks);
   for (std::size_t a = 0; a < 2; ++a) angle_history_[a][history_next_] = motion.angle_mdeg(static_cast<hal::Axis>(a));
   history_next_ = (history_next_ + 1) % kHistory;
   if (rsl.valid() && rsl.filtered_cdbm() >= rsl.config().expected_rsl_cdbm - 100) near_expected_tick = ticks;
   levels.record(ticks, rsl.filtered_cdbm());
   if (rsl.latest_cdbm() >= link_up_threshold_cdbm + kLinkUpGuardCdb) link_up_tick = ticks;
+}
+
+bool AlignContext::still_levels_over(uint32_t span_ms) const {
+  const uint32_t filter_ms = rsl.config().window_samples * 1000u / std::max<uint32_t>(config.rsl_update_hz, 1);
+  return still_ticks >= ms_to_ticks(span_ms + config.rsl_lag_ms + filter_ms);
 }
 
 int32_t AlignContext::beam_level_cdbm() const {

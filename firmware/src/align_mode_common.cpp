@@ -73,7 +73,7 @@ void FaultMode::update() {
   // began, so its verdict "not here" searches again (afresh: the fault's
   // time is not the search's); so does a fall during the fault.
   ctx_.started_far_below = ctx_.started_far_below || ctx_.searching || fell_deep;
-  if (fell_deep) ctx_.sudden_start = true;
+  if (fell_deep) ctx_.sudden_start = ctx_.sudden_deep = true;
   ctx_.has_fade_level = false;
   ctx_.searching = false;
   ++ctx_.alignments;

@@ -106,6 +106,7 @@ void MonitorMode::update() {
 }
 
 bool MonitorMode::level_falling() const {
+  if (!ctx_.still_levels_over(2000)) return true;  // not known to have stopped
   return ctx_.levels.ago(2000) - ctx_.rsl.filtered_cdbm() > ctx_.level_band_cdb();
 }
 
@@ -113,6 +114,7 @@ bool MonitorMode::level_settled() const {
   // Within the band over 2 s and over 4 s: a noisy reading's band is wide
   // (3 dB at 1.5 dB rms), and a fade still falling at half of it per second
   // leaves it over the longer span.
+  if (!ctx_.still_levels_over(4000)) return false;
   const int32_t now = ctx_.rsl.filtered_cdbm();
   const int32_t band = ctx_.level_band_cdb();
   return abs32(ctx_.levels.ago(2000) - now) <= band && abs32(ctx_.levels.ago(4000) - now) <= band;
@@ -120,7 +122,9 @@ bool MonitorMode::level_settled() const {
 
 void MonitorMode::note_trigger(bool sudden, bool far_below, int32_t before_cdbm) {
   ctx_.relook_pending = false;  // a new trigger replaces a spoiled probe's
+  ctx_.fell_deep_mid_probe = false;
   ctx_.sudden_start = sudden;
+  ctx_.sudden_deep = sudden && before_cdbm - ctx_.rsl.filtered_cdbm() > ctx_.config.in_lobe_drop_cdb;  // the step's own fall
   ctx_.started_far_below = far_below;
   ctx_.trigger_level_cdbm = ctx_.rsl.filtered_cdbm();
   ctx_.has_fade_level = sudden && ctx_.fade;
@@ -230,7 +234,11 @@ bool MonitorMode::step_detected(int32_t& before_cdbm) const {
   // The fall per span_before_ms, 1 s (> 0: falling); within the noise of two
   // means (3 sigma: 0.2 dB) it counts as none, so extrapolating it adds no noise.
   const int64_t raw_trend = earlier - before;
-  const int64_t trend = raw_trend < kTrendDeadbandCdb && raw_trend > -kTrendDeadbandCdb ? 0 : raw_trend;
+  int64_t trend = raw_trend < kTrendDeadbandCdb && raw_trend > -kTrendDeadbandCdb ? 0 : raw_trend;
+  // Levels of a probe's dips lie low: an older dip reads as a rise before
+  // the step, and a step against a rise is inflated. A look-back not all of
+  // a still mount may show a fall, never a rise.
+  if (trend < 0 && !ctx_.still_levels_over(earlier_ms + half_ms)) trend = 0;
   const int64_t step = (before - after) - trend * span_step_ms / span_before_ms;
   const int64_t stayed = (after - now) - trend * span_after_ms / span_before_ms;
   // After a slip the level falls as fast as before it; rain building up falls

@@ -191,10 +191,16 @@ void PeakMode::judge_round() {
     ctx_.rejected_q_mdeg[0] = ctx_.detect_q_mdeg[0];
     ctx_.rejected_q_mdeg[1] = ctx_.detect_q_mdeg[1];
     next_.to_verify(VerifyFor::peak_end, "peak far below the reference: probing the beam's shape");
-  } else if (last_round || (!improved && !main_beam)) {
+  } else if ((last_round || (!improved && !main_beam)) && ctx_.beam_may_have_left()) {
     // Probed once already, peaked again, and still nothing: a sidelobe.
     ctx_.shape_rechecked = false;
     next_.to_acquire(ctx_.searching, "peak far below the reference: a sidelobe, searching");
+  } else if (last_round || (!improved && !main_beam)) {
+    // The same, but no drop could have taken the mount off the main lobe:
+    // it is on its peak in a fade.
+    ctx_.shape_rechecked = false;
+    conclude_on_peak(average, false, "aligned on the main beam", "on our peak, far below the reference: a fade",
+                     "on our peak after a sudden drop, far below the reference: the loss lies beyond this mount");
   } else {
     round_start_cdbm_ = average;
     axis_ = ctx_.motion.connected_axis();

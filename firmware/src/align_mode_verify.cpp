@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstddef>
 
 #include "aa/fw/align_modes.hpp"
@@ -11,8 +12,49 @@ void VerifyMode::enter(VerifyFor why) {
   second_pass_ = false;
   // Nothing of an earlier probe counts: its slopes were of another pointing.
   slope_cdb_per_deg_[0] = slope_cdb_per_deg_[1] = 0;
-  cut_short_ = false;
+  inner_only_ = false;
   bounded_ = false;
+  fell_suddenly_ = false;
+  has_last_dwell_ = false;
+}
+
+void VerifyMode::note_dwell(int32_t average_cdbm) {
+  // A slip while the mount probes: the monitor's step rules see only a still
+  // mount, so the probe itself watches. From an earlier dwell's mean to this
+  // one's, dt later, the fastest fade falls R dt and the probe's own
+  // positions (within 2d of the origin: 4 k d^2 beyond the centre's) a few
+  // shape drops; more than that, and than the main lobe's skirt
+  // (in_lobe_drop), is a slip deep enough to have lost the beam. A slip
+  // inside a dwell splits its fall over two pairs of dwells, so the earlier
+  // mean is any of them: the most of mean + R t over them is kept (cdB, t
+  // in ms since the probe began; |.| < 2^31 over 4 days of probing at 5 dB/s).
+  const int64_t t_ms = int64_t{ctx_.mode_ticks} * 1000 / ctx_.config.tick_hz;
+  const int64_t rate = ctx_.config.max_fade_rate_cdb_per_s;
+  const int64_t faded_level = int64_t{average_cdbm} + rate * t_ms / 1000;  // this mean, as of the probe's start
+  if (has_last_dwell_) {
+    const int64_t explained = 6 * int64_t{ctx_.derived.shape_drop_cdb} + ctx_.config.in_lobe_drop_cdb;
+    if (highest_faded_cdbm_ - faded_level > explained) fell_suddenly_ = true;
+  }
+  highest_faded_cdbm_ = has_last_dwell_ ? std::max(highest_faded_cdbm_, faded_level) : faded_level;
+  has_last_dwell_ = true;
+}
+
+void VerifyMode::relook_after_level_moved() {
+  // A fall past the main lobe's skirt (in_lobe_drop) mid-probe may have been
+  // a slip: slopes there tell nothing, the beam's shape does, and a clean
+  // shape probe that then finds no main beam searches (a fade keeps the
+  // beam's shape wherever the reading reads).
+  ctx_.relook_pending = true;
+  const bool fell_deep = start_level_cdbm_ - ctx_.rsl.filtered_cdbm() > ctx_.config.in_lobe_drop_cdb;
+  if (fell_deep) ctx_.fell_deep_mid_probe = true;
+  if (!fell_suddenly_) ctx_.relook_for = fell_deep ? VerifyFor::deep_drop : why_;
+  next_.to_monitor("the level moved during the probe: looking again once it settles");
+}
+
+void VerifyMode::note_slip_during_probe() {
+  ctx_.sudden_start = true;
+  ctx_.sudden_deep = true;
+  ctx_.relook_for = VerifyFor::deep_drop;
 }
 
 void VerifyMode::move_axis(int32_t q_mdeg) {
@@ -44,6 +86,7 @@ void VerifyMode::update_slope_probe() {
     case Stage::plus:
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
       bounded_ = bounded_ || dwell_.bounded();
+      note_dwell(average);
       plus_cdbm_ = average;
       move_axis(origin_mdeg_ - probe);
       stage_ = Stage::minus;
@@ -51,6 +94,7 @@ void VerifyMode::update_slope_probe() {
     case Stage::minus:
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
       bounded_ = bounded_ || dwell_.bounded();
+      note_dwell(average);
       minus_cdbm_ = average;
       move_axis(origin_mdeg_ + probe);
       stage_ = Stage::plus_again;
@@ -58,6 +102,7 @@ void VerifyMode::update_slope_probe() {
     case Stage::plus_again: {
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
       bounded_ = bounded_ || dwell_.bounded();
+      note_dwell(average);
       const std::size_t a = hal::index(axis_);
       slope_cdb_per_deg_[a] = static_cast<int32_t>((int64_t{plus_cdbm_} + average - 2 * int64_t{minus_cdbm_}) * 1000 /
                                                    (4 * int64_t{probe}));
@@ -74,10 +119,9 @@ void VerifyMode::update_slope_probe() {
       const int64_t g_other = second_pass_ ? slope_cdb_per_deg_[1 - probed] : 0;
       const auto slope = static_cast<int32_t>(isqrt(static_cast<uint64_t>(g_probed * g_probed + g_other * g_other)));
       const bool level_moved = abs32(ctx_.rsl.filtered_cdbm() - start_level_cdbm_) > 2 * ctx_.level_band_cdb();
-      if (level_moved) {  // a fall onto the floor during the probe included
-        ctx_.relook_pending = true;
-        ctx_.relook_for = why_;
-        next_.to_monitor("the level moved during the probe: looking again once it settles");
+      if (fell_suddenly_) note_slip_during_probe();
+      if (level_moved || (bounded_ && fell_suddenly_)) {  // a fall onto the floor during the probe included
+        relook_after_level_moved();
       } else if (bounded_) {
         conclude_below_range();
       } else if (slope >= ctx_.derived.slope_needed_cdb_per_deg) {
@@ -114,6 +158,7 @@ void VerifyMode::update_shape_probe() {
   if (stage_ == Stage::start) {
     axis_ = second_pass_ ? other_axis(axis_) : ctx_.motion.connected_axis();
     origin_mdeg_ = ctx_.motion.angle_mdeg(axis_);
+    if (!second_pass_) start_level_cdbm_ = ctx_.rsl.filtered_cdbm();
     dwell_.here();  // the first mean where the mount is
     stage_ = Stage::centre;
     return;
@@ -128,6 +173,7 @@ void VerifyMode::update_shape_probe() {
                                                        : 5;
     levels_cdbm_[i] = average;
     bounded_ = bounded_ || dwell_.bounded();
+    note_dwell(average);
     stage_ = kNext[i];
     if (bounded_) {  // no shape to measure with a bound: back to the centre, judged below range
       move_axis(origin_mdeg_);
@@ -135,39 +181,64 @@ void VerifyMode::update_shape_probe() {
       return;
     }
     if (i == 2 && (near_drop_rules_out_main_beam() || outer_pair_risks_link())) {
+      // Not out to 2d: the +-d pair already rules out the main beam, or the
+      // outer pair would take the link down (sparing it, then searching
+      // blind, would take it down for far longer). The centre once more
+      // gives the level's drift (a fall fast enough fakes the rough rule),
+      // and the +-d pair judges alone.
       move_axis(origin_mdeg_);
-      stage_ = Stage::judge;
-      cut_short_ = true;
+      stage_ = Stage::back;
+      inner_only_ = true;
       return;
     }
     if (i < 5) move_axis(origin_mdeg_ + kOffsets[i + 1] * probe);
     return;
   }
-  if ((cut_short_ || bounded_) && ctx_.motion.moving()) return;  // back at the centre first
-  const Shape shape = bounded_ ? Shape::below_range : cut_short_ ? Shape::not_main_beam : judge_shape();
+  if (bounded_ && ctx_.motion.moving()) return;  // back at the centre first
+  // After a peak that ended far below the reference a sidelobe is the
+  // suspicion, and a far sidelobe or a scatter ripple can pass the inner
+  // pair's test: only the outer pair tells it from the main beam.
+  const Shape shape = bounded_                                    ? Shape::below_range
+                      : inner_only_ && why_ == VerifyFor::peak_end ? Shape::not_main_beam
+                      : inner_only_                               ? judge_inner_pair()
+                                                                  : judge_shape();
   // A peak that follows (now, or after a search that sees the beam at once)
   // first sweeps this axis towards its higher side: the outer pair's, or
   // the inner one's if the probe stopped there.
-  const bool outer = !cut_short_;
+  const bool outer = !inner_only_;
   ctx_.sweep_direction[hal::index(axis_)] =
       (outer ? levels_cdbm_[3] >= levels_cdbm_[4] : levels_cdbm_[1] >= levels_cdbm_[2]) ? 1 : -1;
-  cut_short_ = false;
+  inner_only_ = false;
+  if (fell_suddenly_) note_slip_during_probe();
   switch (shape) {
     case Shape::below_range:
-      if (ctx_.sudden_start || ctx_.started_far_below || ctx_.searching) {
-        // A sudden fall to the floor: the beam left (no rain falls that fast).
+      if (ctx_.beam_may_have_left()) {
+        // A sudden deep fall to the floor: the beam left (no rain falls that fast).
         next_.to_acquire(ctx_.searching, "probe: the reading is below its range here: searching");
       } else {
         conclude_below_range();
       }
       break;
     case Shape::level_moved:
-      ctx_.relook_pending = true;
-      ctx_.relook_for = why_;
-      next_.to_monitor("the level moved during the probe: looking again once it settles");
+      relook_after_level_moved();
       break;
-    case Shape::not_main_beam:
-      if (!ctx_.sudden_start && !ctx_.started_far_below && !ctx_.searching) {
+    case Shape::not_main_beam: {
+      const bool shallow_step = ctx_.sudden_start && !ctx_.sudden_deep && !ctx_.started_far_below && !ctx_.searching;
+      if (shallow_step && why_ == VerifyFor::peak_end) {
+        // A shallow step left the mount on the main lobe, so the peak that
+        // ended here lies on its flank (noise led it astray: once more from
+        // here) or in a fade: no blind search either way.
+        if (!ctx_.shape_rechecked) {
+          ctx_.shape_rechecked = true;
+          next_.to_peak("probe: no main-beam shape after a shallow step: peaking again");
+        } else {
+          conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, "probe: no main-beam shape after a shallow step",
+                           "probe: no main-beam shape after a shallow step, peaked twice: a fade, no blind search",
+                           "probe: no main-beam shape after a shallow step, peaked twice: a fade, no blind search");
+        }
+        break;
+      }
+      if (!ctx_.sudden_start && !ctx_.started_far_below && !ctx_.searching && !ctx_.fell_deep_mid_probe) {
         // A slow drop is a fade or a drift; a drift never left the main beam
         // unnoticed (the alarm is 0.8 dB). No blind search on a slow drop:
         // a rain fade below the threshold looks flat too.
@@ -179,6 +250,7 @@ void VerifyMode::update_shape_probe() {
       next_.to_acquire(ctx_.searching, why_ == VerifyFor::peak_end ? "probe: a sidelobe, not the main beam: searching"
                                                                    : "probe: not on the main beam: searching");
       break;
+    }
     case Shape::mispointed:
       if (why_ == VerifyFor::peak_end) ctx_.shape_rechecked = true;
       next_.to_peak("probe: on the main beam, mispointed: peaking");
@@ -255,6 +327,27 @@ VerifyMode::Shape VerifyMode::judge_shape() const {
   // each pair's later reading is one dwell later, so 3 tau is added back.
   const int64_t slope = (2 * (int64_t{r[3]} - r[4]) + (int64_t{r[1]} - r[2]) + 3 * drift / 5) * 1000 /
                         (10 * int64_t{ctx_.derived.shape_probe_mdeg});
+  const int64_t needed = ctx_.derived.slope_needed_cdb_per_deg;
+  return slope >= needed || slope <= -needed ? Shape::mispointed : Shape::on_peak;
+}
+
+VerifyMode::Shape VerifyMode::judge_inner_pair() const {
+  // Dwells 0 (centre), 1 (+d), 2 (-d), then the centre again (kept as the
+  // sixth level, taken third): the centres' mean time is the pair's, so the
+  // drift cancels in the drop. The
+  // main beam drops shape_drop at +-d (the band as in judge_shape). A
+  // sidelobe or a ripple is a lobe about lambda / D between nulls, under one
+  // HPBW: near its top it drops 4 times as much at d (10 log cos^-2(pi d /
+  // w) against 12 (d / HPBW)^2), out of the band. The pair's slope tells
+  // whether the mount is mispointed, its later reading corrected by the
+  // drift per dwell (a third of it: three dwells from centre to centre).
+  const int32_t* r = levels_cdbm_;
+  const int64_t expected = ctx_.derived.shape_drop_cdb;
+  const int64_t drift = int64_t{r[5]} - r[0];
+  if (drift > expected || drift < -expected) return Shape::level_moved;
+  const int64_t near_drop = (int64_t{r[0]} + r[5] - r[1] - r[2]) / 2;
+  if (near_drop < expected / 2 || near_drop > 2 * expected) return Shape::not_main_beam;
+  const int64_t slope = (int64_t{r[1]} - r[2] + drift / 3) * 1000 / (2 * int64_t{ctx_.derived.shape_probe_mdeg});
   const int64_t needed = ctx_.derived.slope_needed_cdb_per_deg;
   return slope >= needed || slope <= -needed ? Shape::mispointed : Shape::on_peak;
 }

@@ -247,7 +247,8 @@ Draw draw_run(uint64_t base_seed, int klass, int index, const std::vector<Readin
   // Simulated time after the disturbance, at most. A peak needs about as
   // many readings at any rate (its sweeps, dwells and probes are counted in
   // readings), so a classes' window holds kPeakReadings update periods on
-  // top of its seconds: 600 s more at 1 Hz, 6 s at 100 Hz. The time goals
+  // top of its seconds: 600 s more at 1 Hz, 6 s at 100 Hz (the probes after
+  // a rain cell or a wind likewise). The time goals
   // (in-lobe median 4 s) are those of readings at 30 Hz or faster.
   const double peak_window_s = kPeakReadings / d.update_hz;
   double after_s = 60.0 + peak_window_s;
@@ -271,7 +272,7 @@ Draw draw_run(uint64_t base_seed, int klass, int index, const std::vector<Readin
     const double duration_s = 2.0 * ramp_s + uniform(rng, 10.0, 40.0);
     d.events_toml += event_toml("rain", {{"t_s", t0}, {"rate_mm_h", rate}, {"duration_s", duration_s}, {"ramp_s", ramp_s}});
     d.end_of_events_s = t0 + duration_s;
-    after_s = duration_s + 60.0;
+    after_s = duration_s + 60.0 + peak_window_s;  // a probe after the cell needs readings too
   } else if (name == "far_end") {
     const auto [az, el] = direction_split(rng, uniform(rng, 0.25, 2.0) * h.far_hpbw_deg);
     d.events_toml += event_toml("far_slip", {{"t_s", t0}, {"az_deg", az}, {"el_deg", el}});
@@ -284,7 +285,7 @@ Draw draw_run(uint64_t base_seed, int klass, int index, const std::vector<Readin
                                          {"gust_rate_per_min", uniform(rng, 1.0, 6.0)},
                                          {"gust_duration_s", uniform(rng, 2.0, 8.0)}, {"duration_s", duration_s}});
     d.end_of_events_s = t0 + duration_s;
-    after_s = duration_s + 30.0;
+    after_s = duration_s + 30.0 + peak_window_s;
   } else {  // power_loss
     slip(uniform(rng, 0.5, 2.0) * h.hpbw_deg);
     const double off_at_s = t0 + uniform(rng, 2.5, 6.0);
@@ -554,7 +555,7 @@ int run_envelope_bench(const EnvelopeBenchOptions& o) {
   std::printf("  gross coverage bound: scan = min(reading rate x HPBW / 3, slowest axis) deg/s; in budget when >= %.0f deg/s\n",
               kInBudgetScanDps);
   std::printf("windows after the disturbance: in_lobe, far_end 60 s, near, power_loss 180 s, each + %.0f update periods (a\n"
-              "  peak needs readings, not seconds); gross the search budget + 120 s; rain, wind the event + 60 / 30 s\n",
+              "  peak needs readings, not seconds); gross the search budget + 120 s; rain, wind the event + 60 / 30 s + as many update periods\n",
               kPeakReadings);
   std::printf("columns: det = disturbance to trigger, real = trigger to within 1 dB and staying, svc = det + real (s); loss =\n"
               "  our final pointing loss, far = far-end loss (dB); md = median, 95 = 95th percentile; relay/a = relay operations\n"

@@ -678,5 +678,81 @@ TEST(VerifyMode, ShapeProbeStopsShortOfTakingAFadedLinkDown) {
   EXPECT_EQ(rig.ctx.sweep_direction[0], 1);  // the beam lies towards +q1: a peak sweeps that way first
 }
 
+TEST(VerifyMode, OnThePeakWithTheOuterPairTooRiskyTheInnerPairJudgesAndNothingIsSearched) {
+  // The far end turned: a sudden 24 dB loss, the mount still on its own
+  // peak, the link 6 dB above its threshold. The +-2d readings could take it
+  // down, so the probe stops at +-d and comes back to the centre; the inner
+  // pair shows the main beam's drop and no slope: on our peak, the loss
+  // beyond this mount. (Cut short, it was judged "not the main beam" and
+  // searched blind.)
+  ModeRig rig;
+  rig.config.fade_margin_cdb = 3000;
+  rig.ctx.configure(rig.config);
+  rig.fade_db = 24.0;
+  rig.idle_s(7.0);
+  rig.ctx.sudden_start = rig.ctx.sudden_deep = true;
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
+  double lowest_dbm = 0.0;
+  bool moved_on = false;
+  for (int i = 0; i < 12000 && !moved_on; ++i) {
+    moved_on = rig.run_until_transition(verify, 0.01);
+    lowest_dbm = std::min(lowest_dbm, rig.rsl_dbm());
+  }
+  ASSERT_TRUE(moved_on);
+  EXPECT_GE(lowest_dbm, threshold_dbm) << "the probe took the link down";
+  EXPECT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
+  EXPECT_NE(rig.next.reasons.back().find("beyond this mount"), std::string::npos) << rig.next.reasons.back();
+  EXPECT_LT(rig.pointing_error_mdeg(), 50.0);
+}
+
+TEST(VerifyMode, AfterAShallowStepTheFloorIsTheWeathersButAfterADeepOneTheBeamMayHaveLeft) {
+  // The mount on its peak, the reading below its range. A sudden drop of 2 dB
+  // (a rain onset, say) left the mount on the main lobe: the floor it reads
+  // later is a fade, nothing to search. A sudden drop past the main lobe's
+  // skirt may have taken the beam away: that is searched.
+  for (const bool deep : {false, true}) {
+    ModeRig rig;
+    rig.detector_floor_dbm = -100.0;
+    rig.fade_db = 80.0;
+    rig.idle_s(7.0);
+    ASSERT_TRUE(rig.rsl.below_range());
+    rig.ctx.sudden_start = true;
+    rig.ctx.sudden_deep = deep;
+    VerifyMode verify(rig.ctx, rig.next);
+    verify.enter(VerifyFor::deep_drop);
+    ASSERT_TRUE(rig.run_until_transition(verify, 120.0));
+    EXPECT_EQ(rig.next.to.back(), deep ? "acquire" : "monitor") << rig.next.reasons.back();
+  }
+}
+
+TEST(VerifyMode, ASlipDuringASlopeProbeIsSeenByTheProbeAndItsShapeProbedOnceItSettles) {
+  // The monitor's step rules see only a still mount; a slip that comes while
+  // the mount probes falls between two dwells by more than any fade (R dt)
+  // and the main lobe's skirt. The re-look is a shape probe after a sudden
+  // deep drop, so a floor found there is searched.
+  ModeRig rig;
+  rig.idle_s(7.0);
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::slow_drop);
+  ASSERT_FALSE(rig.run_until_transition(verify, 0.6));  // the first dwell done
+  rig.peak_mdeg[0] = 12000;  // the slip: the beam is gone
+  ASSERT_TRUE(rig.run_until_transition(verify, 120.0));
+  EXPECT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
+  EXPECT_TRUE(rig.ctx.relook_pending);
+  EXPECT_EQ(rig.ctx.relook_for, VerifyFor::deep_drop);
+  EXPECT_TRUE(rig.ctx.sudden_deep);
+  MonitorMode monitor(rig.ctx, rig.next);
+  ASSERT_TRUE(monitor.configure());
+  monitor.enter();
+  ASSERT_TRUE(rig.run_until_transition(monitor, 30.0));
+  ASSERT_EQ(rig.next.to.back(), "verify(deep)") << rig.next.reasons.back();
+  VerifyMode relook(rig.ctx, rig.next);
+  relook.enter(VerifyFor::deep_drop);
+  ASSERT_TRUE(rig.run_until_transition(relook, 120.0));
+  EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
+}
+
 }  // namespace
 }  // namespace aa::fw

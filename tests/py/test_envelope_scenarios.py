@@ -85,3 +85,26 @@ def test_a_coarse_steady_reading_is_no_stuck_sensor(aa_sim, tmp_path, record_pro
     assert s["faults"] == [], why + f", faults={s['faults']}"
     assert s["outcome"] == "realigned", why
     assert s["final_loss_db"] <= 0.2, why
+
+
+def test_a_rain_onset_called_a_step_is_not_searched_when_it_reaches_the_floor(aa_sim, tmp_path, record_property):
+    # Its first 2 dB came fast enough to call a slip, the next 50 dB slowly,
+    # while the mount peaked: a shallow step leaves the mount on the main lobe,
+    # so the reading's floor is the rain's (before: a search, 51 dB off at the end).
+    s, why = run_envelope(aa_sim, tmp_path, record_property, "envelope_rain_onset_like_a_step")
+    assert not s["harmed"], why
+    assert s["searches"] == 0, why
+    assert s["final_loss_db"] < 0.2, why
+    assert s["hot_switches"] == 0, why
+
+
+def test_a_far_slip_that_leaves_the_link_at_its_threshold_is_judged_on_the_inner_pair(aa_sim, tmp_path, record_property):
+    # The outer pair would take the link down; cut short there, the probe used
+    # to say "not the main beam" and search blind (96 s of outage, 53 dB off).
+    s, why = run_envelope(aa_sim, tmp_path, record_property, "envelope_far_slip_at_threshold")
+    assert not s["harmed"], why
+    assert s["searches"] == 0, why
+    assert s["self_inflicted_outage_s"] == 0.0, why
+    assert s["final_loss_db"] <= 0.5, why
+    assert s["beyond_mount_alarm"], why
+    assert s["far_end_loss_db"] > 20.0, why  # the far end's turn is reported apart

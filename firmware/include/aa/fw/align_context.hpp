@@ -125,6 +125,11 @@ class AlignContext {
   // at least. A noisy reading's filtered level moves by more than 0.5 dB on
   // noise alone (1.5 dB over 4 readings: 0.75 dB rms, 3.2 dB band).
   int32_t level_band_cdb() const;
+  // Whether every filtered level of the last span_ms was made with the mount
+  // still: it stood still that long, plus the filtered level's lag behind
+  // the beam (the reading's lag and the filter's span). A probe's dips in a
+  // look-back window read as a trend or a settling that is not there.
+  bool still_levels_over(uint32_t span_ms) const;
 
   // Angle history, one entry per tick, for pairing lagged readings with angles.
   // Sized for the slowest reading served at 100 Hz: lag = AGC tau + half an
@@ -142,6 +147,9 @@ class AlignContext {
   uint32_t ticks = 0;              // since configure()
   uint32_t mode_ticks = 0;         // since the mode was entered (saturates)
   uint32_t near_expected_tick = 0;  // last tick with the filtered RSL within 1 dB of the reference
+  // Since the mount last moved (saturates); from the start, every level is
+  // of a still mount.
+  uint32_t still_ticks = UINT32_MAX;
 
   // The reference: the plan seeds it, a level measured on the peak replaces it.
   int32_t plan_cdbm = 0;           // the link plan's RSL, from the RSL monitor at configure()
@@ -149,6 +157,14 @@ class AlignContext {
 
   // The alignment under way: what started it.
   bool sudden_start = false;        // a sudden drop
+  // ... deeper than the main lobe's skirt (in_lobe_drop): the beam may have
+  // left. A shallower one leaves the mount on the main lobe (the first
+  // sidelobe lies 17.6 dB down even on a uniform dish), so what the level
+  // does afterwards is the weather's.
+  bool sudden_deep = false;
+  // A probe the level spoiled saw it fall past the skirt: maybe a slip, maybe
+  // a fast fade. A clean shape probe tells; a reading below range does not.
+  bool fell_deep_mid_probe = false;
   bool started_far_below = false;   // or just after a start, far below the reference
   int32_t trigger_level_cdbm = 0;   // the filtered level when it began
   // A sudden drop in a fade the supervisor had judged one (on its peak, below
@@ -163,6 +179,10 @@ class AlignContext {
   bool relook_pending = false;
   VerifyFor relook_for = VerifyFor::deep_drop;
   bool searching = false;           // an acquisition is under way (peak may hand back to it)
+  // Whether a search can find what a probe here did not: the beam may have
+  // left (a sudden deep drop, a start far below, a search under way). Else
+  // a flat or unreadable probe is a fade: no blind search.
+  bool beam_may_have_left() const { return sudden_deep || started_far_below || searching; }
 
   // What the alignments found, and what they make of a loss they cannot fix.
   bool fade = false;

@@ -123,9 +123,13 @@ class VerifyMode final : public SupervisorMode {
   void update_slope_probe();
   void update_shape_probe();
   Shape judge_shape() const;
+  Shape judge_inner_pair() const;  // dwells 0, 1, 2 and the centre again only (the outer pair skipped)
   bool near_drop_rules_out_main_beam() const;
   bool outer_pair_risks_link() const;
   void move_axis(int32_t q_mdeg);  // axis_ to q, then a dwell
+  void note_dwell(int32_t average_cdbm);  // each dwell's mean, in order
+  void relook_after_level_moved();  // the level's own change spoiled the probe: once more when it settles
+  void note_slip_during_probe();  // a fall no fade explains came mid-probe: the beam may have left
 
   VerifyFor why_ = VerifyFor::slow_drop;
   Stage stage_ = Stage::start;
@@ -133,13 +137,16 @@ class VerifyMode final : public SupervisorMode {
   bool second_pass_ = false;   // probing the second axis
   hal::Axis axis_ = hal::Axis::q1;
   int32_t origin_mdeg_ = 0;
-  int32_t start_level_cdbm_ = 0;        // filtered level when the slope probe began
+  int32_t start_level_cdbm_ = 0;        // filtered level when the probe began
   int32_t plus_cdbm_ = 0;               // slope probe: the mean at +d
   int32_t minus_cdbm_ = 0;              // and at -d
   int32_t slope_cdb_per_deg_[2] = {0, 0};
   int32_t levels_cdbm_[6] = {};         // shape probe, in order: 0, +d, -d, +2d, -2d, 0
-  bool cut_short_ = false;              // the +-d pair already ruled out the main beam
+  bool inner_only_ = false;             // the outer pair skipped: ruled out by the inner one, or a risk to the link
   bool bounded_ = false;                // a mean of this probe read below the detector's range
+  bool fell_suddenly_ = false;          // two dwells in a row fell by more than a fade and the probe explain
+  bool has_last_dwell_ = false;
+  int64_t highest_faded_cdbm_ = 0;      // the most of a dwell's mean + R t (note_dwell())
   void conclude_below_range();
 };
 
