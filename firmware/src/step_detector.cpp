@@ -30,6 +30,14 @@ int64_t exp_neg_q30(int64_t x_q30) {
   return e;
 }
 
+// trunc(p / s) < x for s > 0, without the division: for p >= 0 the
+// quotient is floor(p / s), below the integer x iff p < x s; for p < 0 it is
+// ceil(p / s), below x iff p <= (x - 1) s. |x s| < 2^63 by the caller.
+bool trunc_div_below(int64_t p, int64_t s, int64_t x) { return p >= 0 ? p < x * s : p <= (x - 1) * s; }
+
+// trunc(a / b) of int32 operands, as div_trunc() gives it (SDIV).
+int64_t div32(int32_t a, int32_t b) { return a / b; }
+
 }  // namespace
 
 StepDetector::StepDetector() = default;
@@ -149,6 +157,7 @@ void StepDetector::derive_thresholds() {
   // Long enough for the slope test to judge a step for as many blocks again.
   post_max_ = std::min(std::max(post_max_, 2 * slope_min_post_), kMaxPost);
   derived_below_ = kMaxPost + 1;
+  cached_windows_ = 0;  // judged against the former noise
 }
 
 // The rms tables for up to count more m (from kMaxPost down).
@@ -170,6 +179,7 @@ void StepDetector::derive_some(std::size_t count) {
 
 void StepDetector::restart() {
   lead_before_ = lead_trend_ = {};
+  cached_windows_ = 0;
   next_ = 0;
   count_ = 0;
   block_sum_ = 0;
@@ -238,15 +248,33 @@ bool StepDetector::is_level(const Line& w) const {
   return 3 * cxy2 * cxy2 * 16 <= kTrendSigmas * kTrendSigmas * sigma_b2_q4_ * spread12(w.n);
 }
 
+// "before" and "trend" are levels, "before" fits its line (SSR = Syy - Sy^2
+// / N - 3 cxy2^2 / spread <= kFitSigmas^2 sigma_b^2 (N - 2)), and both are
+// straight (their Legendre P2 coefficients). Each is the same for y taken
+// about any base: Syy - floor(Sy^2 / N) is the ceiling of the exact sum of
+// squared deviations, and cxy2 and the P2 coefficient do not change.
+bool StepDetector::windows_pass(const Sums& before, const Sums& trend) const {
+  if (!is_level(before) || !is_level(trend)) return false;
+  const int64_t n = before.n;
+  const int64_t cxy2 = before.cxy2();
+  const int64_t ssr = before.syy - div_trunc(int64_t{before.sy} * before.sy, n) - div_trunc(3 * cxy2 * cxy2, spread12(n));
+  if (ssr * 4 * 16 > kFitSigmasX2 * kFitSigmasX2 * sigma_b2_q4_ * (n - 2)) return false;
+  return is_straight(before, straight_tol_before_) && is_straight(trend, straight_tol_trend_);
+}
+
 // A level that stays: its least-squares fall rate, -6 cxy2 / spread, rises
 // no more than kSlopeSigmas of its rms and falls no more than kFallSigmas
 // beyond the AGC's tail after a drop r (a missed call is made a block later;
 // a fade taken for a step costs a peak).
-bool StepDetector::stays(const Line& w, int64_t r_q8, std::size_t m) const {
-  const int64_t fall_q8 = div_trunc(-6 * 256 * w.cxy2(), spread12(w.n));
+bool StepDetector::stays(Line w, int64_t r_q8, std::size_t m) const {
+  // fall_q8 = trunc(-6 x 256 cxy2 / spread), compared without the division:
+  // |cxy2| <= 2 (m^2 / 4) 10^4 = 3.2e7, the bounds below 10^7, spread(m) < 5.2e5.
+  const int64_t fall_num = -6 * 256 * w.cxy2();
+  const int64_t spread = spread12(w.n);
   const int64_t slope_sigma_q8 = slope_sigma_q8_[m];
-  return fall_q8 >= -kSlopeSigmasX2 * slope_sigma_q8 / 2 &&
-         fall_q8 <= kFallSigmasX2 * slope_sigma_q8 / 2 + (r_q8 * tail_q16_[m] >> 16);
+  const int64_t rise_limit_q8 = -kSlopeSigmasX2 * slope_sigma_q8 / 2;
+  const int64_t fall_limit_q8 = kFallSigmasX2 * slope_sigma_q8 / 2 + (r_q8 * tail_q16_[m] >> 16);
+  return !trunc_div_below(fall_num, spread, rise_limit_q8) && trunc_div_below(fall_num, spread, fall_limit_q8 + 1);
 }
 
 // Straight: |12 sum P2 y| <= kCurveSigmas 12 sigma_b sqrt(sum P2^2), with
@@ -277,11 +305,11 @@ int64_t StepDetector::straight_tol_sq(int64_t nn) const {
 // means within kSlopeSigmas of the difference's rms, sigma_b sqrt(1/k +
 // 1/(m - k)), either way, beyond the AGC's tail after a drop r:
 // r q^(g-1) (1/k) sum_i<k q^i at most.
-bool StepDetector::flat_after(const Line& after, int32_t oldest_third_sy, int64_t r_q8) const {
+bool StepDetector::flat_after(Line after, int32_t oldest_third_sy, int64_t r_q8) const {
   const auto m = static_cast<std::size_t>(after.n);
   const int64_t k = after.n / 3;
-  const int64_t rest_sy = int64_t{after.sy} - oldest_third_sy;
-  const int64_t d_q8 = div_trunc(int64_t{oldest_third_sy} * 256, k) - div_trunc(rest_sy * 256, after.n - k);
+  const int32_t rest_sy = after.sy - oldest_third_sy;  // |.| x 256 <= 80 x 10^4 x 256: int32
+  const int64_t d_q8 = div32(oldest_third_sy * 256, static_cast<int32_t>(k)) - div32(rest_sy * 256, after.n - static_cast<int32_t>(k));
   const int64_t tol_q8 = kSlopeSigmasX2 * int64_t{third_sigma_q8_[m]} / 2;
   return d_q8 >= -tol_q8 && d_q8 <= tol_q8 + (r_q8 * third_tail_q16_[m] >> 16);
 }
@@ -298,103 +326,138 @@ void StepDetector::evaluate() {
   base_ = blocks_ago(0);
   const int64_t n = static_cast<int64_t>(n_pre);
   const int64_t g = static_cast<int64_t>(gap);
-  const int64_t spread_b = spread12(n);
   // The fastest fade's fall per block, R / f_b, Q8 cdB: over the whole span
   // (2N + g + m blocks) a fade falls no more than that many times it.
   const int64_t fade_step_q8 = 2 * half_fade_q8_;
   const int64_t d_min_q8 = int64_t{config_.min_drop_cdb} * 256;
+  const int32_t d_min32_q8 = config_.min_drop_cdb * 256;  // <= 2.6e6
+  constexpr auto kDetectSigmas32 = static_cast<int32_t>(kDetectSigmas);
   int64_t best_r_q8 = 0, best_sigma_q8 = 1;
   std::size_t best_m = 0;
+  int32_t best_total = 0;
   const std::size_t last_m = std::min(post_max_, count - 2 * n_pre - gap);
   // The windows of the first split; each further split moves them one block
   // older ("after" and its oldest third grow): their lines (sum y, sum t y)
   // at every split, the full sums of "before" and "trend" only for a split
-  // that gets to need them (few do), brought there then.
-  std::size_t lo_b = count - kMinPost - gap - n_pre;  // the oldest block of "before"
-  const int16_t* const h = &history_[oldest_];       // block j, cdBm: h[j] (y = h[j] - base_)
+  // whose windows were not judged at an earlier evaluation, brought there then.
+  const int16_t* const h = &history_[oldest_];  // block j, cdBm: h[j] (y = h[j] - base_)
   const int32_t base = base_;
-  Line after = sums(count - kMinPost, kMinPost);
+  const Line first_after = sums(count - kMinPost, kMinPost);
   int32_t oldest_third_sy = h[count - kMinPost] - base;  // kMinPost / 3 = 1 block
   int32_t gap_sy = sums(count - kMinPost - gap, gap).sy;
   Sums full_before = lead_before_.relative_to(base);
   Sums full_trend = lead_trend_.relative_to(base);
-  Line before = full_before, trend = full_trend;
-  std::size_t full_lo_b = lo_b;  // where full_before and full_trend are
+  std::size_t full_lo_b = count - kMinPost - gap - n_pre;  // where full_before and full_trend are
+  // The first split's windows are new: judge them once, for the splits of
+  // the evaluations to come.
+  for (std::size_t w = window_pass_bits_.size(); w-- > 1;) {
+    window_pass_bits_[w] = window_pass_bits_[w] << 1 | window_pass_bits_[w - 1] >> 31;
+  }
+  window_pass_bits_[0] = window_pass_bits_[0] << 1 | (windows_pass(full_before, full_trend) ? 1u : 0u);
+  cached_windows_ = std::min(cached_windows_ + 1, kWindowBits);
+  // The lines (sum y, sum t y) of "after", "before" and "trend", as plain
+  // integers so that they stay in registers.
+  int32_t after_sy = first_after.sy, after_sty = first_after.sty;
+  int32_t before_sy = full_before.sy, before_sty = full_before.sty;
+  int32_t trend_sy = full_trend.sy, trend_sty = full_trend.sty;
+  int32_t newest_sy = 0, newest_sty = 0;  // the newest slope_min_post_ blocks: "after" at that split
   const auto n_before = static_cast<int32_t>(n_pre);
-  Line newest;  // the newest slope_min_post_ blocks: "after" at that split
+  const auto n_trend = static_cast<int32_t>(2 * n_pre);
+  const auto g32 = static_cast<int32_t>(gap);
+  const int64_t spread_trend = spread12(2 * n);
+  const int16_t* oldest_after = h + count - kMinPost;
   for (std::size_t m = kMinPost; m <= last_m; ++m) {
     if (m > kMinPost) {
       // The block that joins "after" and its oldest third; "before" and
-      // "trend" lose the same newest block.
-      const std::size_t lo_a = count - m;
-      const int32_t joins = h[lo_a] - base;
-      after.sty += after.sy;
-      after.sy += joins;
-      ++after.n;
+      // "trend" lose their newest block, which joins the gap.
+      --oldest_after;
+      const int32_t joins = *oldest_after - base;
+      after_sty += after_sy;
+      after_sy += joins;
       oldest_third_sy += joins;
-      if (m % 3 != 0) oldest_third_sy -= h[lo_a + m / 3] - base;  // the third did not grow: its newest leaves
-      gap_sy += h[lo_a - gap] - h[lo_a];  // 0 without a gap
-      const int32_t leaves = h[lo_b + n_pre - 1] - base;
-      before.slide_older(h[lo_b - 1] - base, leaves);
-      trend.slide_older(h[lo_b - n_pre - 1] - base, leaves);
-      --lo_b;
+      if (m % 3 != 0) oldest_third_sy -= oldest_after[m / 3] - base;  // the third did not grow: its newest leaves
+      const int16_t* const newest_before = oldest_after - gap;
+      gap_sy += *newest_before - *oldest_after;  // 0 without a gap
+      const int32_t leaves = *newest_before - base;
+      // Line::slide_older() of each, by the block before it.
+      before_sy -= leaves;
+      before_sty += before_sy - (n_before - 1) * leaves;
+      before_sy += newest_before[-n_before] - base;
+      trend_sy -= leaves;
+      trend_sty += trend_sy - (n_trend - 1) * leaves;
+      trend_sy += newest_before[-n_trend] - base;
     }
-    if (m == slope_min_post_) newest = after;
+    if (m == slope_min_post_) {
+      newest_sy = after_sy;
+      newest_sty = after_sty;
+    }
     // The drop test first, bounded without a division (most splits fail
     // it): r_q8 = trunc(A / N) - trunc(B / m) < A / N - B / m + 2 (A, B the
     // sums of "before" and "after", x 256), so where 256 (A m - B N) + 2 N m
     // <= need N m, r_q8 is short of need too; for integers that is
     // A m - B N <= floor((need - 2) N m / 256).
     const auto m32 = static_cast<int32_t>(m);
-    if (before.sy * m32 - after.sy * n_before <= drop_bound_[m]) continue;  // |.| <= 1.6e8
-    if (!is_level(before) || !is_level(trend)) continue;
-    const int64_t mm = static_cast<int64_t>(m);
-    const int64_t sigma_q8 = sigma_r_q8_[m];
-    const int64_t after_q8 = div_trunc(int64_t{after.sy} * 256, mm);  // mean(after), Q8 cdB
-    const int64_t before_q8 = div_trunc(int64_t{before.sy} * 256, n);
-    const int64_t r_q8 = before_q8 - after_q8;
-    // Below the trend's line at the centre of "after": its level plus s h,
-    // s h = 3 cxy2 (2N + m + 2g) / spread(2N).
-    const int64_t r_trend_q8 = div_trunc(int64_t{trend.sy} * 256, trend.n) +
-                               div_trunc(3 * trend.cxy2() * (int64_t{trend.n} + mm + 2 * g) * 256, spread12(int64_t{trend.n})) - after_q8;
-    if (r_q8 < kDetectSigmas * sigma_q8 || r_q8 < d_min_q8 || r_trend_q8 < d_min_q8) {
+    if (before_sy * m32 - after_sy * n_before <= drop_bound_[m]) continue;  // |.| <= 1.6e8
+    const Line before{n_before, before_sy, before_sty};
+    const Line trend{n_trend, trend_sy, trend_sty};
+    // Its windows judged at an earlier evaluation (all must pass, so the
+    // order of the tests only sets the cost).
+    const std::size_t age = m - kMinPost;
+    const bool judged = age < cached_windows_;
+    if (judged) {
+      if ((window_pass_bits_[age / 32] >> (age % 32) & 1u) == 0) continue;
+    } else if (!is_level(before) || !is_level(trend)) {
       continue;
     }
-    // The tests that need no more than the lines first (all must pass, so
-    // the order only sets the cost: after a deep drop most splits get here).
+    const int64_t mm = static_cast<int64_t>(m);
+    // Means and drops, Q8 cdB: |sum y| x 256 <= 2N x 10^4 x 256 < 2^31, and
+    // r, 5 sigma_r (<= 1.6e7) and D_min below 2^31 too: int32.
+    const int32_t sigma32_q8 = sigma_r_q8_[m];
+    const int32_t after32_q8 = after_sy * 256 / m32;
+    const int32_t before32_q8 = before_sy * 256 / n_before;
+    const int32_t r32_q8 = before32_q8 - after32_q8;
+    if (r32_q8 < kDetectSigmas32 * sigma32_q8 || r32_q8 < d_min32_q8) continue;
+    const int64_t sigma_q8 = sigma32_q8, after_q8 = after32_q8, before_q8 = before32_q8, r_q8 = r32_q8;
     // The fall lies in the gap: mean(before) - mean(gap) >= r f_gap - kGapSigmas sigma_gap.
     if (gap > 0) {
-      const int64_t gap_fall_q8 = before_q8 - div_trunc(int64_t{gap_sy} * 256, g);
+      const int64_t gap_fall_q8 = before_q8 - div32(gap_sy * 256, g32);
       if (gap_fall_q8 < (r_q8 * gap_share_q16_ >> 16) - kGapSigmas * sigma_gap_q8_) continue;
+    }
+    // Below the trend's line at the centre of "after": its level plus s h,
+    // s h = 3 cxy2 (2N + m + 2g) / spread(2N), short of D_min:
+    // level + trunc(s h) - mean(after) < D_min (|.| < 2^23, x spread < 2^47).
+    const int64_t trend_q8 = div32(trend_sy * 256, n_trend);
+    if (trunc_div_below(3 * trend.cxy2() * (int64_t{n_trend} + mm + 2 * g) * 256, spread_trend, d_min_q8 - trend_q8 + after_q8)) {
+      continue;
     }
     // Within what a fade can do, "after" stays, all of it and its newest
     // part; its oldest third is not above the rest (the fall inside "after").
+    const Line after{m32, after_sy, after_sty};
     if (r_q8 <= fade_step_q8 * (2 * n + g + mm) &&
-        (m < slope_min_post_ || !stays(after, r_q8, m) || !stays(newest, r_q8, slope_min_post_) ||
+        (m < slope_min_post_ || !stays(after, r_q8, m) ||
+         !stays(Line{static_cast<int32_t>(slope_min_post_), newest_sy, newest_sty}, r_q8, slope_min_post_) ||
          !flat_after(after, oldest_third_sy, r_q8))) {
       continue;
     }
-    for (; full_lo_b > lo_b; --full_lo_b) {
-      slide_older(full_before, full_lo_b);
-      slide_older(full_trend, full_lo_b - n_pre);
+    if (!judged) {
+      for (const std::size_t lo_b = count - m - gap - n_pre; full_lo_b > lo_b; --full_lo_b) {
+        slide_older(full_before, full_lo_b);
+        slide_older(full_trend, full_lo_b - n_pre);
+      }
+      if (!windows_pass(full_before, full_trend)) continue;
     }
-    // "before" fits its line: SSR = Syy - Sy^2 / N - 3 cxy2^2 / spread <= kFitSigmas^2 sigma_b^2 (N - 2).
-    const int64_t before_cxy2 = before.cxy2();
-    const int64_t ssr = full_before.syy - div_trunc(int64_t{before.sy} * before.sy, n) - div_trunc(3 * before_cxy2 * before_cxy2, spread_b);
-    if (ssr * 4 * 16 > kFitSigmasX2 * kFitSigmasX2 * sigma_b2_q4_ * (n - 2)) continue;
-    // "before" and "trend" are straight: their Legendre P2 coefficients.
-    if (!is_straight(full_before, straight_tol_before_) || !is_straight(full_trend, straight_tol_trend_)) continue;
     // The largest r / sigma_r of the splits that pass.
     if (r_q8 * best_sigma_q8 > best_r_q8 * sigma_q8) {
       best_r_q8 = r_q8;
       best_sigma_q8 = sigma_q8;
       best_m = m;
+      best_total = before_sy + gap_sy + after_sy;  // sum y from the oldest block of "before" on
     }
   }
   if (best_m == 0) return;
   verdict_.step = true;
   verdict_.drop_cdb = static_cast<int32_t>(std::min<int64_t>(best_r_q8 / 256, 100000));
-  const std::size_t fall = change_point(count - best_m - gap - n_pre, count - best_m);
+  const std::size_t fall = change_point(count - best_m - gap - n_pre, count - best_m, best_total);
   verdict_.ago_ms = static_cast<uint32_t>((count - fall) * block_ * 1000 / config_.update_hz);
 }
 
@@ -403,17 +466,19 @@ void StepDetector::evaluate() {
 // least-squares estimate; the split only bounds it, and a split that holds
 // the fall inside "after" passes too); the split's own block if none is
 // above 0.
-std::size_t StepDetector::change_point(std::size_t lo, std::size_t split) const {
+std::size_t StepDetector::change_point(std::size_t lo, std::size_t split, int32_t total) const {
+  // span x C_p, stepped by span y_(p-1) - total: span = N + g + m <= 200
+  // blocks of |y| <= 10^4, so |total| <= 2e6 and |span x C_p| <= 2 x 200 x
+  // 2e6 = 8e8: int32.
   const std::size_t count = count_;
-  const int64_t span = static_cast<int64_t>(count - lo);
-  int64_t total = 0;
-  for (std::size_t j = lo; j < count; ++j) total += y(j);
+  const int16_t* const h = &history_[oldest_];
+  const int32_t base = base_;
+  const auto span = static_cast<int32_t>(count - lo);
   std::size_t fall = split;
-  int64_t peak = 0;
-  int64_t below = 0;  // sum y over [lo, p)
+  int32_t peak = 0;
+  int32_t c = 0;
   for (std::size_t p = lo + 1; p < count; ++p) {
-    below += y(p - 1);
-    const int64_t c = below * span - static_cast<int64_t>(p - lo) * total;  // span x C_p
+    c += (h[p - 1] - base) * span - total;
     if (c > peak) {
       peak = c;
       fall = p;

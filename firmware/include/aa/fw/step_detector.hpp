@@ -218,14 +218,17 @@ class StepDetector {
   Sums sums(std::size_t lo, std::size_t n) const;  // taken afresh
   void slide_older(Sums& w, std::size_t lo) const;  // [lo, lo + n) to [lo - 1, lo - 1 + n)
   bool is_level(const Line& w) const;
+  // The tests of a split on "before" and "trend" alone (level, fit, straight).
+  bool windows_pass(const Sums& before, const Sums& trend) const;
   bool is_straight(const Sums& w, int64_t tol_sq) const;
   int64_t straight_tol_sq(int64_t n) const;
-  bool stays(const Line& w, int64_t r_q8, std::size_t m) const;
-  bool flat_after(const Line& after, int32_t oldest_third_sy, int64_t r_q8) const;  // the oldest m / 3 blocks: their sum y
+  // Lines by value: evaluate() keeps its windows' sums in registers.
+  bool stays(Line w, int64_t r_q8, std::size_t m) const;
+  bool flat_after(Line after, int32_t oldest_third_sy, int64_t r_q8) const;  // the oldest m / 3 blocks: their sum y
   void push(int32_t block_cdbm);
   void lead(Sums& w, std::size_t len);
   void evaluate();
-  std::size_t change_point(std::size_t lo, std::size_t split) const;
+  std::size_t change_point(std::size_t lo, std::size_t split, int32_t total) const;  // total: sum y over [lo, count_)
   void derive_thresholds();
   void derive_some(std::size_t count);
   int64_t block_variance_q16() const { return sigma_b2_q4_ * 4096; }  // <= 1e8 x 16 x 4096 = 6.6e12
@@ -265,6 +268,17 @@ class StepDetector {
   // written twice (slots i and i + kCapacity), so that any kCapacity
   // consecutive blocks lie in order without a wrap.
   std::array<int16_t, 2 * kCapacity> history_{};
+  // windows_pass() of the first split's windows at each of the latest
+  // cached_windows_ evaluations, bit k of the evaluation k before the last
+  // (a shift register). The split m of an evaluation has the windows the first
+  // split had m - kMinPost evaluations before, and the tests give the same
+  // answer there: they are exact integer functions of the windows'
+  // deviations (their slope, residual and curvature), which the newest
+  // block, the base of y, does not change. So each window is judged once,
+  // not at every split.
+  static constexpr std::size_t kWindowBits = 96;  // > kMaxPost - kMinPost
+  std::array<uint32_t, kWindowBits / 32> window_pass_bits_{};
+  std::size_t cached_windows_ = 0;  // 0 after a restart() or a new noise
   // The first split's (m = kMinPost) "before" and "trend" over h, kept up with
   // each block (O(1)) instead of taken afresh at each evaluate() (O(3N)).
   Sums lead_before_{}, lead_trend_{};
