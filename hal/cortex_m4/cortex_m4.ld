@@ -20,11 +20,12 @@ MEMORY
 }
 
 /* Reserved for the main stack at the top of RAM (exceptions use it too).
- * 4 KiB: the painted high-water mark is 2 788 B in fw-selftest.elf (init,
- * 1000 ticks, a go_to and a stop; tools/build-cortex-m4.sh prints it), which
- * leaves 1.3 KiB (32 %) for what the self-test does not reach (an exception
- * frame, a deeper command path); the PIL runs report theirs too. */
-__stack_size = DEFINED(__stack_size) ? __stack_size : 4K;
+ * 3.5 KiB: the painted high-water mark is 2 788 B in fw-selftest.elf (init,
+ * 1000 ticks, a go_to and a stop; tools/build-cortex-m4.sh prints it) and
+ * 2 088-2 504 B in the PIL runs, so 3 584 B keeps 796 B (28.5 % over the
+ * deepest mark, at least 25 % by issue 13's rule) for what neither reaches
+ * (an exception frame, a deeper command path). */
+__stack_size = DEFINED(__stack_size) ? __stack_size : 3584;
 
 SECTIONS
 {
