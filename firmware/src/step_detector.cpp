@@ -305,13 +305,12 @@ int64_t StepDetector::straight_tol_sq(int64_t nn) const {
 // means within kSlopeSigmas of the difference's rms, sigma_b sqrt(1/k +
 // 1/(m - k)), either way, beyond the AGC's tail after a drop r:
 // r q^(g-1) (1/k) sum_i<k q^i at most.
-bool StepDetector::flat_after(Line after, int32_t oldest_third_sy, int64_t r_q8) const {
-  const auto m = static_cast<std::size_t>(after.n);
-  const int64_t k = after.n / 3;
-  const int32_t rest_sy = after.sy - oldest_third_sy;  // |.| x 256 <= 80 x 10^4 x 256: int32
-  const int64_t d_q8 = div32(oldest_third_sy * 256, static_cast<int32_t>(k)) - div32(rest_sy * 256, after.n - static_cast<int32_t>(k));
-  const int64_t tol_q8 = kSlopeSigmasX2 * int64_t{third_sigma_q8_[m]} / 2;
-  return d_q8 >= -tol_q8 && d_q8 <= tol_q8 + (r_q8 * third_tail_q16_[m] >> 16);
+bool StepDetector::flat_after(int32_t m, int32_t after_sy, int32_t oldest_third_sy, int64_t r_q8) const {
+  const int32_t k = m / 3;
+  const int32_t rest_sy = after_sy - oldest_third_sy;  // |.| x 256 <= 80 x 10^4 x 256: int32
+  const int64_t d_q8 = div32(oldest_third_sy * 256, k) - div32(rest_sy * 256, m - k);
+  const int64_t tol_q8 = kSlopeSigmasX2 * int64_t{third_sigma_q8_[static_cast<std::size_t>(m)]} / 2;
+  return d_q8 >= -tol_q8 && d_q8 <= tol_q8 + (r_q8 * third_tail_q16_[static_cast<std::size_t>(m)] >> 16);
 }
 
 void StepDetector::evaluate() {
@@ -337,14 +336,16 @@ void StepDetector::evaluate() {
   int32_t best_total = 0;
   const std::size_t last_m = std::min(post_max_, count - 2 * n_pre - gap);
   // The windows of the first split; each further split moves them one block
-  // older ("after" and its oldest third grow): their lines (sum y, sum t y)
-  // at every split, the full sums of "before" and "trend" only for a split
-  // whose windows were not judged at an earlier evaluation, brought there then.
+  // older ("after" grows). At every split the loop slides only what the drop
+  // and gap tests need (sum h of "after", "before" and the gap); the rest is
+  // brought to a split when it gets that far (few do after the gap test):
+  // "trend"'s line, "after"'s sum t h and oldest third, and the full sums of
+  // "before" and "trend" for a split whose windows were not judged at an
+  // earlier evaluation. The cost per split is a few loads, adds, multiplies
+  // and SDIVs (QEMU: 78 splits after a 50 dB slip at 100 Hz, 11 900
+  // instructions, 40 500 before).
   const int16_t* const h = &history_[oldest_];  // block j, cdBm: h[j] (y = h[j] - base_)
   const int32_t base = base_;
-  const Line first_after = sums(count - kMinPost, kMinPost);
-  int32_t oldest_third_sy = h[count - kMinPost] - base;  // kMinPost / 3 = 1 block
-  int32_t gap_sy = sums(count - kMinPost - gap, gap).sy;
   Sums full_before = lead_before_.relative_to(base);
   Sums full_trend = lead_trend_.relative_to(base);
   std::size_t full_lo_b = count - kMinPost - gap - n_pre;  // where full_before and full_trend are
@@ -355,41 +356,53 @@ void StepDetector::evaluate() {
   }
   window_pass_bits_[0] = window_pass_bits_[0] << 1 | (windows_pass(full_before, full_trend) ? 1u : 0u);
   cached_windows_ = std::min(cached_windows_ + 1, kWindowBits);
-  // The lines (sum y, sum t y) of "after", "before" and "trend", as plain
-  // integers so that they stay in registers.
-  int32_t after_sy = first_after.sy, after_sty = first_after.sty;
-  int32_t before_sy = full_before.sy, before_sty = full_before.sty;
-  int32_t trend_sy = full_trend.sy, trend_sty = full_trend.sty;
-  int32_t newest_sy = 0, newest_sty = 0;  // the newest slope_min_post_ blocks: "after" at that split
+  // The windows' sums over h itself (cdBm), not y, as plain integers, so
+  // that the loop keeps them in registers and subtracts no base: sum h, and
+  // sum t h where a slope needs it (within N + g + m <= 200 blocks of |h| <=
+  // 11000: |sum h| <= 2.2e6, |sum t h| <= 2.2e8, int32). The drop test's
+  // A m - B N is the same over h as over y, and cxy2 too; the means take y.
+  const int16_t* oldest_after = h + count - kMinPost;
+  int32_t after_sy = 0, after_sty = 0;
+  for (int32_t t = 0; t < static_cast<int32_t>(kMinPost); ++t) {
+    after_sy += oldest_after[t];
+    after_sty += t * oldest_after[t];
+  }
+  // "after"'s sum t h and its oldest third, at split shape_m: brought up to
+  // a split only when its shape is judged (few get there), so that the loop
+  // over every split slides as little as it can.
+  std::size_t shape_m = kMinPost;
+  int32_t shape_sy = after_sy;
+  int32_t oldest_third_sy = *oldest_after;  // kMinPost / 3 = 1 block
+  std::size_t third_len = kMinPost / 3, third_phase = kMinPost % 3;
+  int32_t gap_sy = 0;
+  for (std::size_t k = 1; k <= gap; ++k) gap_sy += oldest_after[-static_cast<std::ptrdiff_t>(k)];
+  int32_t before_sy = lead_before_.sy;
+  int32_t trend_sy = lead_trend_.sy, trend_sty = lead_trend_.sty;
+  std::size_t trend_m = kMinPost;  // the split whose "trend" they are
+  // The newest slope_min_post_ blocks: "after" at that split.
+  const std::size_t slope_min_post = slope_min_post_;
+  const int16_t* const newest = h + count - std::min(slope_min_post, count);
+  int32_t newest_sy = 0, newest_sty = 0;
+  for (int32_t t = 0; newest + t < h + count; ++t) {
+    newest_sy += newest[t];
+    newest_sty += t * newest[t];
+  }
+  const std::size_t judged_below = cached_windows_;
   const auto n_before = static_cast<int32_t>(n_pre);
   const auto n_trend = static_cast<int32_t>(2 * n_pre);
   const auto g32 = static_cast<int32_t>(gap);
   const int64_t spread_trend = spread12(2 * n);
-  const int16_t* oldest_after = h + count - kMinPost;
   for (std::size_t m = kMinPost; m <= last_m; ++m) {
     if (m > kMinPost) {
-      // The block that joins "after" and its oldest third; "before" and
-      // "trend" lose their newest block, which joins the gap.
+      // The block that joins "after"; "before" loses its newest block to
+      // the gap and gains the one before it.
       --oldest_after;
-      const int32_t joins = *oldest_after - base;
-      after_sty += after_sy;
+      const int32_t joins = *oldest_after;
       after_sy += joins;
-      oldest_third_sy += joins;
-      if (m % 3 != 0) oldest_third_sy -= oldest_after[m / 3] - base;  // the third did not grow: its newest leaves
       const int16_t* const newest_before = oldest_after - gap;
-      gap_sy += *newest_before - *oldest_after;  // 0 without a gap
-      const int32_t leaves = *newest_before - base;
-      // Line::slide_older() of each, by the block before it.
-      before_sy -= leaves;
-      before_sty += before_sy - (n_before - 1) * leaves;
-      before_sy += newest_before[-n_before] - base;
-      trend_sy -= leaves;
-      trend_sty += trend_sy - (n_trend - 1) * leaves;
-      trend_sy += newest_before[-n_trend] - base;
-    }
-    if (m == slope_min_post_) {
-      newest_sy = after_sy;
-      newest_sty = after_sty;
+      const int32_t leaves = *newest_before;
+      gap_sy += leaves - joins;  // 0 without a gap
+      before_sy += newest_before[-n_before] - leaves;
     }
     // The drop test first, bounded without a division (most splits fail
     // it): r_q8 = trunc(A / N) - trunc(B / m) < A / N - B / m + 2 (A, B the
@@ -397,47 +410,65 @@ void StepDetector::evaluate() {
     // <= need N m, r_q8 is short of need too; for integers that is
     // A m - B N <= floor((need - 2) N m / 256).
     const auto m32 = static_cast<int32_t>(m);
-    if (before_sy * m32 - after_sy * n_before <= drop_bound_[m]) continue;  // |.| <= 1.6e8
-    const Line before{n_before, before_sy, before_sty};
-    const Line trend{n_trend, trend_sy, trend_sty};
-    // Its windows judged at an earlier evaluation (all must pass, so the
-    // order of the tests only sets the cost).
+    if (before_sy * m32 - after_sy * n_before <= drop_bound_[m]) continue;  // |.| <= 1.8e8
+    // Its windows, judged at an earlier evaluation; the others are judged
+    // last (all tests must pass, so their order only sets the cost).
     const std::size_t age = m - kMinPost;
-    const bool judged = age < cached_windows_;
-    if (judged) {
-      if ((window_pass_bits_[age / 32] >> (age % 32) & 1u) == 0) continue;
-    } else if (!is_level(before) || !is_level(trend)) {
-      continue;
-    }
-    const int64_t mm = static_cast<int64_t>(m);
-    // Means and drops, Q8 cdB: |sum y| x 256 <= 2N x 10^4 x 256 < 2^31, and
-    // r, 5 sigma_r (<= 1.6e7) and D_min below 2^31 too: int32.
+    const bool judged = age < judged_below;
+    if (judged && (window_pass_bits_[age / 32] >> (age % 32) & 1u) == 0) continue;
+    // Sums of y, means and drops, Q8 cdB: |sum y| x 256 <= 2N x 10^4 x 256
+    // < 2^31, and r, 5 sigma_r (<= 1.6e7) and D_min below 2^31 too: int32.
+    const int32_t after_y = after_sy - m32 * base;
+    const int32_t before_y = before_sy - n_before * base;
     const int32_t sigma32_q8 = sigma_r_q8_[m];
-    const int32_t after32_q8 = after_sy * 256 / m32;
-    const int32_t before32_q8 = before_sy * 256 / n_before;
+    const int32_t after32_q8 = after_y * 256 / m32;
+    const int32_t before32_q8 = before_y * 256 / n_before;
     const int32_t r32_q8 = before32_q8 - after32_q8;
     if (r32_q8 < kDetectSigmas32 * sigma32_q8 || r32_q8 < d_min32_q8) continue;
     const int64_t sigma_q8 = sigma32_q8, after_q8 = after32_q8, before_q8 = before32_q8, r_q8 = r32_q8;
     // The fall lies in the gap: mean(before) - mean(gap) >= r f_gap - kGapSigmas sigma_gap.
+    const int32_t gap_y = gap_sy - g32 * base;
     if (gap > 0) {
-      const int64_t gap_fall_q8 = before_q8 - div32(gap_sy * 256, g32);
+      const int64_t gap_fall_q8 = before_q8 - div32(gap_y * 256, g32);
       if (gap_fall_q8 < (r_q8 * gap_share_q16_ >> 16) - kGapSigmas * sigma_gap_q8_) continue;
     }
     // Below the trend's line at the centre of "after": its level plus s h,
     // s h = 3 cxy2 (2N + m + 2g) / spread(2N), short of D_min:
     // level + trunc(s h) - mean(after) < D_min (|.| < 2^23, x spread < 2^47).
-    const int64_t trend_q8 = div32(trend_sy * 256, n_trend);
-    if (trunc_div_below(3 * trend.cxy2() * (int64_t{n_trend} + mm + 2 * g) * 256, spread_trend, d_min_q8 - trend_q8 + after_q8)) {
+    const int64_t mm = static_cast<int64_t>(m);
+    // "trend" brought to this split (few need it: here, not every split).
+    for (; trend_m < m; ++trend_m) {
+      const int32_t leaves = h[count - trend_m - 1 - gap];  // its newest block, Line::slide_older()
+      trend_sy -= leaves;
+      trend_sty += trend_sy - (n_trend - 1) * leaves;
+      trend_sy += h[count - trend_m - 1 - gap - 2 * n_pre];
+    }
+    const int64_t trend_q8 = div32((trend_sy - n_trend * base) * 256, n_trend);
+    const int64_t trend_cxy2 = Line{n_trend, trend_sy, trend_sty}.cxy2();
+    if (trunc_div_below(3 * trend_cxy2 * (int64_t{n_trend} + mm + 2 * g) * 256, spread_trend, d_min_q8 - trend_q8 + after_q8)) {
       continue;
     }
     // Within what a fade can do, "after" stays, all of it and its newest
     // part; its oldest third is not above the rest (the fall inside "after").
-    const Line after{m32, after_sy, after_sty};
-    if (r_q8 <= fade_step_q8 * (2 * n + g + mm) &&
-        (m < slope_min_post_ || !stays(after, r_q8, m) ||
-         !stays(Line{static_cast<int32_t>(slope_min_post_), newest_sy, newest_sty}, r_q8, slope_min_post_) ||
-         !flat_after(after, oldest_third_sy, r_q8))) {
-      continue;
+    if (r_q8 <= fade_step_q8 * (2 * n + g + mm)) {
+      if (m < slope_min_post) continue;
+      for (; shape_m < m; ++shape_m) {
+        const int32_t joins = h[count - shape_m - 1];  // the block that joins "after" at split shape_m + 1
+        after_sty += shape_sy;
+        shape_sy += joins;
+        oldest_third_sy += joins;
+        third_phase = third_phase == 2 ? 0 : third_phase + 1;  // (shape_m + 1) % 3
+        if (third_phase == 0) {
+          ++third_len;  // (shape_m + 1) / 3
+        } else {
+          oldest_third_sy -= h[count - shape_m - 1 + third_len];  // the third did not grow: its newest leaves
+        }
+      }
+      if (!stays(Line{m32, after_sy, after_sty}, r_q8, m) ||
+          !stays(Line{static_cast<int32_t>(slope_min_post), newest_sy, newest_sty}, r_q8, slope_min_post) ||
+          !flat_after(m32, after_y, oldest_third_sy - m32 / 3 * base, r_q8)) {
+        continue;
+      }
     }
     if (!judged) {
       for (const std::size_t lo_b = count - m - gap - n_pre; full_lo_b > lo_b; --full_lo_b) {
@@ -451,7 +482,7 @@ void StepDetector::evaluate() {
       best_r_q8 = r_q8;
       best_sigma_q8 = sigma_q8;
       best_m = m;
-      best_total = before_sy + gap_sy + after_sy;  // sum y from the oldest block of "before" on
+      best_total = before_y + gap_y + after_y;  // sum y from the oldest block of "before" on
     }
   }
   if (best_m == 0) return;
@@ -467,18 +498,18 @@ void StepDetector::evaluate() {
 // the fall inside "after" passes too); the split's own block if none is
 // above 0.
 std::size_t StepDetector::change_point(std::size_t lo, std::size_t split, int32_t total) const {
-  // span x C_p, stepped by span y_(p-1) - total: span = N + g + m <= 200
-  // blocks of |y| <= 10^4, so |total| <= 2e6 and |span x C_p| <= 2 x 200 x
-  // 2e6 = 8e8: int32.
-  const std::size_t count = count_;
+  // span x C_p, stepped by span y_(p-1) - total = span h_(p-1) - (total +
+  // span base): span = N + g + m <= 200 blocks of |y| <= 10^4, so |total| <=
+  // 2e6 and |span x C_p| <= 2 x 200 x 2e6 = 8e8; span |h| <= 2.2e6: int32.
   const int16_t* const h = &history_[oldest_];
-  const int32_t base = base_;
+  const std::size_t count = count_;
   const auto span = static_cast<int32_t>(count - lo);
+  const int32_t step = total + span * base_;
   std::size_t fall = split;
   int32_t peak = 0;
   int32_t c = 0;
   for (std::size_t p = lo + 1; p < count; ++p) {
-    c += (h[p - 1] - base) * span - total;
+    c += h[p - 1] * span - step;
     if (c > peak) {
       peak = c;
       fall = p;

@@ -82,7 +82,9 @@
 // tables stored in int32 (an rms <= sqrt(1.5 x 6.6e12) = 3.2e6 even at the
 // largest noise, tails <= 2^16). Block sums of up to 10 readings in int32.
 // Divisions go through div_trunc(): the same quotients, in 32 bits where the
-// operands fit.
+// operands fit. evaluate()'s loop keeps sum h (cdBm) and sum t h of its
+// windows in int32 (<= 200 blocks of |h| <= 11000: |sum h| <= 2.2e6, |sum t
+// h| <= 2.2e8) and takes y = h - base only where a test needs a mean.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -222,9 +224,11 @@ class StepDetector {
   bool windows_pass(const Sums& before, const Sums& trend) const;
   bool is_straight(const Sums& w, int64_t tol_sq) const;
   int64_t straight_tol_sq(int64_t n) const;
-  // Lines by value: evaluate() keeps its windows' sums in registers.
+  // Lines by value: evaluate() keeps its windows' sums in registers. stays()
+  // needs only cxy2, the same whatever the base of y.
   bool stays(Line w, int64_t r_q8, std::size_t m) const;
-  bool flat_after(Line after, int32_t oldest_third_sy, int64_t r_q8) const;  // the oldest m / 3 blocks: their sum y
+  // "after" of m blocks, its sum y and that of its oldest m / 3 blocks.
+  bool flat_after(int32_t m, int32_t after_sy, int32_t oldest_third_sy, int64_t r_q8) const;
   void push(int32_t block_cdbm);
   void lead(Sums& w, std::size_t len);
   void evaluate();
