@@ -30,6 +30,14 @@ int64_t exp_neg_q30(int64_t x_q30) {
   return e;
 }
 
+// trunc(p / s) < x for s > 0, without the division: for p >= 0 the
+// quotient is floor(p / s), below the integer x iff p < x s; for p < 0 it is
+// ceil(p / s), below x iff p <= (x - 1) s. |x s| < 2^63 by the caller.
+bool trunc_div_below(int64_t p, int64_t s, int64_t x) { return p >= 0 ? p < x * s : p <= (x - 1) * s; }
+
+// trunc(a / b) of int32 operands, as div_trunc() gives it (SDIV).
+int64_t div32(int32_t a, int32_t b) { return a / b; }
+
 }  // namespace
 
 StepDetector::StepDetector() = default;
@@ -149,6 +157,7 @@ void StepDetector::derive_thresholds() {
   // Long enough for the slope test to judge a step for as many blocks again.
   post_max_ = std::min(std::max(post_max_, 2 * slope_min_post_), kMaxPost);
   derived_below_ = kMaxPost + 1;
+  cached_windows_ = 0;  // judged against the former noise
 }
 
 // The rms tables for up to count more m (from kMaxPost down).
@@ -170,6 +179,7 @@ void StepDetector::derive_some(std::size_t count) {
 
 void StepDetector::restart() {
   lead_before_ = lead_trend_ = {};
+  cached_windows_ = 0;
   next_ = 0;
   count_ = 0;
   block_sum_ = 0;
@@ -238,15 +248,33 @@ bool StepDetector::is_level(const Line& w) const {
   return 3 * cxy2 * cxy2 * 16 <= kTrendSigmas * kTrendSigmas * sigma_b2_q4_ * spread12(w.n);
 }
 
+// "before" and "trend" are levels, "before" fits its line (SSR = Syy - Sy^2
+// / N - 3 cxy2^2 / spread <= kFitSigmas^2 sigma_b^2 (N - 2)), and both are
+// straight (their Legendre P2 coefficients). Each is the same for y taken
+// about any base: Syy - floor(Sy^2 / N) is the ceiling of the exact sum of
+// squared deviations, and cxy2 and the P2 coefficient do not change.
+bool StepDetector::windows_pass(const Sums& before, const Sums& trend) const {
+  if (!is_level(before) || !is_level(trend)) return false;
+  const int64_t n = before.n;
+  const int64_t cxy2 = before.cxy2();
+  const int64_t ssr = before.syy - div_trunc(int64_t{before.sy} * before.sy, n) - div_trunc(3 * cxy2 * cxy2, spread12(n));
+  if (ssr * 4 * 16 > kFitSigmasX2 * kFitSigmasX2 * sigma_b2_q4_ * (n - 2)) return false;
+  return is_straight(before, straight_tol_before_) && is_straight(trend, straight_tol_trend_);
+}
+
 // A level that stays: its least-squares fall rate, -6 cxy2 / spread, rises
 // no more than kSlopeSigmas of its rms and falls no more than kFallSigmas
 // beyond the AGC's tail after a drop r (a missed call is made a block later;
 // a fade taken for a step costs a peak).
-bool StepDetector::stays(const Line& w, int64_t r_q8, std::size_t m) const {
-  const int64_t fall_q8 = div_trunc(-6 * 256 * w.cxy2(), spread12(w.n));
+bool StepDetector::stays(Line w, int64_t r_q8, std::size_t m) const {
+  // fall_q8 = trunc(-6 x 256 cxy2 / spread), compared without the division:
+  // |cxy2| <= 2 (m^2 / 4) 10^4 = 3.2e7, the bounds below 10^7, spread(m) < 5.2e5.
+  const int64_t fall_num = -6 * 256 * w.cxy2();
+  const int64_t spread = spread12(w.n);
   const int64_t slope_sigma_q8 = slope_sigma_q8_[m];
-  return fall_q8 >= -kSlopeSigmasX2 * slope_sigma_q8 / 2 &&
-         fall_q8 <= kFallSigmasX2 * slope_sigma_q8 / 2 + (r_q8 * tail_q16_[m] >> 16);
+  const int64_t rise_limit_q8 = -kSlopeSigmasX2 * slope_sigma_q8 / 2;
+  const int64_t fall_limit_q8 = kFallSigmasX2 * slope_sigma_q8 / 2 + (r_q8 * tail_q16_[m] >> 16);
+  return !trunc_div_below(fall_num, spread, rise_limit_q8) && trunc_div_below(fall_num, spread, fall_limit_q8 + 1);
 }
 
 // Straight: |12 sum P2 y| <= kCurveSigmas 12 sigma_b sqrt(sum P2^2), with
@@ -277,13 +305,12 @@ int64_t StepDetector::straight_tol_sq(int64_t nn) const {
 // means within kSlopeSigmas of the difference's rms, sigma_b sqrt(1/k +
 // 1/(m - k)), either way, beyond the AGC's tail after a drop r:
 // r q^(g-1) (1/k) sum_i<k q^i at most.
-bool StepDetector::flat_after(const Line& after, int32_t oldest_third_sy, int64_t r_q8) const {
-  const auto m = static_cast<std::size_t>(after.n);
-  const int64_t k = after.n / 3;
-  const int64_t rest_sy = int64_t{after.sy} - oldest_third_sy;
-  const int64_t d_q8 = div_trunc(int64_t{oldest_third_sy} * 256, k) - div_trunc(rest_sy * 256, after.n - k);
-  const int64_t tol_q8 = kSlopeSigmasX2 * int64_t{third_sigma_q8_[m]} / 2;
-  return d_q8 >= -tol_q8 && d_q8 <= tol_q8 + (r_q8 * third_tail_q16_[m] >> 16);
+bool StepDetector::flat_after(int32_t m, int32_t after_sy, int32_t oldest_third_sy, int64_t r_q8) const {
+  const int32_t k = m / 3;
+  const int32_t rest_sy = after_sy - oldest_third_sy;  // |.| x 256 <= 80 x 10^4 x 256: int32
+  const int64_t d_q8 = div32(oldest_third_sy * 256, k) - div32(rest_sy * 256, m - k);
+  const int64_t tol_q8 = kSlopeSigmasX2 * int64_t{third_sigma_q8_[static_cast<std::size_t>(m)]} / 2;
+  return d_q8 >= -tol_q8 && d_q8 <= tol_q8 + (r_q8 * third_tail_q16_[static_cast<std::size_t>(m)] >> 16);
 }
 
 void StepDetector::evaluate() {
@@ -298,103 +325,170 @@ void StepDetector::evaluate() {
   base_ = blocks_ago(0);
   const int64_t n = static_cast<int64_t>(n_pre);
   const int64_t g = static_cast<int64_t>(gap);
-  const int64_t spread_b = spread12(n);
   // The fastest fade's fall per block, R / f_b, Q8 cdB: over the whole span
   // (2N + g + m blocks) a fade falls no more than that many times it.
   const int64_t fade_step_q8 = 2 * half_fade_q8_;
   const int64_t d_min_q8 = int64_t{config_.min_drop_cdb} * 256;
+  const int32_t d_min32_q8 = config_.min_drop_cdb * 256;  // <= 2.6e6
+  constexpr auto kDetectSigmas32 = static_cast<int32_t>(kDetectSigmas);
   int64_t best_r_q8 = 0, best_sigma_q8 = 1;
   std::size_t best_m = 0;
+  int32_t best_total = 0;
   const std::size_t last_m = std::min(post_max_, count - 2 * n_pre - gap);
   // The windows of the first split; each further split moves them one block
-  // older ("after" and its oldest third grow): their lines (sum y, sum t y)
-  // at every split, the full sums of "before" and "trend" only for a split
-  // that gets to need them (few do), brought there then.
-  std::size_t lo_b = count - kMinPost - gap - n_pre;  // the oldest block of "before"
-  const int16_t* const h = &history_[oldest_];       // block j, cdBm: h[j] (y = h[j] - base_)
+  // older ("after" grows). At every split the loop slides only what the drop
+  // and gap tests need (sum h of "after", "before" and the gap); the rest is
+  // brought to a split when it gets that far (few do after the gap test):
+  // "trend"'s line, "after"'s sum t h and oldest third, and the full sums of
+  // "before" and "trend" for a split whose windows were not judged at an
+  // earlier evaluation. The cost per split is a few loads, adds, multiplies
+  // and SDIVs (QEMU: 78 splits after a 50 dB slip at 100 Hz, 11 900
+  // instructions, 40 500 before).
+  const int16_t* const h = &history_[oldest_];  // block j, cdBm: h[j] (y = h[j] - base_)
   const int32_t base = base_;
-  Line after = sums(count - kMinPost, kMinPost);
-  int32_t oldest_third_sy = h[count - kMinPost] - base;  // kMinPost / 3 = 1 block
-  int32_t gap_sy = sums(count - kMinPost - gap, gap).sy;
   Sums full_before = lead_before_.relative_to(base);
   Sums full_trend = lead_trend_.relative_to(base);
-  Line before = full_before, trend = full_trend;
-  std::size_t full_lo_b = lo_b;  // where full_before and full_trend are
+  std::size_t full_lo_b = count - kMinPost - gap - n_pre;  // where full_before and full_trend are
+  // The first split's windows are new: judge them once, for the splits of
+  // the evaluations to come.
+  for (std::size_t w = window_pass_bits_.size(); w-- > 1;) {
+    window_pass_bits_[w] = window_pass_bits_[w] << 1 | window_pass_bits_[w - 1] >> 31;
+  }
+  window_pass_bits_[0] = window_pass_bits_[0] << 1 | (windows_pass(full_before, full_trend) ? 1u : 0u);
+  cached_windows_ = std::min(cached_windows_ + 1, kWindowBits);
+  // The windows' sums over h itself (cdBm), not y, as plain integers, so
+  // that the loop keeps them in registers and subtracts no base: sum h, and
+  // sum t h where a slope needs it (within N + g + m <= 200 blocks of |h| <=
+  // 11000: |sum h| <= 2.2e6, |sum t h| <= 2.2e8, int32). The drop test's
+  // A m - B N is the same over h as over y, and cxy2 too; the means take y.
+  const int16_t* oldest_after = h + count - kMinPost;
+  int32_t after_sy = 0, after_sty = 0;
+  for (int32_t t = 0; t < static_cast<int32_t>(kMinPost); ++t) {
+    after_sy += oldest_after[t];
+    after_sty += t * oldest_after[t];
+  }
+  // "after"'s sum t h and its oldest third, at split shape_m: brought up to
+  // a split only when its shape is judged (few get there), so that the loop
+  // over every split slides as little as it can.
+  std::size_t shape_m = kMinPost;
+  int32_t shape_sy = after_sy;
+  int32_t oldest_third_sy = *oldest_after;  // kMinPost / 3 = 1 block
+  std::size_t third_len = kMinPost / 3, third_phase = kMinPost % 3;
+  int32_t gap_sy = 0;
+  for (std::size_t k = 1; k <= gap; ++k) gap_sy += oldest_after[-static_cast<std::ptrdiff_t>(k)];
+  int32_t before_sy = lead_before_.sy;
+  int32_t trend_sy = lead_trend_.sy, trend_sty = lead_trend_.sty;
+  std::size_t trend_m = kMinPost;  // the split whose "trend" they are
+  // The newest slope_min_post_ blocks: "after" at that split.
+  const std::size_t slope_min_post = slope_min_post_;
+  const int16_t* const newest = h + count - std::min(slope_min_post, count);
+  int32_t newest_sy = 0, newest_sty = 0;
+  for (int32_t t = 0; newest + t < h + count; ++t) {
+    newest_sy += newest[t];
+    newest_sty += t * newest[t];
+  }
+  const std::size_t judged_below = cached_windows_;
   const auto n_before = static_cast<int32_t>(n_pre);
-  Line newest;  // the newest slope_min_post_ blocks: "after" at that split
+  const auto n_trend = static_cast<int32_t>(2 * n_pre);
+  const auto g32 = static_cast<int32_t>(gap);
+  const int64_t spread_trend = spread12(2 * n);
   for (std::size_t m = kMinPost; m <= last_m; ++m) {
     if (m > kMinPost) {
-      // The block that joins "after" and its oldest third; "before" and
-      // "trend" lose the same newest block.
-      const std::size_t lo_a = count - m;
-      const int32_t joins = h[lo_a] - base;
-      after.sty += after.sy;
-      after.sy += joins;
-      ++after.n;
-      oldest_third_sy += joins;
-      if (m % 3 != 0) oldest_third_sy -= h[lo_a + m / 3] - base;  // the third did not grow: its newest leaves
-      gap_sy += h[lo_a - gap] - h[lo_a];  // 0 without a gap
-      const int32_t leaves = h[lo_b + n_pre - 1] - base;
-      before.slide_older(h[lo_b - 1] - base, leaves);
-      trend.slide_older(h[lo_b - n_pre - 1] - base, leaves);
-      --lo_b;
+      // The block that joins "after"; "before" loses its newest block to
+      // the gap and gains the one before it.
+      --oldest_after;
+      const int32_t joins = *oldest_after;
+      after_sy += joins;
+      const int16_t* const newest_before = oldest_after - gap;
+      const int32_t leaves = *newest_before;
+      gap_sy += leaves - joins;  // 0 without a gap
+      before_sy += newest_before[-n_before] - leaves;
     }
-    if (m == slope_min_post_) newest = after;
     // The drop test first, bounded without a division (most splits fail
     // it): r_q8 = trunc(A / N) - trunc(B / m) < A / N - B / m + 2 (A, B the
     // sums of "before" and "after", x 256), so where 256 (A m - B N) + 2 N m
     // <= need N m, r_q8 is short of need too; for integers that is
     // A m - B N <= floor((need - 2) N m / 256).
     const auto m32 = static_cast<int32_t>(m);
-    if (before.sy * m32 - after.sy * n_before <= drop_bound_[m]) continue;  // |.| <= 1.6e8
-    if (!is_level(before) || !is_level(trend)) continue;
-    const int64_t mm = static_cast<int64_t>(m);
-    const int64_t sigma_q8 = sigma_r_q8_[m];
-    const int64_t after_q8 = div_trunc(int64_t{after.sy} * 256, mm);  // mean(after), Q8 cdB
-    const int64_t before_q8 = div_trunc(int64_t{before.sy} * 256, n);
-    const int64_t r_q8 = before_q8 - after_q8;
-    // Below the trend's line at the centre of "after": its level plus s h,
-    // s h = 3 cxy2 (2N + m + 2g) / spread(2N).
-    const int64_t r_trend_q8 = div_trunc(int64_t{trend.sy} * 256, trend.n) +
-                               div_trunc(3 * trend.cxy2() * (int64_t{trend.n} + mm + 2 * g) * 256, spread12(int64_t{trend.n})) - after_q8;
-    if (r_q8 < kDetectSigmas * sigma_q8 || r_q8 < d_min_q8 || r_trend_q8 < d_min_q8) {
-      continue;
-    }
-    // The tests that need no more than the lines first (all must pass, so
-    // the order only sets the cost: after a deep drop most splits get here).
+    if (before_sy * m32 - after_sy * n_before <= drop_bound_[m]) continue;  // |.| <= 1.8e8
+    // Its windows, judged at an earlier evaluation; the others are judged
+    // last (all tests must pass, so their order only sets the cost).
+    const std::size_t age = m - kMinPost;
+    const bool judged = age < judged_below;
+    if (judged && (window_pass_bits_[age / 32] >> (age % 32) & 1u) == 0) continue;
+    // Sums of y, means and drops, Q8 cdB: |sum y| x 256 <= 2N x 10^4 x 256
+    // < 2^31, and r, 5 sigma_r (<= 1.6e7) and D_min below 2^31 too: int32.
+    const int32_t after_y = after_sy - m32 * base;
+    const int32_t before_y = before_sy - n_before * base;
+    const int32_t sigma32_q8 = sigma_r_q8_[m];
+    const int32_t after32_q8 = after_y * 256 / m32;
+    const int32_t before32_q8 = before_y * 256 / n_before;
+    const int32_t r32_q8 = before32_q8 - after32_q8;
+    if (r32_q8 < kDetectSigmas32 * sigma32_q8 || r32_q8 < d_min32_q8) continue;
+    const int64_t sigma_q8 = sigma32_q8, after_q8 = after32_q8, before_q8 = before32_q8, r_q8 = r32_q8;
     // The fall lies in the gap: mean(before) - mean(gap) >= r f_gap - kGapSigmas sigma_gap.
+    const int32_t gap_y = gap_sy - g32 * base;
     if (gap > 0) {
-      const int64_t gap_fall_q8 = before_q8 - div_trunc(int64_t{gap_sy} * 256, g);
+      const int64_t gap_fall_q8 = before_q8 - div32(gap_y * 256, g32);
       if (gap_fall_q8 < (r_q8 * gap_share_q16_ >> 16) - kGapSigmas * sigma_gap_q8_) continue;
+    }
+    // Below the trend's line at the centre of "after": its level plus s h,
+    // s h = 3 cxy2 (2N + m + 2g) / spread(2N), short of D_min:
+    // level + trunc(s h) - mean(after) < D_min (|.| < 2^23, x spread < 2^47).
+    const int64_t mm = static_cast<int64_t>(m);
+    // "trend" brought to this split (few need it: here, not every split).
+    for (; trend_m < m; ++trend_m) {
+      const int32_t leaves = h[count - trend_m - 1 - gap];  // its newest block, Line::slide_older()
+      trend_sy -= leaves;
+      trend_sty += trend_sy - (n_trend - 1) * leaves;
+      trend_sy += h[count - trend_m - 1 - gap - 2 * n_pre];
+    }
+    const int64_t trend_q8 = div32((trend_sy - n_trend * base) * 256, n_trend);
+    const int64_t trend_cxy2 = Line{n_trend, trend_sy, trend_sty}.cxy2();
+    if (trunc_div_below(3 * trend_cxy2 * (int64_t{n_trend} + mm + 2 * g) * 256, spread_trend, d_min_q8 - trend_q8 + after_q8)) {
+      continue;
     }
     // Within what a fade can do, "after" stays, all of it and its newest
     // part; its oldest third is not above the rest (the fall inside "after").
-    if (r_q8 <= fade_step_q8 * (2 * n + g + mm) &&
-        (m < slope_min_post_ || !stays(after, r_q8, m) || !stays(newest, r_q8, slope_min_post_) ||
-         !flat_after(after, oldest_third_sy, r_q8))) {
-      continue;
+    if (r_q8 <= fade_step_q8 * (2 * n + g + mm)) {
+      if (m < slope_min_post) continue;
+      for (; shape_m < m; ++shape_m) {
+        const int32_t joins = h[count - shape_m - 1];  // the block that joins "after" at split shape_m + 1
+        after_sty += shape_sy;
+        shape_sy += joins;
+        oldest_third_sy += joins;
+        third_phase = third_phase == 2 ? 0 : third_phase + 1;  // (shape_m + 1) % 3
+        if (third_phase == 0) {
+          ++third_len;  // (shape_m + 1) / 3
+        } else {
+          oldest_third_sy -= h[count - shape_m - 1 + third_len];  // the third did not grow: its newest leaves
+        }
+      }
+      if (!stays(Line{m32, after_sy, after_sty}, r_q8, m) ||
+          !stays(Line{static_cast<int32_t>(slope_min_post), newest_sy, newest_sty}, r_q8, slope_min_post) ||
+          !flat_after(m32, after_y, oldest_third_sy - m32 / 3 * base, r_q8)) {
+        continue;
+      }
     }
-    for (; full_lo_b > lo_b; --full_lo_b) {
-      slide_older(full_before, full_lo_b);
-      slide_older(full_trend, full_lo_b - n_pre);
+    if (!judged) {
+      for (const std::size_t lo_b = count - m - gap - n_pre; full_lo_b > lo_b; --full_lo_b) {
+        slide_older(full_before, full_lo_b);
+        slide_older(full_trend, full_lo_b - n_pre);
+      }
+      if (!windows_pass(full_before, full_trend)) continue;
     }
-    // "before" fits its line: SSR = Syy - Sy^2 / N - 3 cxy2^2 / spread <= kFitSigmas^2 sigma_b^2 (N - 2).
-    const int64_t before_cxy2 = before.cxy2();
-    const int64_t ssr = full_before.syy - div_trunc(int64_t{before.sy} * before.sy, n) - div_trunc(3 * before_cxy2 * before_cxy2, spread_b);
-    if (ssr * 4 * 16 > kFitSigmasX2 * kFitSigmasX2 * sigma_b2_q4_ * (n - 2)) continue;
-    // "before" and "trend" are straight: their Legendre P2 coefficients.
-    if (!is_straight(full_before, straight_tol_before_) || !is_straight(full_trend, straight_tol_trend_)) continue;
     // The largest r / sigma_r of the splits that pass.
     if (r_q8 * best_sigma_q8 > best_r_q8 * sigma_q8) {
       best_r_q8 = r_q8;
       best_sigma_q8 = sigma_q8;
       best_m = m;
+      best_total = before_y + gap_y + after_y;  // sum y from the oldest block of "before" on
     }
   }
   if (best_m == 0) return;
   verdict_.step = true;
   verdict_.drop_cdb = static_cast<int32_t>(std::min<int64_t>(best_r_q8 / 256, 100000));
-  const std::size_t fall = change_point(count - best_m - gap - n_pre, count - best_m);
+  const std::size_t fall = change_point(count - best_m - gap - n_pre, count - best_m, best_total);
   verdict_.ago_ms = static_cast<uint32_t>((count - fall) * block_ * 1000 / config_.update_hz);
 }
 
@@ -403,17 +497,19 @@ void StepDetector::evaluate() {
 // least-squares estimate; the split only bounds it, and a split that holds
 // the fall inside "after" passes too); the split's own block if none is
 // above 0.
-std::size_t StepDetector::change_point(std::size_t lo, std::size_t split) const {
+std::size_t StepDetector::change_point(std::size_t lo, std::size_t split, int32_t total) const {
+  // span x C_p, stepped by span y_(p-1) - total = span h_(p-1) - (total +
+  // span base): span = N + g + m <= 200 blocks of |y| <= 10^4, so |total| <=
+  // 2e6 and |span x C_p| <= 2 x 200 x 2e6 = 8e8; span |h| <= 2.2e6: int32.
+  const int16_t* const h = &history_[oldest_];
   const std::size_t count = count_;
-  const int64_t span = static_cast<int64_t>(count - lo);
-  int64_t total = 0;
-  for (std::size_t j = lo; j < count; ++j) total += y(j);
+  const auto span = static_cast<int32_t>(count - lo);
+  const int32_t step = total + span * base_;
   std::size_t fall = split;
-  int64_t peak = 0;
-  int64_t below = 0;  // sum y over [lo, p)
+  int32_t peak = 0;
+  int32_t c = 0;
   for (std::size_t p = lo + 1; p < count; ++p) {
-    below += y(p - 1);
-    const int64_t c = below * span - static_cast<int64_t>(p - lo) * total;  // span x C_p
+    c += h[p - 1] * span - step;
     if (c > peak) {
       peak = c;
       fall = p;
