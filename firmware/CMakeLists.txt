@@ -8,6 +8,7 @@ add_library(aa_firmware STATIC
   src/align_mode_monitor.cpp
   src/align_mode_peak.cpp
   src/align_mode_verify.cpp
+  src/align_profile.cpp
   src/align_sweep.cpp
   src/alignment.cpp
   src/axis_servo.cpp

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,17 @@ namespace {
 constexpr double kHpbwDeg = 1.888;
 constexpr double kExpectedDbm = -33.5;
 constexpr double kFloorDbm = -75.0;  // off the main beam: sidelobes and scatter, flat to the probes
+
+// A dish's level off its beam as the search sees it: rings of sidelobes
+// (spaced 0.8 HPBW, nulls between them) under an envelope falling 50 dB a
+// decade, on a flat background.
+double ring_pattern_dbm(double off_axis_deg) {
+  const double r = std::max(off_axis_deg / kHpbwDeg, 1e-3);
+  if (r < 1.0) return kExpectedDbm - 12.0 * r * r;
+  const double ring = std::pow(std::cos(std::numbers::pi * (r - 1.0) / 0.8), 2.0);
+  const double lobe_dbm = kExpectedDbm - 14.0 - 50.0 * std::log10(r) + 10.0 * std::log10(std::max(ring, 1e-6));
+  return std::max(lobe_dbm, kFloorDbm);
+}
 
 // The transitions a mode asked for, as "to(detail): reason".
 class RecordingSwitch final : public ModeSwitch {
@@ -57,7 +69,8 @@ class ModeRig {
     const double d1 = (motion.q[0] - peak_mdeg[0]) / 1000.0;
     const double d2 = (motion.q[1] - peak_mdeg[1]) / 1000.0;
     const double floor_dbm = kFloorDbm + floor_tilt_db_per_deg * motion.q[0] / 1000.0;
-    const double level_dbm = std::max(kExpectedDbm - 12.0 * (d1 * d1 + d2 * d2) / (kHpbwDeg * kHpbwDeg), floor_dbm) - fade_db;
+    const double beam_dbm = rings ? ring_pattern_dbm(std::hypot(d1, d2)) : kExpectedDbm - 12.0 * (d1 * d1 + d2 * d2) / (kHpbwDeg * kHpbwDeg);
+    const double level_dbm = std::max(beam_dbm, floor_dbm) - fade_db;
     return std::max(level_dbm, detector_floor_dbm);
   }
 
@@ -106,6 +119,7 @@ class ModeRig {
   double peak_mdeg[2] = {0.0, 0.0};
   double fade_db = 0.0;
   double floor_tilt_db_per_deg = 0.0;  // a far sidelobe's slope across the floor
+  bool rings = false;                  // the beam has sidelobes (ring_pattern_dbm), not only a main lobe
   double detector_floor_dbm = -200.0;  // the ODU reads no lower (-100 dBm: RslMonitor's floor_cdbm)
   uint32_t seq = 0;
 };
@@ -170,6 +184,38 @@ TEST(Sweep, RateGivesEnoughReadingsOverTheSpan) {
 }
 
 // ---- Dwell ------------------------------------------------------------------
+
+// ---- LineProfile ----------------------------------------------------------
+
+TEST(LineProfile, TheChordsMiddleIsTheClosestApproachWhateverTheRings) {
+  // A row 2.5 deg from the beam, whose closest approach lies at x = 7.3 deg:
+  // the rings make the level rise and fall across it, the chord's middle
+  // is still where the row passes nearest.
+  LineProfile p;
+  p.begin(-32000, 32000);
+  for (int32_t x = -32000; x <= 32000; x += 100) p.add(x, static_cast<int32_t>(std::lround(100 * ring_pattern_dbm(std::hypot((x - 7300) / 1000.0, 2.5)))));
+  const LineProfile::Chord c = p.chord(static_cast<int32_t>((kFloorDbm + 3.0) * 100), 2 * 1888);
+  ASSERT_TRUE(c.seen);
+  EXPECT_TRUE(c.closed_low && c.closed_high);
+  EXPECT_NEAR(c.mid_mdeg(), 7300, 500);  // a bin (0.5 deg)
+  EXPECT_GT(c.high_mdeg - c.low_mdeg, 6000);  // the sidelobes, not just the main lobe's width
+  EXPECT_EQ(p.lowest_cdbm(0), static_cast<int32_t>(kFloorDbm * 100));
+}
+
+TEST(LineProfile, AnEdgeIsFoundOnlyOnceTheReadingsReachTheGapBeyondIt) {
+  LineProfile p;
+  p.begin(0, 12800);  // 100 mdeg bins
+  for (int32_t x = 6000; x <= 9000; x += 50) p.add(x, x <= 7000 ? -5000 : -8000);
+  LineProfile::Chord c = p.chord(-6000, 1500);
+  ASSERT_TRUE(c.seen);
+  EXPECT_EQ(c.low_mdeg, 6000);
+  EXPECT_EQ(c.high_mdeg, 7100);
+  EXPECT_FALSE(c.closed_low);  // nothing read below 6 deg yet
+  EXPECT_TRUE(c.closed_high);  // read on to 9 deg, 1.9 deg past it
+  c = p.chord(-6000, 2500);
+  EXPECT_FALSE(c.closed_high);  // a dip narrower than the gap may be a null between rings
+  EXPECT_FALSE(p.chord(-4000, 1500).seen);
+}
 
 TEST(Dwell, WaitsForTheMoveThenTheSettleThenAverages) {
   ModeRig rig;
@@ -253,7 +299,7 @@ TEST(FaultMode, ALevelThatFellDeepDuringTheFaultIsProbedAndSearchedOnceItClears)
 
 TEST(AcquireMode, NothingFoundAboveTheFloorParksWhereTheSearchBegan) {
   ModeRig rig;
-  rig.config.search_near_mdeg = rig.config.search_radius_mdeg = 3000;  // the beam lies beyond reach
+  rig.config.search_radius_mdeg = 3000;  // the beam lies beyond reach
   rig.ctx.configure(rig.config);
   rig.peak_mdeg[0] = 20000;
   rig.floor_tilt_db_per_deg = 0.5;  // the floor's best lies 1.5 dB up, at the area's edge: no beam
@@ -420,6 +466,55 @@ TEST(AcquireMode, FindsABeamSeveralBeamwidthsAwayAndHandsItToPeak) {
   EXPECT_EQ(rig.next.reasons.back(), std::string("main beam found: peaking"));
   EXPECT_GE(rig.rsl_dbm(), kExpectedDbm - rig.config.detect_margin_cdb / 100.0);
   EXPECT_GT(acquire.search_legs(), 0u);
+}
+
+TEST(AcquireMode, FindsAGrossSlipsBeamByItsSidelobesInAFewLines) {
+  // 18 deg off: the rows are spaced by the sidelobes' reach (8.6 deg here),
+  // a row that crosses them gives the beam's azimuth, a climb its elevation.
+  // Rows half a beamwidth apart took 30 legs and more to get there.
+  ModeRig rig;
+  rig.rings = true;
+  rig.peak_mdeg[0] = -14000;
+  rig.peak_mdeg[1] = 11000;
+  rig.idle_s(7.0);
+  AcquireMode acquire(rig.ctx, rig.next);
+  acquire.enter(false);
+  uint32_t axis_changes = 0;
+  hal::Axis connected = rig.motion.connected;
+  const std::size_t before = rig.next.to.size();
+  for (int i = 0; i < 900 * 100 && rig.next.to.size() == before; ++i) {
+    rig.tick(acquire);
+    if (rig.motion.connected != connected) ++axis_changes;
+    connected = rig.motion.connected;
+  }
+  ASSERT_GT(rig.next.to.size(), before);
+  EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
+  EXPECT_LT(rig.pointing_error_mdeg(), kHpbwDeg * 1000);
+  EXPECT_GT(acquire.row_spacing_mdeg(), 4 * 1888);  // the sidelobes' reach, not half a beamwidth
+  EXPECT_LE(acquire.search_legs(), 10u);
+  EXPECT_LE(axis_changes, 6u);  // relay operations: a row change, and a climb
+}
+
+TEST(AcquireMode, TheRowThroughTheStartTakesTheChordOfTheRingItIsOn) {
+  // A near slip (3 deg, on a sidelobe): the first row's chord is that ring's
+  // and its climb finds the beam, without sweeping the sidelobes' whole reach.
+  ModeRig rig;
+  rig.rings = true;
+  rig.peak_mdeg[0] = 1500;
+  rig.peak_mdeg[1] = -2600;
+  rig.idle_s(7.0);
+  AcquireMode acquire(rig.ctx, rig.next);
+  acquire.enter(false);
+  double farthest_mdeg = 0.0;
+  const std::size_t before = rig.next.to.size();
+  for (int i = 0; i < 300 * 100 && rig.next.to.size() == before; ++i) {
+    rig.tick(acquire);
+    farthest_mdeg = std::max(farthest_mdeg, std::abs(rig.motion.q[0]));
+  }
+  ASSERT_GT(rig.next.to.size(), before);
+  EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
+  EXPECT_LE(acquire.search_legs(), 4u);
+  EXPECT_LT(farthest_mdeg, 8000.0);  // the sidelobes reach 11 deg from the beam
 }
 
 TEST(VerifyMode, SlopeProbeTellsMispointingFromAFade) {

@@ -147,7 +147,7 @@ def test_fault_during_search_takes_up_the_lost_beam_once_it_clears(aa_sim, tmp_p
     assert [e[1:3] for e in events[:3]] == [("monitor", "verify"), ("verify", "acquire"), ("acquire", "fault")], why
     resumed = [e for e in events if e[1] == "fault"]
     assert resumed and resumed[0][2] == "verify" and "the loss remains" in resumed[0][3], why
-    assert resumed[0][0] == pytest.approx(101.0, abs=0.1), why  # the fault's 60 s, then at once
+    assert resumed[0][0] == pytest.approx(81.0, abs=0.1), why  # the fault's 60 s, then at once
     assert not any("a fade" in e[3] for e in events), why
     assert s["outcome"] == "realigned", why
     assert s["final_loss_db"] < 1.0, why
@@ -207,7 +207,7 @@ SLIPS = {
     # name: (max final loss dB, realign time bound s (measured), searches expected)
     "slip_in_lobe": (0.5, 10.0, 0),  # measured 2.2 s (seed 14)
     "slip_near": (0.5, 30.0, 1),  # measured 10.6 s (seed 15)
-    "slip_gross": (1.0, 220.0, 1),  # measured 153.2 s (seed 16): near-field pass, then the whole radius
+    "slip_gross": (1.0, 40.0, 1),  # measured 19.5 s (seed 16): a row through the sidelobes, a climb (153.2 s in rows half a beamwidth apart)
 }
 
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "aa/fw/align_context.hpp"
+#include "aa/fw/align_profile.hpp"
 #include "aa/fw/align_sweep.hpp"
 #include "aa/fw/align_types.hpp"
 #include "aa/fw/step_detector.hpp"
@@ -192,8 +193,15 @@ class PeakMode final : public SupervisorMode {
   int32_t fitted_peak_cdbm_ = 0;
 };
 
-// Raster search around the last good position: rows along the fast horizontal
-// axis, half a beamwidth apart, in order of their distance; near field first.
+// Search guided by the sidelobes: the reading sees the rings of sidelobes
+// far beyond the main lobe, so rows along the fast horizontal axis are
+// spaced by the width of the region where they rise above the background
+// (not by half a beamwidth), in order of their distance from the last good
+// position. A row that crosses the region gives a chord whose middle is its
+// closest approach to the beam; a line through it along the other axis gives
+// the beam's other coordinate, and so on, until the main beam is seen.
+// Rows missed on a pattern whose sidelobes fall faster than the model are
+// filled in at half the spacing, down to half a beamwidth.
 class AcquireMode final : public SupervisorMode {
  public:
   using SupervisorMode::SupervisorMode;
@@ -202,33 +210,62 @@ class AcquireMode final : public SupervisorMode {
   void on_sample(const AlignSample& sample) override;
   void update() override;
   uint32_t search_legs() const { return search_legs_; }
+  // The spacing of the rows the search has chosen, mdeg (0 before row 0 ended).
+  int32_t row_spacing_mdeg() const { return spacing_mdeg_; }
 
  private:
-  enum class Stage : uint8_t { next_row, to_row, sweeping, braking, to_detection };
-  void update_next_row(int32_t radius_mdeg);
-  void update_to_row(int32_t low_mdeg, int32_t high_mdeg);
-  void update_sweeping(int32_t low_mdeg, int32_t high_mdeg);
-  int32_t row_rate_mdeg_s() const;
+  enum class Stage : uint8_t { next_row, to_line, sweeping, braking, to_detection };
+  void update_next_row();
+  void update_to_line();
+  void update_sweeping();
+  void end_line(const LineProfile::Chord& chord);
+  int32_t gap_mdeg() const;
+  // Begins a line along axis through (q1, q2) = at, over [low, high] on it.
+  void start_line(hal::Axis axis, const int32_t (&at_mdeg)[2], int32_t low_mdeg, int32_t high_mdeg);
+  void sweep_leg(bool to_high);
+  int32_t line_rate_mdeg_s() const;
+  // The level a chord is taken above: the background plus the rise its
+  // readings show above noise; with the link up, no lower than where it is up.
+  int32_t edge_cdbm() const;
+  // How far from the beam its sidelobes rise above the background by the
+  // edge's rise (docs/alignment.md, "Acquire"), mdeg.
+  int32_t sidelobe_reach_mdeg() const;
   // Gives up: parks where the best reading was, if it beat where the search
   // began by more than the noise of a best-of-many, else where it began.
   void park(const char* reason);
-  // The near field of a search that began with the link up keeps it up; the
-  // whole radius after it (the beam was not within reach) runs unguarded.
-  bool guarded() const { return link_up_search_ && pass_ == 0; }
+  // A search that began with the link up first looks where it stays up.
+  bool guarded() const { return link_up_search_ && !unguarded_; }
 
   static constexpr uint32_t kLinkUpCrossingMs = 100;  // a null is crossed in less at row speed; a dead region is not
   static constexpr uint32_t kLinkUpBrakeMs = 300;     // a row's end costs at most this much outage to brake
+  static constexpr uint32_t kMaxClimbLines = 4;       // lines through one chord's middle before the rows go on
+  static constexpr int64_t kReadingsPerReach = 8;     // a row reads the region at least this often per reach
+  static constexpr int32_t kEdgeRiseCdb = 300;        // a chord's level above the background, before the noise's share
+  static constexpr int64_t kEnvelopeAtHpbwCdb = 1400;  // the sidelobe envelope's model at r = 1: -14 dB (sidelobe_reach_mdeg)
+  static constexpr int64_t kReachPerDbQ16 = 68624;    // 10^(1 / 50) in Q16.16: the model's r per dB of depth
+  static constexpr int64_t kMaxReachHpbw = 256;       // the loop's bound (F.699's sidelobe region ends at 48 deg anyway)
+  static constexpr int32_t kMaxReachMdeg = 48000;
 
   Stage stage_ = Stage::next_row;
-  uint32_t settle_ticks_ = 0;       // on a guarded row, before its first reading counts
+  LineProfile profile_;
+  hal::Axis line_axis_ = hal::Axis::q1;
+  int32_t line_at_mdeg_[2] = {0, 0};  // where the line began (its fixed coordinate, its middle)
+  int32_t line_low_mdeg_ = 0;
+  int32_t line_high_mdeg_ = 0;
+  bool leg_to_high_ = true;
+  uint32_t legs_ = 0;               // legs of this line so far (two: both ends)
+  bool climbing_ = false;           // the line is a climb through a chord's middle, not a row
+  bool start_row_ = false;          // the line is the row through where the search began, or a climb from it
+  uint32_t climb_lines_ = 0;
   bool detected_ = false;
-  bool link_up_search_ = false;     // the link was up when it began: rows change where the level was best
-  bool other_end_pending_ = false;  // this row still sweeps its other half
-  bool leg_cut_ = false;            // this leg turned back where the link would go down
-  uint32_t dead_rows_ = 0;          // consecutive guarded rows that never saw the link up
+  bool link_up_search_ = false;     // the link was up when it began: first where it stays up
+  bool unguarded_ = false;          // the link-up region held no beam: the whole radius
+  bool leg_cut_ = false;            // this leg turned back where the link went down
   int32_t center_mdeg_[2] = {0, 0};
   int32_t row_ = 0;
-  int pass_ = 0;                    // 0: the near field, 1: the whole radius
+  int32_t spacing_mdeg_ = 0;        // row spacing of the pass (0: row 0 not ended yet)
+  int32_t pass_ = 0;                // 0: every row; n: the rows halfway between pass n - 1's
+  int32_t background_cdbm_ = 0;     // the lowest level the search has seen
   uint32_t start_tick_ = 0;
   int32_t start_q_mdeg_[2] = {0, 0};  // where the mount pointed when the search began
   int32_t start_cdbm_ = 0;            // the filtered level there

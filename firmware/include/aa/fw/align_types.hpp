@@ -88,12 +88,12 @@ struct AlignConfig {
   int32_t accept_margin_cdb = 800;
   /** During the search, a reading within this of expected stops it: main beam, cdB. */
   int32_t detect_margin_cdb = 1200;
-  /** Search row spacing, mdeg (half the beamwidth). */
+  /** The closest the search's rows come, mdeg (half the beamwidth): the
+      rows are spaced by the sidelobes' reach, and halved where a pattern's
+      fall faster than the model, down to this. */
   int32_t search_step_mdeg = 940;
   /** Search radius around the last good position, mdeg. */
   int32_t search_radius_mdeg = 32000;
-  /** The first pass searches only this near field, mdeg. */
-  int32_t search_near_mdeg = 6000;
   /** Soft limits the search stays within, mdeg. */
   int32_t soft_limit_mdeg = 44000;
   /** Time budget of one acquisition, s. */
