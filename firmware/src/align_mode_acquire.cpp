@@ -267,7 +267,10 @@ void AcquireMode::end_line(const LineProfile::Chord& chord) {
   const int32_t fixed = line_at_mdeg_[b];
   const int32_t span = sat_i32(int64_t{sidelobe_reach_mdeg()} * 3 / 2);
   const int32_t radius = c.search_radius_mdeg;
-  line_at_mdeg_[a] = chord.mid_mdeg();
+  // A chord one of whose ends the line did not reach (a leg cut where the
+  // link went down, in a null, or the line's end) would pull the middle
+  // towards the other: then the highest crest stands for the closest approach.
+  line_at_mdeg_[a] = chord.closed_low && chord.closed_high ? chord.mid_mdeg() : profile_.highest_mdeg(chord.mid_mdeg());
   line_low_mdeg_ = std::max({fixed - span, center_mdeg_[b] - radius, -c.soft_limit_mdeg});
   line_high_mdeg_ = std::min({fixed + span, center_mdeg_[b] + radius, c.soft_limit_mdeg});
   // First away from the search's centre: the rows nearer it did not see the

@@ -39,6 +39,16 @@ int32_t LineProfile::lowest_cdbm(int32_t otherwise) const {
   return lowest == INT32_MAX ? otherwise : lowest;
 }
 
+int32_t LineProfile::highest_mdeg(int32_t otherwise) const {
+  int32_t best = -1;
+  for (int32_t i = 0; i < kBins; ++i) {
+    const int16_t v = level_[static_cast<std::size_t>(i)];
+    if (v != kEmpty && (best < 0 || v > level_[static_cast<std::size_t>(best)])) best = i;
+  }
+  if (best < 0) return otherwise;
+  return bin_low_mdeg(best) + (bin_low_mdeg(best + 1) - bin_low_mdeg(best)) / 2;
+}
+
 LineProfile::Chord LineProfile::chord(int32_t level_cdbm, int32_t gap_mdeg) const {
   Chord c;
   int32_t first = -1;

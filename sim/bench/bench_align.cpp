@@ -72,8 +72,14 @@ Slip draw_slip(const SlipClass& c, double hpbw_deg, int seed) {
   return {m * std::cos(phi), m * std::sin(phi)};
 }
 
-sim::ScenarioConfig align_scenario(const Slip& slip, int seed, const AlignBenchOptions& o, double budget_s) {
+sim::ScenarioConfig base_scenario(const AlignBenchOptions& o) {
   auto config = sim::parse_scenario("", "aa-bench align");
+  for (const std::string& s : o.sets) sim::apply_override(config, s);
+  return config;
+}
+
+sim::ScenarioConfig align_scenario(const Slip& slip, int seed, const AlignBenchOptions& o, double budget_s) {
+  auto config = base_scenario(o);
   config.sim.seed = static_cast<uint64_t>(seed);
   config.sim.duration_s = kSlipAtS + budget_s;
   config.rsl.noise_db_rms = o.noise_db_rms;
@@ -231,7 +237,7 @@ Stats summarize(const std::string& klass, const std::string& controller, const s
 }  // namespace
 
 int run_align_bench(const AlignBenchOptions& o) {
-  const auto base = sim::parse_scenario("", "aa-bench align");
+  const auto base = base_scenario(o);
   const plant::LinkBudget link(base.link);
   const plant::AntennaPattern antenna(base.link.local_antenna, link.frequency_hz());
   const double hpbw = antenna.hpbw_deg();
@@ -307,6 +313,7 @@ int run_align_bench(const AlignBenchOptions& o) {
 
   std::printf("aa-bench align: random slips, RSL noise %.2f dB rms, resolution %.2f dB; realign = trigger until the "
               "pointing loss is within 1 dB and stays\n", o.noise_db_rms, o.resolution_db);
+  for (const std::string& set : o.sets) std::printf("  --set %s\n", set.c_str());
   std::printf("success, both sides: within 1 dB of the peak at the end and staying there (untrig: runs with nothing to do,\n"
               " the slip left the link within 1 dB; they count as successes and are left out of the times)\n");
   std::printf("paper_*: a reconstruction of the paper's threshold comparator with its PID variants (the paper reports step\n"

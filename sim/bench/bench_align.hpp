@@ -1,6 +1,7 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace aa::bench {
 
@@ -11,6 +12,7 @@ struct AlignBenchOptions {
   double resolution_db = 0.1;
   std::optional<std::string> json_path;
   std::optional<std::string> only_class;  // in_lobe, near or gross; all when empty
+  std::vector<std::string> sets;          // scenario keys for every run (aa-sim's --set), e.g. antenna.taper_p=0
 };
 
 // Random slips in three classes (in-lobe, near, gross), realigned by the

@@ -2,7 +2,7 @@
 //   aa-bench sim [--seconds S] [--repeats N] [--json FILE] [--compare-python [--python-seconds S] [--python EXE]]
 //   aa-bench servo [--json FILE] [--cap S]
 //   aa-bench soak [--hours H] [--seed N] [--json FILE]
-//   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME]
+//   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME] [--set KEY=VALUE ...]
 //   aa-bench faults [--runs N] [--seed N] [--timeout S] [--json FILE]
 //   aa-bench envelope [--runs N] [--seed N] [--class NAME] [--jobs N] [--json FILE] [--list-runs FILE]
 // Every option is checked as aa-sim's are (aa/cli/checks.hpp): finite numbers
@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   align->add_option("--noise", align_options.noise_db_rms, "RSL noise, dB rms")->check(aa::cli::finite_range(0.0, 10.0));
   align->add_option("--resolution", align_options.resolution_db, "RSL resolution, dB")->check(aa::cli::finite_range(0.001, 5.0));
   align->add_option("--json", align_options.json_path, "also write the results as JSON");
+  align->add_option("--set", align_options.sets, "a scenario key for every run, e.g. --set antenna.far_sidelobes=f699");
   align->add_option("--class", align_options.only_class, "run one slip class only")
       ->check(CLI::IsMember({"in_lobe", "near", "gross"}));
   aa::bench::SoakBenchOptions soak_options;

@@ -200,6 +200,8 @@ TEST(LineProfile, TheChordsMiddleIsTheClosestApproachWhateverTheRings) {
   EXPECT_NEAR(c.mid_mdeg(), 7300, 500);  // a bin (0.5 deg)
   EXPECT_GT(c.high_mdeg - c.low_mdeg, 6000);  // the sidelobes, not just the main lobe's width
   EXPECT_EQ(p.lowest_cdbm(0), static_cast<int32_t>(kFloorDbm * 100));
+  // The highest crest lies near the closest approach too, within sqrt(2 d s) (2.8 deg here).
+  EXPECT_NEAR(p.highest_mdeg(0), 7300, 2800);
 }
 
 TEST(LineProfile, AnEdgeIsFoundOnlyOnceTheReadingsReachTheGapBeyondIt) {

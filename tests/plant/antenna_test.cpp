@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -163,6 +164,38 @@ TEST(AntennaPattern, SidelobesStayUnderTheF699Envelope) {
       expect_under_envelope(AntennaPattern(dish(diameter_m, p), kFrequencyHz));
     }
   }
+}
+
+TEST(AntennaPattern, F699FarSidelobesFollowTheEnvelopeAtTheMargin) {
+  // The default dish's own sidelobes sink under the -10 dBi scatter floor
+  // by 10 deg; with far_sidelobes = f699 their crests follow the envelope
+  // less the margin out to 48 deg, and never exceed it or the first sidelobe.
+  AntennaParams p;
+  p.far_sidelobes = AntennaParams::FarSidelobes::f699;
+  p.f699_margin_db = 3.0;
+  const AntennaPattern shaped(p, kFrequencyHz);
+  const AntennaPattern own(AntennaParams{}, kFrequencyHz);
+  const double gmax = shaped.peak_gain_dbi();
+  EXPECT_DOUBLE_EQ(shaped.gain_dbi(rad(1.0)), own.gain_dbi(rad(1.0)));  // the main lobe is the aperture's
+  for (double from_deg : {10.0, 20.0, 40.0}) {
+    double crest_dbi = -100.0;  // the highest level within a degree: a ring's crest
+    for (double deg = from_deg; deg < from_deg + 1.0; deg += 0.005) crest_dbi = std::max(crest_dbi, shaped.gain_dbi(rad(deg)));
+    const double envelope_dbi = f699_envelope_dbi(from_deg, shaped.d_over_lambda(), gmax) - 3.0;
+    const double with_floor_dbi = 10.0 * std::log10(std::pow(10.0, envelope_dbi / 10.0) + std::pow(10.0, p.scatter_floor_dbi / 10.0));
+    EXPECT_NEAR(crest_dbi, with_floor_dbi, 1.0) << from_deg << " deg";
+    EXPECT_LT(own.gain_dbi(rad(from_deg)), -9.0) << "the aperture's own: the floor";
+  }
+  expect_under_envelope(shaped);
+  for (double deg = shaped.first_null_deg(); deg < 10.0; deg += 0.01) {
+    ASSERT_LE(shaped.gain_dbi(rad(deg)), gmax + shaped.first_sidelobe().level_db + 0.05) << deg << " deg";  // + the floor
+  }
+  p.f699_margin_db = -1.0;
+  EXPECT_THROW(AntennaPattern(p, kFrequencyHz), std::invalid_argument);
+}
+
+TEST(AntennaPattern, UniformIlluminationHasTheHighSidelobe) {
+  const AntennaPattern a(dish(0.3, 0), kFrequencyHz);
+  EXPECT_NEAR(a.first_sidelobe().level_db, -17.6, 0.1);
 }
 
 TEST(AntennaPattern, RejectsNonPhysicalParams) {

@@ -96,6 +96,13 @@ AntennaPattern::AntennaPattern(const AntennaParams& params, double frequency_hz)
   const int n = params.taper_p + 1;
   const double u_null = first_bessel_zero_above(n, 1.0);
   const double u_sidelobe = first_bessel_zero_above(n + 1, u_null);
+  u_null_ = u_null;
+  double scale = 1.0;  // 2^n n!
+  for (int k = 1; k <= n; ++k) scale *= 2.0 * k;
+  ring_envelope_lin_ = scale * scale * 2.0 / std::numbers::pi;
+  if (!(params.f699_margin_db >= 0.0 && params.f699_margin_db <= 40.0)) {
+    throw std::invalid_argument("AntennaPattern: f699_margin_db out of range (0 .. 40 dB)");
+  }
   if (u_sidelobe >= u_per_sin_) {
     throw std::invalid_argument("AntennaPattern: dish too small for the wavelength");
   }
@@ -146,8 +153,20 @@ double AntennaPattern::gain_dbi(double off_axis_rad) const {
   const double theta = std::fabs(off_axis_rad);
   // sin(theta) folds back past 90 deg; behind the dish only scatter is left.
   if (theta > std::numbers::pi / 2.0) return params_.scatter_floor_dbi;
-  const double e = aperture_field_interp(u_per_sin_ * std::sin(theta));
-  return 10.0 * std::log10(peak_gain_lin_ * e * e + floor_lin_);
+  const double u = u_per_sin_ * std::sin(theta);
+  const double e = aperture_field_interp(u);
+  return 10.0 * std::log10(peak_gain_lin_ * far_sidelobe_power(u, theta, e * e) + floor_lin_);
+}
+
+double AntennaPattern::far_sidelobe_power(double u, double theta_rad, double e2) const {
+  if (params_.far_sidelobes == AntennaParams::FarSidelobes::aperture || u <= u_null_) return e2;
+  // The ring: E^2 over its asymptotic envelope (1 on a sidelobe's crest, 0 in
+  // a null); the level: F.699 less the margin, capped at the first sidelobe.
+  const double ring = std::min(1.0, e2 * std::pow(u, 2 * params_.taper_p + 3) / ring_envelope_lin_);
+  const double envelope_dbi =
+      std::min(f699_envelope_dbi(deg_from_rad(theta_rad), d_over_lambda_, peak_gain_dbi_) - params_.f699_margin_db,
+               peak_gain_dbi_ + first_sidelobe_.level_db);
+  return std::max(e2, std::pow(10.0, (envelope_dbi - peak_gain_dbi_) / 10.0) * ring);
 }
 
 }  // namespace aa::plant

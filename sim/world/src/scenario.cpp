@@ -185,6 +185,10 @@ std::vector<KeyBinding> bindings(ScenarioConfig& c) {
   k.push_back(number("antenna.efficiency", c.link.local_antenna.efficiency, 0.05, 1, "-", "aperture efficiency"));
   k.push_back(number("antenna.taper_p", c.link.local_antenna.taper_p, 0, 3, "-", "illumination (1 - r^2)^p"));
   k.push_back(number("antenna.scatter_floor_dbi", c.link.local_antenna.scatter_floor_dbi, -60, 10, "dBi", "scatter level that fills the nulls"));
+  k.push_back(choice("antenna.far_sidelobes", c.link.local_antenna.far_sidelobes,
+                     {{"aperture", plant::AntennaParams::FarSidelobes::aperture}, {"f699", plant::AntennaParams::FarSidelobes::f699}},
+                     "far sidelobes: the aperture's own, or its rings under ITU-R F.699 less f699_margin_db"));
+  k.push_back(number("antenna.f699_margin_db", c.link.local_antenna.f699_margin_db, 0, 40, "dB", "with far_sidelobes = f699: how far below the F.699 envelope"));
 
   k.push_back(number("rsl.agc_tau_s", c.rsl.agc_tau_s, 0, 2, "s", "AGC detector time constant (its lag + half an update period <= 2.55 s)"));
   k.push_back(number("rsl.noise_db_rms", c.rsl.noise_db_rms, 0, 10, "dB", "reading noise per update"));

@@ -36,6 +36,10 @@ class LineProfile {
   // The lowest bin's level (the background the line saw), or `otherwise`
   // before any reading. kBins compares.
   int32_t lowest_cdbm(int32_t otherwise) const;
+  // The middle of the highest bin (a ring's crest nearest the line's closest
+  // approach: within sqrt(2 d s) of it, d its distance from the beam, s the
+  // rings' spacing), or `otherwise` before any reading. kBins compares.
+  int32_t highest_mdeg(int32_t otherwise) const;
   // The chord above level_cdbm: its ends, and whether the readings reached
   // gap_mdeg beyond each (dips narrower than the gap inside it, the nulls
   // between rings, do not end it). kBins compares.

@@ -23,6 +23,14 @@ struct AntennaParams {
   // power to the aperture pattern: nulls are never deeper than this, and it is
   // the whole gain beyond 90 deg off axis.
   double scatter_floor_dbi = -10.0;
+  // Far sidelobes beyond the first null: the aperture's own (they fall as
+  // u^-(2p+3), under the scatter floor a few degrees out), or the aperture's
+  // rings under the ITU-R F.699 envelope less f699_margin_db (a real dish's
+  // far sidelobes follow its 25 log10(phi) shape a few dB below it), never
+  // above the aperture's first sidelobe.
+  enum class FarSidelobes { aperture, f699 };
+  FarSidelobes far_sidelobes = FarSidelobes::aperture;
+  double f699_margin_db = 3.0;  // [dB] with f699: how far below the envelope
 };
 
 // [dBi] 10 log10(eta (pi D / lambda)^2): peak gain of a dish.
@@ -83,6 +91,10 @@ class AntennaPattern {
   double peak_gain_dbi_;
   double peak_gain_lin_;
   double floor_lin_;
+  double u_null_;             // the first null, in u
+  double ring_envelope_lin_;  // E^2's asymptotic envelope is this / u^(2p+3): (2^n n!)^2 2 / pi, n = p + 1
+  // [1] E^2 at u, theta: the aperture's, or with far_sidelobes f699 its rings under the envelope.
+  double far_sidelobe_power(double u, double theta_rad, double e2) const;
   double hpbw_deg_;
   double first_null_deg_;
   Sidelobe first_sidelobe_;
