@@ -133,7 +133,7 @@ def test_power_loss_during_search_resumes_from_nv_and_realigns(aa_sim, tmp_path)
     assert s["sidelobe_lock"] is False
     assert s["hot_switches"] == 0
     assert s["searches"] == 2, why  # one before the power loss, one after
-    assert s["realign_time_s"] < 150.0, why  # measured 106.9 s (seed 13): near-field pass, then the whole radius
+    assert s["realign_time_s"] < 150.0, why  # measured 32.1 s (seed 13; 106.9 s in rows half a beamwidth apart)
     # The supply dropping out at search speed (about 22 deg/s) used to let the horizontal
     # joint coast into its stop; the power-off holding brake stops it (docs/plant.md).
     assert s["hard_stop_contacts"] == 0, why

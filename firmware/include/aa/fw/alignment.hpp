@@ -23,12 +23,14 @@
 //            peak. Repeated while the RSL still improves. A peak that ends far
 //            below the reference goes to verify's shape probe (a fade on the
 //            peak, or a sidelobe: acquire).
-//   acquire  raster search around the last good position: rows along the
-//            fast horizontal axis, half a beamwidth apart, no faster than the
-//            reading can see the beam, in order of their distance; a search
-//            that began with the link up keeps its near field where the link
-//            stays up. Any reading near the reference stops it and hands over
-//            to peak. Bounded by the soft limits and a time budget.
+//   acquire  search guided by the sidelobes around the last good position:
+//            rows along the fast horizontal axis, spaced by the region where
+//            the sidelobes rise above the background, in order of their
+//            distance; a row's chord through it gives the beam's azimuth, a
+//            climb through its middle the elevation; a search that began
+//            with the link up turns back where it goes down. Any reading
+//            near the reference stops it and hands over to peak. Bounded by
+//            the soft limits and a time budget.
 //   parked   the search found nothing: parked at the best position found,
 //            alarm raised; a new acquisition after retry_after_s, backed off
 //            (x2 each time the same loss remains).
