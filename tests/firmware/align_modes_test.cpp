@@ -95,6 +95,17 @@ class ModeRig {
     return false;
   }
 
+  // As run_until_transition(), and the lowest level the mount read on the way.
+  bool run_watching_lowest(SupervisorMode& mode, double seconds, double& lowest_dbm) {
+    lowest_dbm = rsl_dbm();
+    for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
+      const bool moved_on = run_until_transition(mode, 0.01);
+      lowest_dbm = std::min(lowest_dbm, rsl_dbm());
+      if (moved_on) return true;
+    }
+    return false;
+  }
+
   // Only the context and the RSL monitor, no mode: the histories fill.
   void idle_s(double seconds) {
     for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
@@ -765,12 +776,7 @@ TEST(VerifyMode, ShapeProbeStopsShortOfTakingAFadedLinkDown) {
   verify.enter(VerifyFor::deep_drop);
   const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
   double lowest_dbm = 0.0;
-  bool moved_on = false;
-  for (int i = 0; i < 12000 && !moved_on; ++i) {
-    moved_on = rig.run_until_transition(verify, 0.01);
-    lowest_dbm = std::min(lowest_dbm, rig.rsl_dbm());
-  }
-  ASSERT_TRUE(moved_on);
+  ASSERT_TRUE(rig.run_watching_lowest(verify, 120.0, lowest_dbm));
   EXPECT_GE(lowest_dbm, threshold_dbm) << "the probe took the link down; d = " << d_mdeg << " mdeg";
   EXPECT_EQ(rig.ctx.sweep_direction[0], 1);  // the beam lies towards +q1: a peak sweeps that way first
 }
@@ -792,12 +798,7 @@ TEST(VerifyMode, OnThePeakWithTheOuterPairTooRiskyTheInnerPairJudgesAndNothingIs
   verify.enter(VerifyFor::deep_drop);
   const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
   double lowest_dbm = 0.0;
-  bool moved_on = false;
-  for (int i = 0; i < 12000 && !moved_on; ++i) {
-    moved_on = rig.run_until_transition(verify, 0.01);
-    lowest_dbm = std::min(lowest_dbm, rig.rsl_dbm());
-  }
-  ASSERT_TRUE(moved_on);
+  ASSERT_TRUE(rig.run_watching_lowest(verify, 120.0, lowest_dbm));
   EXPECT_GE(lowest_dbm, threshold_dbm) << "the probe took the link down";
   EXPECT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
   EXPECT_NE(rig.next.reasons.back().find("beyond this mount"), std::string::npos) << rig.next.reasons.back();
