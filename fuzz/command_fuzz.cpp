@@ -73,7 +73,7 @@ aa::fw::DecodedCommand check_decode(const std::vector<uint8_t>& bytes, const aa:
   }
   const aa::fw::Command& c = d.command;
   require(d.reason[0] == '\0' && d.seq == c.seq && d.kind == static_cast<int8_t>(c.kind));
-  require(within(d.kind, 0, static_cast<int32_t>(aa::fw::CommandKind::set_param)));
+  require(within(d.kind, 0, static_cast<int32_t>(aa::fw::CommandKind::commission)));
   const int64_t limit_raw = int64_t{limits.soft_limit_mdeg} * 65536 / 1000;  // Q16.16 degrees, rounded down
   switch (c.kind) {
     case aa::fw::CommandKind::go_to:
@@ -91,6 +91,10 @@ aa::fw::DecodedCommand check_decode(const std::vector<uint8_t>& bytes, const aa:
       require(within(c.param_id, 0, static_cast<int32_t>(aa::fw::kParamCount) - 1));
       require(c.kind == aa::fw::CommandKind::get_param ||
               aa::fw::param_range_refusal(static_cast<aa::fw::ParamId>(c.param_id), c.param_value) == nullptr);
+      break;
+    case aa::fw::CommandKind::commission:
+      for (const int32_t q : c.bearing_mdeg) require(within(q, -limits.soft_limit_mdeg, limits.soft_limit_mdeg));
+      require(c.radius_mdeg > 0);
       break;
     case aa::fw::CommandKind::set_expected_rsl:
       require(within(c.expected_rsl_cdbm, -20000, 5000));

@@ -60,6 +60,7 @@ void AlignContext::configure(const AlignConfig& c) {
   reference_measured = false;
   derived = derive();
   has_last_good = nv.load(last_good);
+  has_bearing = false;
 }
 
 void AlignContext::tick() {
@@ -207,6 +208,7 @@ void AlignContext::save_last_good() {
     last_good.q_mdeg[0] = q[0];
     last_good.q_mdeg[1] = q[1];
     has_last_good = true;
+    has_bearing = false;  // aligned: the last good position centres the searches now
   }
 }
 

@@ -13,8 +13,10 @@ void AcquireMode::enter(bool resume) {
   start_row_ = false;
   if (resume) return;  // the rows, the pass, the budget and the best go on
   for (std::size_t a = 0; a < 2; ++a) {
-    center_mdeg_[a] = ctx_.has_last_good ? ctx_.last_good.q_mdeg[a] : ctx_.motion.angle_mdeg(static_cast<hal::Axis>(a));
+    const int32_t here = ctx_.motion.angle_mdeg(static_cast<hal::Axis>(a));
+    center_mdeg_[a] = ctx_.has_bearing ? ctx_.bearing_q_mdeg[a] : ctx_.has_last_good ? ctx_.last_good.q_mdeg[a] : here;
   }
+  radius_mdeg_ = ctx_.has_bearing ? ctx_.bearing_radius_mdeg : ctx_.config.search_radius_mdeg;
   row_ = 0;
   pass_ = 0;
   spacing_mdeg_ = 0;
@@ -159,7 +161,7 @@ void AcquireMode::update_next_row() {
   const int32_t step = row_ == 0 && pass_ == 0 ? 0 : spacing_mdeg_ >> pass_;
   const int32_t ring = pass_ == 0 ? (row_ + 1) / 2 : 2 * (row_ / 2) + 1;
   const int64_t offset = int64_t{ring} * step * (row_ % 2 == (pass_ == 0 ? 1 : 0) ? 1 : -1);
-  if ((offset < 0 ? -offset : offset) > c.search_radius_mdeg) {
+  if ((offset < 0 ? -offset : offset) > radius_mdeg_) {
     // This pass is done: the next one fills in halfway, down to the step.
     if ((spacing_mdeg_ >> (pass_ + 1)) < c.search_step_mdeg) {
       park("search area covered: parked at the best position found");
@@ -172,12 +174,14 @@ void AcquireMode::update_next_row() {
   const int32_t el = sat_i32(center_mdeg_[1] + offset);
   ++row_;
   if (el > c.soft_limit_mdeg || el < -c.soft_limit_mdeg) return;  // outside the travel: next row
-  const int32_t radius = c.search_radius_mdeg;
+  const int32_t radius = radius_mdeg_;
   line_axis_ = hal::Axis::q1;
-  line_at_mdeg_[0] = ctx_.motion.angle_mdeg(hal::Axis::q1);
-  line_at_mdeg_[1] = el;
   line_low_mdeg_ = std::max(center_mdeg_[0] - radius, -c.soft_limit_mdeg);
   line_high_mdeg_ = std::min(center_mdeg_[0] + radius, c.soft_limit_mdeg);
+  // From the azimuth the mount is at, brought inside the row (a mount
+  // outside the radius, as a commissioning one may be, goes to its edge).
+  line_at_mdeg_[0] = std::clamp(ctx_.motion.angle_mdeg(hal::Axis::q1), line_low_mdeg_, line_high_mdeg_);
+  line_at_mdeg_[1] = el;
   // Unguarded, the far end first (a mount at one end sweeps the row in one
   // leg); with the link up, the near end first (the outage at it is short).
   const int32_t az = line_at_mdeg_[0];
@@ -266,7 +270,7 @@ void AcquireMode::end_line(const LineProfile::Chord& chord) {
   const std::size_t b = 1 - a;
   const int32_t fixed = line_at_mdeg_[b];
   const int32_t span = sat_i32(int64_t{sidelobe_reach_mdeg()} * 3 / 2);
-  const int32_t radius = c.search_radius_mdeg;
+  const int32_t radius = radius_mdeg_;
   // A chord one of whose ends the line did not reach (a leg cut where the
   // link went down, in a null, or the line's end) would pull the middle
   // towards the other: then the highest crest stands for the closest approach.

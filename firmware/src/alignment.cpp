@@ -92,6 +92,26 @@ void AlignmentSupervisor::start_align() {
   else to_peak("operator: START_ALIGN");
 }
 
+const char* AlignmentSupervisor::commission(const int32_t (&bearing_mdeg)[2], int32_t radius_mdeg) {
+  const AlignConfig& c = ctx_.config;
+  if (mode_ == &fault_) return "fault active: no alignment until it clears";
+  if (radius_mdeg <= 0 || radius_mdeg > c.search_radius_mdeg) return "search radius beyond the configured search_radius_mdeg";
+  for (const int32_t q : bearing_mdeg) {
+    if (q > c.soft_limit_mdeg || q < -c.soft_limit_mdeg) return "bearing beyond the soft limits";
+  }
+  ctx_.has_bearing = true;
+  ctx_.bearing_q_mdeg[0] = bearing_mdeg[0];
+  ctx_.bearing_q_mdeg[1] = bearing_mdeg[1];
+  ctx_.bearing_radius_mdeg = radius_mdeg;
+  // A new installation: the level found on the peak becomes the reference.
+  ctx_.reference_measured = false;
+  ++ctx_.alignments;
+  ctx_.fade = false;
+  ctx_.has_fade_level = false;
+  to_acquire(false, "operator: COMMISSION: searching around the bearing");
+  return nullptr;
+}
+
 void AlignmentSupervisor::hold() {
   if (mode_ == &peak_ || mode_ == &acquire_ || mode_ == &verify_) ctx_.motion.stop_motion();
   switch_to(hold_, "operator: HOLD");

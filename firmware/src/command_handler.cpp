@@ -42,6 +42,8 @@ const char* CommandHandler::run(const Command& c) {
     case CommandKind::start_align:
       p_.align.start_align();
       return nullptr;
+    case CommandKind::commission:
+      return p_.align.commission(c.bearing_mdeg, c.radius_mdeg);
     case CommandKind::clear_fault:
       return clear_fault();
     case CommandKind::abort:
@@ -85,7 +87,8 @@ const char* CommandHandler::run(const Command& c) {
 // Why a command may not run with the faults now active (nullptr: it may).
 const char* CommandHandler::fault_refusal(const Command& c) const {
   const bool moves = c.kind == CommandKind::go_to || c.kind == CommandKind::jog;
-  if (c.kind == CommandKind::start_align && p_.faults.active() != 0) return "fault active: no alignment until it clears";
+  const bool aligns = c.kind == CommandKind::start_align || c.kind == CommandKind::commission;
+  if (aligns && p_.faults.active() != 0) return "fault active: no alignment until it clears";
   if (!moves) return nullptr;
   if (p_.faults.blocks_motion()) return "motion fault active: CLEAR_FAULT (latched) or wait (transient)";
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {

@@ -32,7 +32,7 @@ DecodedCommand decode_command(const uint8_t* frame, std::size_t len, const Comma
   decoded.kind = message.kind;
   Command& c = decoded.command;
   c.seq = message.seq;
-  if (!within(message.kind, 0, 11)) return reject(decoded, "unknown command kind");
+  if (!within(message.kind, 0, 12)) return reject(decoded, "unknown command kind");
   c.kind = static_cast<CommandKind>(message.kind);
   const bool needs_axis = c.kind == CommandKind::jog || c.kind == CommandKind::set_gains;
   if (needs_axis && !within(message.axis, 0, 1)) return reject(decoded, "axis must be 0 (q1) or 1 (q2)");
@@ -86,6 +86,17 @@ DecodedCommand decode_command(const uint8_t* frame, std::size_t len, const Comma
       c.param_value = message.param_value;
       break;
     }
+    case CommandKind::commission:
+      // The radius against the configured one, and the mode, are the supervisor's to judge.
+      for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
+        if (!within(message.q_mdeg[i], -limits.soft_limit_mdeg, limits.soft_limit_mdeg)) {
+          return reject(decoded, i == 0 ? "q1 bearing beyond the soft limit" : "q2 bearing beyond the soft limit");
+        }
+        c.bearing_mdeg[i] = message.q_mdeg[i];
+      }
+      if (message.radius_mdeg <= 0) return reject(decoded, "search radius must be positive");
+      c.radius_mdeg = message.radius_mdeg;
+      break;
     case CommandKind::start_align:
     case CommandKind::abort:
     case CommandKind::hold:

@@ -104,6 +104,7 @@ const char* kind_name(int8_t kind) {
     case 9: return "clear_fault";
     case 10: return "get_param";
     case 11: return "set_param";
+    case 12: return "commission";
     default: return "?";
   }
 }

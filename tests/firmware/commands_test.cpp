@@ -163,10 +163,37 @@ TEST(Commands, SeqIsEchoedWhateverItsValue) {
 // ---- Rejections with their reasons -------------------------------------------
 
 TEST(Commands, UnknownKindIsRejectedAndEchoed) {
-  for (int kind : {12, 13, 127, -1, -128}) {
+  for (int kind : {13, 14, 127, -1, -128}) {
     aamsg_command_t m = message(static_cast<int8_t>(kind));
     m.seq = 7;
     expect_rejected(decode(m), "unknown command kind", 7, static_cast<int8_t>(kind));
+  }
+}
+
+TEST(Commands, CommissionCarriesItsBearingAndRadius) {
+  aamsg_command_t m = message(AAMSG_COMMAND_T_KIND_COMMISSION);
+  m.q_mdeg[0] = 12000;
+  m.q_mdeg[1] = -44000;
+  m.radius_mdeg = 20000;
+  const DecodedCommand d = decode(m);
+  expect_accepted(d, 42, AAMSG_COMMAND_T_KIND_COMMISSION);
+  EXPECT_EQ(d.command.bearing_mdeg[0], 12000);
+  EXPECT_EQ(d.command.bearing_mdeg[1], -44000);
+  EXPECT_EQ(d.command.radius_mdeg, 20000);
+}
+
+TEST(Commands, CommissionBeyondTheSoftLimitOrWithoutARadiusIsRejected) {
+  aamsg_command_t m = message(AAMSG_COMMAND_T_KIND_COMMISSION);
+  m.radius_mdeg = 10000;
+  m.q_mdeg[0] = 44001;
+  expect_rejected(decode(m), "q1 bearing beyond the soft limit", 42, AAMSG_COMMAND_T_KIND_COMMISSION);
+  m.q_mdeg[0] = 0;
+  m.q_mdeg[1] = std::numeric_limits<int32_t>::min();
+  expect_rejected(decode(m), "q2 bearing beyond the soft limit", 42, AAMSG_COMMAND_T_KIND_COMMISSION);
+  m.q_mdeg[1] = 0;
+  for (int32_t radius : {0, -1, std::numeric_limits<int32_t>::min()}) {
+    m.radius_mdeg = radius;
+    expect_rejected(decode(m), "search radius must be positive", 42, AAMSG_COMMAND_T_KIND_COMMISSION);
   }
 }
 
@@ -243,7 +270,7 @@ TEST(Commands, EveryTruncationOfAValidFrameIsRejected) {
   aamsg_command_t m = message(AAMSG_COMMAND_T_KIND_GOTO);
   m.q_mdeg[0] = 1000;
   const std::vector<uint8_t> bytes = encode(m);
-  ASSERT_EQ(bytes.size(), 68u);  // 8 fingerprint + 8 + 4 + 1 + 1 + 2 x 4 + 8 x 4 + 2 + 4
+  ASSERT_EQ(bytes.size(), 72u);  // 8 fingerprint + 8 + 4 + 1 + 1 + 2 x 4 + 8 x 4 + 2 + 4 + 4
   expect_accepted(decode(bytes), 42, 1);
   for (std::size_t len = 0; len < bytes.size(); ++len) {
     // A copy of exactly len bytes, so that reading past it would be caught by ASan.
@@ -322,6 +349,9 @@ bool in_range(const DecodedCommand& d) {
     case CommandKind::hold:
     case CommandKind::clear_fault:
       return true;
+    case CommandKind::commission:
+      return c.radius_mdeg > 0 && c.bearing_mdeg[0] <= kLimits.soft_limit_mdeg && c.bearing_mdeg[0] >= -kLimits.soft_limit_mdeg &&
+             c.bearing_mdeg[1] <= kLimits.soft_limit_mdeg && c.bearing_mdeg[1] >= -kLimits.soft_limit_mdeg;
     case CommandKind::set_expected_rsl:
       return c.expected_rsl_cdbm >= -20000 && c.expected_rsl_cdbm <= 5000;
     case CommandKind::set_thresholds:
@@ -380,10 +410,10 @@ TEST(Commands, RandomFramesNeverCrashAndEveryResultIsConsistent) {
     if (d.seq == -1 && d.kind == -1 && std::strcmp(d.reason, kNotACommand) == 0) {
       ++not_decoded;
       ASSERT_FALSE(d.accepted);
-      ASSERT_TRUE(len < 68 || std::memcmp(frame.data(), valid.data(), 8) != 0) << n;
+      ASSERT_TRUE(len < 72 || std::memcmp(frame.data(), valid.data(), 8) != 0) << n;
     } else {
       ++decoded;
-      ASSERT_GE(len, 68u) << n;  // decoded only a whole frame
+      ASSERT_GE(len, 72u) << n;  // decoded only a whole frame
       ASSERT_EQ(std::memcmp(frame.data(), valid.data(), 8), 0) << n;
     }
   }

@@ -56,6 +56,14 @@ class Operator : public ::testing::Test {
     return c;
   }
 
+  static aamsg_command_t commission_to(int32_t q1_mdeg, int32_t q2_mdeg, int32_t radius_mdeg) {
+    aamsg_command_t c = command(AAMSG_COMMAND_T_KIND_COMMISSION);
+    c.q_mdeg[0] = q1_mdeg;
+    c.q_mdeg[1] = q2_mdeg;
+    c.radius_mdeg = radius_mdeg;
+    return c;
+  }
+
   FakeBoard fake;
   fw::Firmware firmware{fake.board};
   int32_t seq_ = 0;
@@ -92,6 +100,9 @@ TEST_F(Operator, AtAPressedLimitOnlyMotionAwayFromItAndNoAlignment) {
   const Ack align = send(command(AAMSG_COMMAND_T_KIND_START_ALIGN));
   EXPECT_EQ(align.result, AAMSG_COMMAND_ACK_T_RESULT_REJECTED);
   EXPECT_EQ(align.reason, "fault active: no alignment until it clears");
+  const Ack commission = send(commission_to(0, 0, 10'000));
+  EXPECT_EQ(commission.result, AAMSG_COMMAND_ACK_T_RESULT_REJECTED);
+  EXPECT_EQ(commission.reason, "fault active: no alignment until it clears");
   aamsg_command_t toward = command(AAMSG_COMMAND_T_KIND_GOTO);
   toward.q_mdeg[0] = 10'000;  // q1 up, into the pressed high switch
   const Ack refused = send(toward);
@@ -100,6 +111,25 @@ TEST_F(Operator, AtAPressedLimitOnlyMotionAwayFromItAndNoAlignment) {
   aamsg_command_t away = command(AAMSG_COMMAND_T_KIND_GOTO);
   away.q_mdeg[0] = -10'000;
   EXPECT_EQ(send(away).result, AAMSG_COMMAND_ACK_T_RESULT_ACCEPTED);
+}
+
+TEST_F(Operator, ACommissionSearchesAroundTheBearingAndABadOneChangesNothing) {
+  const fw::AlignMode before = firmware.alignment().mode();
+  // The default configuration's search radius is 32 deg.
+  const Ack wide = send(commission_to(5'000, -3'000, 32'001));
+  EXPECT_EQ(wide.result, AAMSG_COMMAND_ACK_T_RESULT_REJECTED);
+  EXPECT_EQ(wide.reason, "search radius beyond the configured search_radius_mdeg");
+  const Ack none = send(commission_to(5'000, -3'000, 0));
+  EXPECT_EQ(none.reason, "search radius must be positive");
+  const Ack beyond = send(commission_to(44'001, 0, 10'000));
+  EXPECT_EQ(beyond.reason, "q1 bearing beyond the soft limit");
+  EXPECT_EQ(firmware.alignment().mode(), before);
+  EXPECT_EQ(firmware.alignment().status().alignments, 0u);
+  const Ack ok = send(commission_to(5'000, -3'000, 20'000));
+  EXPECT_EQ(ok.result, AAMSG_COMMAND_ACK_T_RESULT_ACCEPTED);
+  EXPECT_EQ(ok.reason, "");
+  EXPECT_EQ(firmware.alignment().mode(), fw::AlignMode::acquire);
+  EXPECT_EQ(firmware.alignment().status().alignments, 1u);
 }
 
 }  // namespace

@@ -139,6 +139,12 @@ aamsg::command_t to_command(const sim::CommandEntry& entry, int32_t seq) {
       c.q_mdeg[0] = milli(entry.q1_deg);
       c.q_mdeg[1] = milli(entry.q2_deg);
       break;
+    case sim::CommandKind::commission:
+      c.kind = aamsg::command_t::KIND_COMMISSION;
+      c.q_mdeg[0] = milli(entry.q1_deg);
+      c.q_mdeg[1] = milli(entry.q2_deg);
+      c.radius_mdeg = milli(entry.radius_deg);
+      break;
     case sim::CommandKind::jog:
       c.kind = aamsg::command_t::KIND_JOG;
       c.delta_mdeg = milli(entry.delta_deg);

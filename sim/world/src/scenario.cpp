@@ -329,6 +329,11 @@ const std::map<std::string, std::pair<CommandKind, std::vector<CommandField>>>& 
          {"q2_deg", &CommandEntry::q2_deg, -kAny, kAny, true, "deg", "vertical target (the firmware checks its range)"}}}},
       {"jog", {CommandKind::jog, {{"delta_deg", &CommandEntry::delta_deg, -kAny, kAny, true, "deg", "relative move of the axis"}}}},
       {"stop", {CommandKind::stop, {}}},
+      {"commission",
+       {CommandKind::commission,
+        {{"az_deg", &CommandEntry::q1_deg, -kAny, kAny, true, "deg", "the installer's rough bearing, horizontal joint angle (the firmware checks its range)"},
+         {"el_deg", &CommandEntry::q2_deg, -kAny, kAny, true, "deg", "the installer's rough bearing, vertical joint angle"},
+         {"radius_deg", &CommandEntry::radius_deg, -kAny, kAny, true, "deg", "the search's half-width per axis around it (0 < r <= the configured search radius)"}}}},
       {"clear_fault", {CommandKind::clear_fault, {}}},
       {"get_param", {CommandKind::get_param, {}}},
       {"set_param",
@@ -488,7 +493,7 @@ void read_commands(const toml::array& array, const std::string& source, Scenario
     const std::string kind = read_word(entry, source, "command", "kind");
     const auto found = command_schema().find(kind);
     if (found == command_schema().end()) {
-      fail(where_of(source, *entry.get("kind")), "command.kind", "'" + echo(kind) + "' is not one of goto | jog | stop | set_gains | clear_fault | get_param | set_param");
+      fail(where_of(source, *entry.get("kind")), "command.kind", "'" + echo(kind) + "' is not one of goto | jog | stop | set_gains | clear_fault | get_param | set_param | commission");
     }
     CommandEntry command;
     command.kind = found->second.first;

@@ -193,6 +193,11 @@ class AlignContext {
   int32_t best_q_mdeg[2] = {0, 0};
   StoredPosition last_good{};
   bool has_last_good = false;
+  // COMMISSION's bearing: the searches' centre and half-width until a last
+  // good position is stored (which then centres them).
+  bool has_bearing = false;
+  int32_t bearing_q_mdeg[2] = {0, 0};
+  int32_t bearing_radius_mdeg = 0;
   int32_t sweep_direction[2] = {1, 1};  // where the next peak sweep of each axis heads
 
   // The search's memory, across hand-overs to peak and back.

@@ -269,6 +269,7 @@ class AcquireMode final : public SupervisorMode {
   bool unguarded_ = false;          // the link-up region held no beam: the whole radius
   bool leg_cut_ = false;            // this leg turned back where the link went down
   int32_t center_mdeg_[2] = {0, 0};
+  int32_t radius_mdeg_ = 0;         // half-width of the searched area per axis (the config's, or COMMISSION's)
   int32_t row_ = 0;
   int32_t spacing_mdeg_ = 0;        // row spacing of the pass (0: row 0 not ended yet)
   int32_t pass_ = 0;                // 0: every row; n: the rows halfway between pass n - 1's

@@ -23,7 +23,8 @@
 //            peak. Repeated while the RSL still improves. A peak that ends far
 //            below the reference goes to verify's shape probe (a fade on the
 //            peak, or a sidelobe: acquire).
-//   acquire  search guided by the sidelobes around the last good position:
+//   acquire  search guided by the sidelobes around the last good position
+//            (or the bearing COMMISSION gave, within its radius):
 //            rows along the fast horizontal axis, spaced by the region where
 //            the sidelobes rise above the background, in order of their
 //            distance; a row's chord through it gives the beam's azimuth, a
@@ -96,6 +97,11 @@ class AlignmentSupervisor final : private ModeSwitch {
 
   // Operator commands.
   void start_align();   // from any mode but fault: align now
+  // A first installation (COMMISSION): a search centred on the installer's
+  // rough bearing (q1, q2), within radius_mdeg per axis, then peak and a
+  // reference measured there. The bearing stands for every search until the
+  // mount is aligned (a last good position stored). Why not (nullptr: started).
+  const char* commission(const int32_t (&bearing_mdeg)[2], int32_t radius_mdeg);
   void hold();          // freeze: no automatic alignment
   void abort();         // stop motion and hold
   // The operator's reference (SET_EXPECTED_RSL): it stands as if measured.

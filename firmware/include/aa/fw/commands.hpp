@@ -14,7 +14,7 @@ namespace aa::fw {
 enum class CommandKind : int8_t {
   stop = 0, go_to = 1, jog = 2, set_gains = 3,
   start_align = 4, abort = 5, hold = 6, set_expected_rsl = 7, set_thresholds = 8, clear_fault = 9,
-  get_param = 10, set_param = 11,
+  get_param = 10, set_param = 11, commission = 12,
 };
 
 struct GainsCommand {
@@ -36,6 +36,8 @@ struct Command {
   int32_t hold_ms = 0;                      // set_thresholds
   int16_t param_id = -1;                    // get_param, set_param: a known ParamId (else -1)
   int32_t param_value = 0;                  // set_param: within the parameter's range
+  int32_t bearing_mdeg[hal::kAxisCount] = {};  // commission: the installer's rough bearing (q1, q2)
+  int32_t radius_mdeg = 0;                  // commission: the search's half-width per axis, > 0
 };
 
 // The gains', thresholds' and expected RSL's ranges are the parameter

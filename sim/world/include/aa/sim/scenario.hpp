@@ -85,7 +85,7 @@ struct DriveEntry {
   int line = 0;
 };
 
-enum class CommandKind { go_to, jog, stop, set_gains, clear_fault, get_param, set_param };
+enum class CommandKind { go_to, jog, stop, set_gains, clear_fault, get_param, set_param, commission };
 
 // One [[command]] entry: an operator command sent to the firmware at t_s, as
 // it would arrive over LCM. Values are not range-checked here: judging them
@@ -93,8 +93,9 @@ enum class CommandKind { go_to, jog, stop, set_gains, clear_fault, get_param, se
 struct CommandEntry {
   CommandKind kind = CommandKind::stop;
   double t_s = 0.0;
-  double q1_deg = 0.0;        // goto
-  double q2_deg = 0.0;        // goto
+  double q1_deg = 0.0;        // goto; commission: the bearing's az
+  double q2_deg = 0.0;        // goto; commission: the bearing's el
+  double radius_deg = 0.0;    // commission: the search's half-width per axis
   int axis = 0;               // jog, set_gains: 0 q1 (az), 1 q2 (el)
   double delta_deg = 0.0;     // jog
   double kp_v_per_deg = 0.0;  // set_gains
