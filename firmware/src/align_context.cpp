@@ -75,8 +75,7 @@ void AlignContext::tick() {
 }
 
 bool AlignContext::still_levels_over(uint32_t span_ms) const {
-  const uint32_t filter_ms = rsl.config().window_samples * 1000u / std::max<uint32_t>(config.rsl_update_hz, 1);
-  return still_ticks >= ms_to_ticks(span_ms + config.rsl_lag_ms + filter_ms);
+  return still_ticks >= ms_to_ticks(span_ms + config.rsl_lag_ms + filter_span_ms());
 }
 
 int32_t AlignContext::beam_level_cdbm() const {

@@ -195,8 +195,7 @@ bool MonitorMode::fell_to_floor(int32_t& before_cdbm) const {
   // the floor falls R W at most; W beyond the level history (slow readings)
   // judges nothing.
   const RslMonitor& rsl = ctx_.rsl;
-  const uint32_t filter_ms = rsl.config().window_samples * 1000u / ctx_.config.rsl_update_hz;
-  const uint32_t window_ms = ctx_.config.sudden_drop_ms + 3 * ctx_.config.agc_tau_ms + filter_ms;
+  const uint32_t window_ms = ctx_.config.sudden_drop_ms + 3 * ctx_.config.agc_tau_ms + ctx_.filter_span_ms();
   if (window_ms >= LevelHistory::kLevels * ctx_.levels.every_ms()) return false;
   const int32_t before = ctx_.levels.ago(window_ms);
   const int64_t fade_fall_cdb = int64_t{ctx_.config.max_fade_rate_cdb_per_s} * window_ms / 1000;

@@ -130,6 +130,9 @@ class AlignContext {
   // the beam (the reading's lag and the filter's span). A probe's dips in a
   // look-back window read as a trend or a settling that is not there.
   bool still_levels_over(uint32_t span_ms) const;
+  // How far the filtered level trails the readings: its window of
+  // window_samples update periods, ms (rsl_update_hz >= 1: check_config()).
+  uint32_t filter_span_ms() const { return rsl.config().window_samples * 1000u / config.rsl_update_hz; }
 
   // Angle history, one entry per tick, for pairing lagged readings with angles.
   // Sized for the slowest reading served at 100 Hz: lag = AGC tau + half an
