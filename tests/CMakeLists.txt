@@ -88,6 +88,7 @@ aa_pytest(pil_link test_pil_link.py)
 set_tests_properties(py.pil_link PROPERTIES LABELS pil FIXTURES_REQUIRED cortex_m4_image TIMEOUT 180)
 aa_pytest(alignment_scenarios test_alignment_scenarios.py)
 aa_pytest(commission test_commission.py)
+aa_pytest(path_plot test_path_plot.py)
 aa_pytest(fault_scenarios test_fault_scenarios.py)
 # The fault campaign, small: exits 1 unless every seen fault is detected within
 # its bound with the safe state reached, no hard stop, no hot switch, no crash or hang.

@@ -44,6 +44,7 @@ struct RunResult {
   int relay_switches = 0;
   int hot_switches = 0;
   int hard_stops = 0;
+  double outage_s = 0.0;  // true RSL below the receiver threshold, from the slip to the end of the run
 };
 
 struct Stats {
@@ -55,6 +56,9 @@ struct Stats {
   double p95_s = NAN;
   double median_loss_db = NAN;
   double mean_switches = 0.0;
+  double median_switches = NAN;
+  double median_outage_s = NAN;  // over the triggered runs
+  double p95_outage_s = NAN;
   int hot_switches = 0;
   int sidelobes = 0;
   int hard_stops = 0;
@@ -93,15 +97,24 @@ sim::ScenarioConfig align_scenario(const Slip& slip, int seed, const AlignBenchO
   return config;
 }
 
+// This world step's share of the outage: seconds with the true RSL below the
+// receiver threshold, counted from the slip (before it the link is up).
+double below_threshold_s(const sim::World& world) {
+  const bool down = world.time_s() > kSlipAtS && world.truth().rsl_true_dbm < world.config().link.rx_threshold_dbm;
+  return down ? world.step_s() : 0.0;
+}
+
 RunResult run_firmware(const Slip& slip, int seed, const AlignBenchOptions& o, double budget_s) {
   const auto config = align_scenario(slip, seed, o, budget_s);
   sim::World world(config);
   sil::FirmwareHost host(world, sil::firmware_config_for(config));
   sil::AlignmentMetrics metrics;
   double monitor_since_s = -1.0;
+  double outage_s = 0.0;
   while (world.time_s() < config.sim.duration_s) {
     host.step();
     metrics.observe(world, host);
+    outage_s += below_threshold_s(world);
     const bool monitoring = host.firmware().alignment().mode() == fw::AlignMode::monitor;
     if (!monitoring || world.time_s() < kSlipAtS + 3.0) monitor_since_s = -1.0;
     else if (monitor_since_s < 0) monitor_since_s = world.time_s();
@@ -118,6 +131,7 @@ RunResult run_firmware(const Slip& slip, int seed, const AlignBenchOptions& o, d
   r.relay_switches = world.truth().relay_transfers;
   r.hot_switches = world.truth().hot_switches;
   r.hard_stops = world.truth().hard_stop_contacts;
+  r.outage_s = outage_s;
   return r;
 }
 
@@ -143,9 +157,11 @@ RunResult run_paper(const Slip& slip, int seed, const AlignBenchOptions& o, doub
   constexpr double kToleranceDb = 1.0;  // the firmware's "realigned" (AlignmentMetrics)
   double trigger_s = -1.0;
   double last_outside_s = 0.0;  // last time the loss was beyond the tolerance, after the trigger
+  double outage_s = 0.0;
   const auto loss_db = [&] { return world.antenna().peak_gain_dbi() - world.truth().rx_gain_dbi; };
   const auto step = [&](Q16_16 volts) {
     rig.drive(volts);
+    outage_s += below_threshold_s(world);
     comparator_dbm += (world.truth().rsl_meas_dbm - comparator_dbm) * config.sim.step_s / kComparatorTauS;
     if (trigger_s >= 0 && loss_db() > kToleranceDb) last_outside_s = world.time_s();
   };
@@ -193,6 +209,7 @@ RunResult run_paper(const Slip& slip, int seed, const AlignBenchOptions& o, doub
   r.relay_switches = world.truth().relay_transfers;
   r.hot_switches = world.truth().hot_switches;
   r.hard_stops = world.truth().hard_stop_contacts;
+  r.outage_s = outage_s;
   return r;
 }
 
@@ -217,7 +234,11 @@ Stats summarize(const std::string& klass, const std::string& controller, const s
   s.runs = static_cast<int>(runs.size());
   std::vector<double> times;
   std::vector<double> losses;
+  std::vector<double> switches;
+  std::vector<double> outages;
   for (const RunResult& r : runs) {
+    switches.push_back(r.relay_switches);
+    if (r.triggered) outages.push_back(r.outage_s);
     if (r.success) ++s.successes;
     if (r.untriggered) ++s.untriggered;
     else if (r.success) times.push_back(r.realign_s);
@@ -231,6 +252,9 @@ Stats summarize(const std::string& klass, const std::string& controller, const s
   s.median_s = percentile(times, 0.5);
   s.p95_s = percentile(times, 0.95);
   s.median_loss_db = percentile(losses, 0.5);
+  s.median_switches = percentile(switches, 0.5);
+  s.median_outage_s = percentile(outages, 0.5);
+  s.p95_outage_s = percentile(outages, 0.95);
   return s;
 }
 
@@ -282,7 +306,7 @@ int run_align_bench(const AlignBenchOptions& o) {
       runs_json.push_back({{"class", c.name}, {"seed", seed}, {"slip_az_deg", slip.az_deg}, {"slip_el_deg", slip.el_deg},
                            {"success", r.success}, {"realign_s", std::isnan(r.realign_s) ? nlohmann::json(nullptr) : nlohmann::json(r.realign_s)},
                            {"final_loss_db", r.final_loss_db}, {"relay_switches", r.relay_switches},
-                           {"hot_switches", r.hot_switches}, {"sidelobe", r.sidelobe}, {"oracle_s", oracle.back()}});
+                           {"outage_s", r.outage_s}, {"hot_switches", r.hot_switches}, {"sidelobe", r.sidelobe}, {"oracle_s", oracle.back()}});
     }
     table.push_back(summarize(c.name, "firmware", ours));
     Stats limit;
@@ -318,17 +342,21 @@ int run_align_bench(const AlignBenchOptions& o) {
               " the slip left the link within 1 dB; they count as successes and are left out of the times)\n");
   std::printf("paper_*: a reconstruction of the paper's threshold comparator with its PID variants (the paper reports step\n"
               " responses of its closed loop (115-150 s, 22 s, 18 s), not a search); at least 10 triggered runs per class\n");
-  std::printf("%-8s %-24s %5s %8s %7s %9s %9s %9s %8s %4s %5s %5s %8s\n", "class", "controller", "runs", "success",
-              "untrig", "median_s", "p95_s", "loss_dB", "switches", "hot", "side", "stops", "x_oracle");
+  std::printf("outage_s: seconds the true RSL was below the receiver threshold from the slip on (triggered runs;\n"
+              " the oracle's path is not simulated); switches: relay transfers per run, mean and median\n");
+  std::printf("%-8s %-24s %5s %8s %7s %9s %9s %9s %8s %6s %10s %10s %4s %5s %5s %8s\n", "class", "controller", "runs",
+              "success", "untrig", "median_s", "p95_s", "loss_dB", "switches", "sw_med", "outage_med", "outage_p95",
+              "hot", "side", "stops", "x_oracle");
   for (const Stats& s : table) {
     double oracle_median = NAN;
     for (const Stats& o2 : table) {
       if (o2.klass == s.klass && o2.controller.rfind("oracle", 0) == 0) oracle_median = o2.median_s;
     }
     const double ratio = s.median_s / oracle_median;
-    std::printf("%-8s %-24s %5d %7.1f%% %7d %9.2f %9.2f %9.2f %8.1f %4d %5d %5d %8.1f\n", s.klass.c_str(),
-                s.controller.c_str(), s.runs, 100.0 * s.successes / std::max(1, s.runs), s.untriggered, s.median_s, s.p95_s,
-                s.median_loss_db, s.mean_switches, s.hot_switches, s.sidelobes, s.hard_stops, ratio);
+    std::printf("%-8s %-24s %5d %7.1f%% %7d %9.2f %9.2f %9.2f %8.1f %6.0f %10.2f %10.2f %4d %5d %5d %8.1f\n",
+                s.klass.c_str(), s.controller.c_str(), s.runs, 100.0 * s.successes / std::max(1, s.runs), s.untriggered,
+                s.median_s, s.p95_s, s.median_loss_db, s.mean_switches, s.median_switches, s.median_outage_s,
+                s.p95_outage_s, s.hot_switches, s.sidelobes, s.hard_stops, ratio);
   }
   if (o.json_path) {
     nlohmann::ordered_json rows = nlohmann::json::array();
@@ -336,7 +364,8 @@ int run_align_bench(const AlignBenchOptions& o) {
       rows.push_back({{"class", s.klass}, {"controller", s.controller}, {"runs", s.runs}, {"successes", s.successes},
                       {"untriggered", s.untriggered},
                       {"median_s", s.median_s}, {"p95_s", s.p95_s}, {"median_loss_db", s.median_loss_db},
-                      {"mean_relay_switches", s.mean_switches}, {"hot_switches", s.hot_switches},
+                      {"mean_relay_switches", s.mean_switches}, {"median_relay_switches", s.median_switches},
+                      {"median_outage_s", s.median_outage_s}, {"p95_outage_s", s.p95_outage_s}, {"hot_switches", s.hot_switches},
                       {"sidelobes_accepted", s.sidelobes}, {"hard_stop_contacts", s.hard_stops}});
     }
     std::ofstream out(*o.json_path);

@@ -4,18 +4,24 @@
 //   aa-bench soak [--hours H] [--seed N] [--json FILE]
 //   aa-bench align [--seeds N] [--baseline-seeds N] [--noise DB] [--resolution DB] [--json FILE] [--class NAME] [--set KEY=VALUE ...]
 //   aa-bench faults [--runs N] [--seed N] [--timeout S] [--json FILE]
+//   aa-bench rsl-map [SCENARIO] [--at-s T] [--q1-deg LO HI] [--q2-deg LO HI] [--step-deg D] [--csv FILE]
 //   aa-bench envelope [--runs N] [--seed N] [--class NAME] [--jobs N] [--json FILE] [--list-runs FILE]
 // Every option is checked as aa-sim's are (aa/cli/checks.hpp): finite numbers
 // in a range, seeds in 0 .. 9e15, one-line errors with exit code 2.
 #include <algorithm>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "aa/cli/checks.hpp"
+#include "aa/sim/scenario.hpp"
 #include "bench_align.hpp"
 #include "bench_envelope.hpp"
 #include "bench_faults.hpp"
 #include "bench_python.hpp"
+#include "bench_rsl_map.hpp"
 #include "bench_servo.hpp"
 #include "bench_sim.hpp"
 #include "bench_soak.hpp"
@@ -75,7 +81,30 @@ int main(int argc, char** argv) {
   envelope->add_option("--json", envelope_options.json_path, "also write every run (with its aa-sim command) as JSON");
   envelope->add_option("--list-runs", envelope_options.list_path,
                        "write the runs as JSON lines (scenario, keys, aa-sim options) without running them ('-': stdout)");
+  aa::bench::RslMapOptions map_options;
+  auto* rsl_map = app.add_subcommand("rsl-map", "the true RSL over a grid of joint angles, as CSV (the map a path is drawn on)");
+  rsl_map->add_option("scenario", map_options.scenario, "scenario TOML (default: the built-in default)")
+      ->check(CLI::ExistingFile);
+  rsl_map->add_option("--at-s", map_options.at_s, "the world's state at this simulated time, s")
+      ->check(aa::cli::finite_range(0.0, 7 * 86400.0));
+  std::vector<double> q1_range, q2_range;
+  rsl_map->add_option("--q1-deg", q1_range, "horizontal joint range LO HI, deg")->expected(2)
+      ->check(aa::cli::finite_range(-90.0, 90.0));
+  rsl_map->add_option("--q2-deg", q2_range, "vertical joint range LO HI, deg")->expected(2)
+      ->check(aa::cli::finite_range(-90.0, 90.0));
+  rsl_map->add_option("--step-deg", map_options.step_deg, "grid step, deg")->check(aa::cli::finite_range(0.001, 10.0));
+  rsl_map->add_option("--csv", map_options.csv_path, "output CSV ('-': stdout)");
   if (const auto code = aa::cli::parse(app, argc, argv, "aa-bench")) return *code;
+  if (rsl_map->parsed()) {
+    if (q1_range.size() == 2) std::tie(map_options.q1_lo_deg, map_options.q1_hi_deg) = std::pair{q1_range[0], q1_range[1]};
+    if (q2_range.size() == 2) std::tie(map_options.q2_lo_deg, map_options.q2_hi_deg) = std::pair{q2_range[0], q2_range[1]};
+    try {
+      return aa::bench::run_rsl_map(map_options);
+    } catch (const aa::sim::ScenarioError& e) {
+      aa::cli::print_error("aa-bench", e.what());
+      return 2;
+    }
+  }
   if (envelope->parsed()) return aa::bench::run_envelope_bench(envelope_options);
   if (soak->parsed()) return aa::bench::run_soak_bench(soak_options);
   if (faults->parsed()) return aa::bench::run_fault_bench(fault_options);
