@@ -16,6 +16,8 @@ void VerifyMode::enter(VerifyFor why) {
   bounded_ = false;
   fell_suddenly_ = false;
   has_last_dwell_ = false;
+  inner_judged_ = false;
+  cross_checked_ = false;
 }
 
 void VerifyMode::note_dwell(int32_t average_cdbm) {
@@ -155,10 +157,18 @@ void VerifyMode::update_shape_probe() {
   const int32_t probe = ctx_.derived.shape_probe_mdeg;
   const uint32_t samples = ctx_.derived.shape_probe_samples;
   int32_t average = 0;
+  if (stage_ >= Stage::cross_plus) {
+    update_cross_probe();
+    return;
+  }
   if (stage_ == Stage::start) {
     axis_ = second_pass_ ? other_axis(axis_) : ctx_.motion.connected_axis();
     origin_mdeg_ = ctx_.motion.angle_mdeg(axis_);
-    if (!second_pass_) start_level_cdbm_ = ctx_.rsl.filtered_cdbm();
+    if (!second_pass_) {
+      start_level_cdbm_ = ctx_.rsl.filtered_cdbm();
+      centre_q_mdeg_[0] = ctx_.motion.angle_mdeg(hal::Axis::q1);
+      centre_q_mdeg_[1] = ctx_.motion.angle_mdeg(hal::Axis::q2);
+    }
     dwell_.here();  // the first mean where the mount is
     stage_ = Stage::centre;
     return;
@@ -208,8 +218,14 @@ void VerifyMode::update_shape_probe() {
   const bool outer = !inner_only_;
   ctx_.sweep_direction[hal::index(axis_)] =
       (outer ? levels_cdbm_[3] >= levels_cdbm_[4] : levels_cdbm_[1] >= levels_cdbm_[2]) ? 1 : -1;
+  pass_near_drop_cdb_[second_pass_ ? 1 : 0] = near_drop_cdb();
+  inner_judged_ = inner_judged_ || inner_only_;
   inner_only_ = false;
   if (fell_suddenly_) note_slip_during_probe();
+  act_on(shape);
+}
+
+void VerifyMode::act_on(Shape shape) {
   switch (shape) {
     case Shape::below_range:
       if (ctx_.beam_may_have_left()) {
@@ -261,11 +277,101 @@ void VerifyMode::update_shape_probe() {
         stage_ = Stage::start;
         break;
       }
+      if (inner_judged_ && !cross_checked_) {
+        begin_cross_probe();
+        break;
+      }
       conclude_on_peak((levels_cdbm_[0] + levels_cdbm_[5]) / 2, true, "probe: on the main beam's peak, the reference measured",
                        "probe: on the main beam's peak: a fade, not chasing it",
                        "probe: on our own peak after a sudden drop: the loss lies beyond this mount (far end?)");
       break;
   }
+}
+
+int32_t VerifyMode::near_drop_cdb() const {
+  const int32_t* r = levels_cdbm_;
+  const int64_t drift = int64_t{r[5]} - r[0];
+  const int64_t sum = int64_t{r[0]} + r[5] - r[1] - r[2];
+  return sat_i32(inner_only_ ? sum / 2 : sum / 2 - drift / 5);  // as judge_inner_pair() / judge_shape()
+}
+
+int32_t VerifyMode::cross_offset_mdeg() const { return ctx_.derived.shape_probe_mdeg / 2; }
+
+uint32_t VerifyMode::cross_samples() const {
+  // Half as many again as the shape probe's: the pair at d / 2 sees a quarter
+  // of the curvature the axis pairs see (judge_cross()), and more would make
+  // the probe outlast the fades it must see through.
+  return ctx_.derived.shape_probe_samples * 3 / 2;
+}
+
+void VerifyMode::begin_cross_probe() {
+  // Both passes found the peak's curvature, but one on its inner pair alone,
+  // and a sidelobe ring crossed at an angle phi passes that test on both
+  // axes: it drops k_r d^2 cos^2 phi along one and k_r d^2 sin^2 phi along
+  // the other, a beam-like pair (both in the band for phi of 27-63 deg). The
+  // ring shows in the cross term of the curvature, which a round beam on its
+  // peak lacks. With H = [[e1, c], [c, e2]] the drops in units of d, the
+  // diagonal pair (+a, +a), (-a, -a), a = d / 2, drops (e1 + e2 + 2c) / 4:
+  // m / 2 on the main beam (m the axes' mean drop), m / 2 +- (m / 2) sin 2 phi
+  // on a ring (c = +-(k_r d^2 / 2) sin 2 phi, e1 + e2 = k_r d^2). At d / 2
+  // the ring's deeper diagonal drops m at most: no deeper than the inner
+  // pair already went, so no nearer the receiver threshold.
+  const int32_t a = cross_offset_mdeg();
+  ctx_.go(centre_q_mdeg_[0] + a, centre_q_mdeg_[1] + a);
+  dwell_.after_move();
+  stage_ = Stage::cross_plus;
+}
+
+void VerifyMode::update_cross_probe() {
+  int32_t average = 0;
+  if (!dwell_.update(ctx_.motion, ctx_.rsl, ctx_.ms_to_ticks(ctx_.derived.settle_ms), cross_samples(), average)) {
+    return;
+  }
+  bounded_ = bounded_ || dwell_.bounded();
+  note_dwell(average);
+  switch (stage_) {
+    case Stage::cross_plus:
+      cross_cdbm_[0] = average;
+      ctx_.go(centre_q_mdeg_[0] - cross_offset_mdeg(), centre_q_mdeg_[1] - cross_offset_mdeg());
+      dwell_.after_move();
+      stage_ = Stage::cross_minus;
+      return;
+    case Stage::cross_minus:
+      cross_cdbm_[1] = average;
+      ctx_.go(centre_q_mdeg_[0], centre_q_mdeg_[1]);
+      dwell_.after_move();
+      stage_ = Stage::cross_back;
+      return;
+    default:
+      break;
+  }
+  cross_cdbm_[2] = average;
+  cross_checked_ = true;
+  if (fell_suddenly_) note_slip_during_probe();
+  act_on(bounded_ ? Shape::below_range : judge_cross());
+}
+
+VerifyMode::Shape VerifyMode::judge_cross() const {
+  // The centre before (the second pass's last dwell) and after the pair:
+  // their mean time is the pair's, so a steady drift cancels, and the pair's
+  // symmetric offsets cancel any residual slope.
+  // The pair measures a quarter of the curvature: a level that moved by half
+  // the axis drop over it (a fade's bend is then a good part of what is
+  // measured) leaves the passes' verdict standing. The pair is a veto on a
+  // ring, and a fade that keeps moving would otherwise be probed again and
+  // again, or searched.
+  const int64_t before = levels_cdbm_[5];
+  const int64_t after = cross_cdbm_[2];
+  const int64_t expected = ctx_.derived.shape_drop_cdb;
+  if (2 * (after - before) > expected || 2 * (before - after) > expected) return Shape::on_peak;
+  const int64_t drop = (before + after - cross_cdbm_[0] - cross_cdbm_[1]) / 2;
+  const int64_t axes_mean = (int64_t{pass_near_drop_cdb_[0]} + pass_near_drop_cdb_[1]) / 2;
+  // A ring is off m / 2 by 0.4 m or more (|sin 2 phi| >= 0.8); the drop's
+  // rms is about m / 12 (four means of 1.5 times the shape probe's readings;
+  // a mean of the shape probe's count has m / 10): m / 5 lies 2.4 rms from
+  // either (a far-end turn called a ring, or a ring missed: under 1 % each).
+  const int64_t off = drop - axes_mean / 2;
+  return off > axes_mean / 5 || off < -axes_mean / 5 ? Shape::not_main_beam : Shape::on_peak;
 }
 
 void VerifyMode::conclude_below_range() {

@@ -247,3 +247,15 @@ def test_small_slip_in_noise_is_a_step_not_a_fade(aa_sim, tmp_path):
     assert s["outcome"] == "realigned", timeline(events)
     assert s["final_loss_db"] <= 0.3
     assert s["hot_switches"] == 0
+
+
+def test_a_ring_crossed_at_an_angle_is_not_taken_for_our_own_peak(aa_sim, tmp_path):
+    s, events, _, _ = run_scenario(aa_sim, tmp_path, "slip_gross_diagonal")
+    why = f"\n{figures(s, 'outcome', 'realign_time_s', 'final_loss_db', 'searches', 'beyond_mount_alarm')}\n{timeline(events)}"
+    # Our own slip, so no far-end alarm: the diagonal pair saw the ring's
+    # cross term, and the search found the main beam.
+    assert s["beyond_mount_alarm"] is False, why
+    assert s["outcome"] == "realigned" and s["sidelobe_lock"] is False, why
+    assert s["final_loss_db"] <= 1.0, why
+    assert s["searches"] == 1, why
+    assert s["self_inflicted_outage_s"] == 0.0, why

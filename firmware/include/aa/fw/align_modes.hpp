@@ -117,7 +117,10 @@ class VerifyMode final : public SupervisorMode {
   void update() override;
 
  private:
-  enum class Stage : uint8_t { start, centre, plus, minus, plus_again, minus_far, plus_far, back, judge };
+  enum class Stage : uint8_t {
+    start, centre, plus, minus, plus_again, minus_far, plus_far, back, judge,
+    cross_plus, cross_minus, cross_back,  // the diagonal pair (cross_probe())
+  };
   // What a shape probe found on one axis.
   enum class Shape : uint8_t { on_peak, mispointed, not_main_beam, level_moved, below_range };
 
@@ -125,6 +128,13 @@ class VerifyMode final : public SupervisorMode {
   void update_shape_probe();
   Shape judge_shape() const;
   Shape judge_inner_pair() const;  // dwells 0, 1, 2 and the centre again only (the outer pair skipped)
+  int32_t near_drop_cdb() const;   // this pass's drop at +-d, as its judge measured it
+  void act_on(Shape shape);        // a pass's (or the diagonal pair's) verdict
+  int32_t cross_offset_mdeg() const;  // a = d / 2, on both axes
+  uint32_t cross_samples() const;     // readings per diagonal dwell
+  void begin_cross_probe();
+  void update_cross_probe();
+  Shape judge_cross() const;
   bool near_drop_rules_out_main_beam() const;
   bool outer_pair_risks_link() const;
   void move_axis(int32_t q_mdeg);  // axis_ to q, then a dwell
@@ -148,6 +158,11 @@ class VerifyMode final : public SupervisorMode {
   bool fell_suddenly_ = false;          // two dwells in a row fell by more than a fade and the probe explain
   bool has_last_dwell_ = false;
   int64_t highest_faded_cdbm_ = 0;      // the most of a dwell's mean + R t (note_dwell())
+  bool inner_judged_ = false;           // a pass of this probe was judged on its inner pair alone
+  bool cross_checked_ = false;          // the diagonal pair has confirmed the beam's symmetry
+  int32_t centre_q_mdeg_[2] = {0, 0};   // both joints where the probe began
+  int32_t pass_near_drop_cdb_[2] = {0, 0};  // each pass's drop at +-d
+  int32_t cross_cdbm_[3] = {};          // the diagonal pair: (+a, +a), (-a, -a), the centre again
   void conclude_below_range();
 };
 
