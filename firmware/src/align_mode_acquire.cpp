@@ -227,7 +227,12 @@ void AcquireMode::update_sweeping() {
   }
   const LineProfile::Chord chord = profile_.chord(edge_cdbm(), gap_mdeg());
   const bool moving = motion.moving() && !motion.settling();
-  if (moving && guarded() && !leg_cut_ && ctx_.link_down_for_ms() > kLinkUpCrossingMs) {
+  // A leg back over the part of the line the last one covered goes on to
+  // where no reading was taken: near the floor the link flickers up and down
+  // there, and cut in it the leg would never reach the line's other half (a
+  // one-sided chord, and its climb off the beam).
+  const bool new_ground = !profile_.reached_beyond(motion.angle_mdeg(line_axis_), leg_to_high_ ? 1 : -1);
+  if (moving && guarded() && !leg_cut_ && new_ground && ctx_.link_down_for_ms() > kLinkUpCrossingMs) {
     // A search that began with the link up crosses a null (narrow: tens of
     // ms at line speed) but turns back from where the link stays down: the
     // link-down contour is a ring around the beam too, a chord's end.

@@ -259,3 +259,15 @@ def test_a_ring_crossed_at_an_angle_is_not_taken_for_our_own_peak(aa_sim, tmp_pa
     assert s["final_loss_db"] <= 1.0, why
     assert s["searches"] == 1, why
     assert s["self_inflicted_outage_s"] == 0.0, why
+
+
+def test_a_row_leg_back_over_the_floor_reaches_the_rows_other_half(aa_sim, tmp_path):
+    s, events, _, _ = run_scenario(aa_sim, tmp_path, "slip_near_from_a_null")
+    why = f"\n{figures(s, 'outcome', 'realign_time_s', 'relay_switches', 'searches')}\n{timeline(events)}"
+    assert s["outcome"] == "realigned" and s["sidelobe_lock"] is False, why
+    assert s["searches"] == 1, why
+    # One row through the rings and one climb through its chord's middle
+    # (measured 17.0 s, 1 relay transfer; a one-sided chord took 49.7 s, 8).
+    assert s["realign_time_s"] < 25.0, why
+    assert s["relay_switches"] <= 3, why
+    assert s["self_inflicted_outage_s"] == 0.0, why

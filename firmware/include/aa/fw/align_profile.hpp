@@ -44,6 +44,11 @@ class LineProfile {
   // gap_mdeg beyond each (dips narrower than the gap inside it, the nulls
   // between rings, do not end it). kBins compares.
   Chord chord(int32_t level_cdbm, int32_t gap_mdeg) const;
+  // Whether readings were taken at or beyond x on the side the sign of
+  // `direction` gives (false before any reading).
+  bool reached_beyond(int32_t x_mdeg, int32_t direction) const {
+    return any_ && (direction > 0 ? reached_high_mdeg_ >= x_mdeg : reached_low_mdeg_ <= x_mdeg);
+  }
 
  private:
   static constexpr int16_t kEmpty = INT16_MIN;  // a bin no reading fell in
