@@ -7,6 +7,8 @@ namespace aa::fw {
 void AcquireMode::enter(bool resume) {
   stage_ = Stage::next_row;
   detected_ = false;
+  converged_ = false;
+  last_line_closed_ = false;
   ctx_.searching = true;
   climbing_ = false;
   climb_lines_ = 0;
@@ -133,7 +135,7 @@ void AcquireMode::update() {
       break;
     case Stage::to_detection:
       if (ctx_.motion.moving()) return;
-      next_.to_peak("main beam found: peaking");
+      next_.to_peak(converged_ ? "the climbs' chords meet: peaking there" : "main beam found: peaking");
       break;
   }
 }
@@ -189,6 +191,7 @@ void AcquireMode::update_next_row() {
   leg_to_high_ = guarded() ? far_is_low : !far_is_low;
   climbing_ = false;
   climb_lines_ = 0;
+  last_line_closed_ = false;
   start_row_ = row_ == 1 && pass_ == 0 && !unguarded_;
   ctx_.go(line_at_mdeg_[0], el);
   stage_ = Stage::to_line;
@@ -279,7 +282,23 @@ void AcquireMode::end_line(const LineProfile::Chord& chord) {
   // A chord one of whose ends the line did not reach (a leg cut where the
   // link went down, in a null, or the line's end) would pull the middle
   // towards the other: then the highest crest stands for the closest approach.
-  line_at_mdeg_[a] = chord.closed_low && chord.closed_high ? chord.mid_mdeg() : profile_.highest_mdeg(chord.mid_mdeg());
+  const bool closed = chord.closed_low && chord.closed_high;
+  const int32_t middle = closed ? chord.mid_mdeg() : profile_.highest_mdeg(chord.mid_mdeg());
+  if (climbing_ && closed && last_line_closed_ && abs32(middle - line_at_mdeg_[a]) < c.beamwidth_mdeg / 2) {
+    // This climb began where the line before it ran, and its chord's middle
+    // lies there too: both lines' closest approaches are one point, the
+    // beam's, though no reading there reached the detection level (a fade
+    // deeper than its margin). Peak takes it from there, and the probe after
+    // the peak tells a ring from the main beam as after any peak.
+    ctx_.detect_q_mdeg[a] = middle;
+    ctx_.detect_q_mdeg[b] = fixed;
+    converged_ = true;
+    ctx_.go(ctx_.detect_q_mdeg[0], ctx_.detect_q_mdeg[1]);
+    stage_ = Stage::to_detection;
+    return;
+  }
+  last_line_closed_ = closed;
+  line_at_mdeg_[a] = middle;
   line_low_mdeg_ = std::max({fixed - span, center_mdeg_[b] - radius, -c.soft_limit_mdeg});
   line_high_mdeg_ = std::min({fixed + span, center_mdeg_[b] + radius, c.soft_limit_mdeg});
   // First away from the search's centre: the rows nearer it did not see the

@@ -735,7 +735,9 @@ TEST(MonitorMode, ASuddenDropInAJudgedFadeKeepsTheLevelBeforeIt) {
 TEST(AcquireMode, InAFadeTheBeamIsDetectedAtTheFadeLevel) {
   // 26 dB of rain: the main beam peaks 26 dB under the clear-sky reference,
   // out of reach of the detection margin. At the level the link had just
-  // before the slip it is found; without that level, it is not.
+  // before the slip it is found; without that level no reading detects it,
+  // and the search hands over only where its climbs' chords meet: at the
+  // beam, for the peak and its probe to judge.
   for (const bool fade_level_known : {true, false}) {
     ModeRig rig;
     rig.config.fade_margin_cdb = 5150;
@@ -755,7 +757,11 @@ TEST(AcquireMode, InAFadeTheBeamIsDetectedAtTheFadeLevel) {
       EXPECT_EQ(rig.next.reasons.back(), std::string("main beam found: peaking"));
       EXPECT_LT(rig.pointing_error_mdeg(), kHpbwDeg * 1000);
     } else {
-      EXPECT_TRUE(!moved_on || rig.next.to.back() != "peak") << "a beam 26 dB under the reference was accepted";
+      ASSERT_TRUE(moved_on);
+      EXPECT_EQ(rig.next.to.back(), "peak");
+      EXPECT_EQ(rig.next.reasons.back(), std::string("the climbs' chords meet: peaking there"))
+          << "a reading 26 dB under the reference was taken for the beam";
+      EXPECT_LT(rig.pointing_error_mdeg(), kHpbwDeg * 1000 / 2);
     }
   }
 }

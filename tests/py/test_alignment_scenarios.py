@@ -271,3 +271,15 @@ def test_a_row_leg_back_over_the_floor_reaches_the_rows_other_half(aa_sim, tmp_p
     assert s["realign_time_s"] < 25.0, why
     assert s["relay_switches"] <= 3, why
     assert s["self_inflicted_outage_s"] == 0.0, why
+
+
+def test_a_search_in_a_fade_deeper_than_its_margin_peaks_where_its_climbs_meet(aa_sim, tmp_path):
+    s, events, _, _ = run_scenario(aa_sim, tmp_path, "slip_in_rain_during_fault")
+    why = f"\n{figures(s, 'outcome', 'final_loss_db', 'searches')}\n{timeline(events)}"
+    searches = [e for e in events if e[2] == "acquire"]
+    ends = [e for e in events if e[1] == "acquire"]
+    assert len(searches) == 1 and ends, why
+    assert ends[0][2] == "peak" and "chords meet" in ends[0][3], why
+    assert ends[0][0] - searches[0][0] < 60.0, why  # measured 27.5 s
+    assert s["final_loss_db"] < 0.5, why
+    assert s["hot_switches"] == 0 and s["hard_stop_contacts"] == 0

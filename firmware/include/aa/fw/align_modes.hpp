@@ -280,6 +280,8 @@ class AcquireMode final : public SupervisorMode {
   bool start_row_ = false;          // the line is the row through where the search began, or a climb from it
   uint32_t climb_lines_ = 0;
   bool detected_ = false;
+  bool converged_ = false;          // two lines' chord middles met: the beam is there (detect_q)
+  bool last_line_closed_ = false;   // the line before this one found both ends of its chord
   bool link_up_search_ = false;     // the link was up when it began: first where it stays up
   bool unguarded_ = false;          // the link-up region held no beam: the whole radius
   bool leg_cut_ = false;            // this leg turned back where the link went down
