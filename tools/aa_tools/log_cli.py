@@ -26,7 +26,8 @@ def to_csv(log: str, channel: str, out: str) -> int:
     return 0
 
 
-def plot(log: str, out: str) -> int:
+def plant_samples(log: str):
+    """pyplot (headless) and the log's AA_PLANT messages, or (None, []) with the error printed."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -35,6 +36,12 @@ def plot(log: str, out: str) -> int:
     plant = [r.message for r in read_log(log) if r.channel == "AA_PLANT"]
     if not plant:
         print(f"aa-log: no AA_PLANT messages in {log}", file=sys.stderr)
+    return plt, plant
+
+
+def plot(log: str, out: str) -> int:
+    plt, plant = plant_samples(log)
+    if not plant:
         return 1
     t = [m.utime * 1e-6 for m in plant]
     fig, axes = plt.subplots(4, 1, figsize=(10, 9), sharex=True)
@@ -90,14 +97,8 @@ def rsl_map(aa_bench: str, scenario: str, at_s: float, q1: tuple, q2: tuple, ste
 
 def path_plot(log: str, scenario: str, out: str, aa_bench: str, margin_deg: float, cells: int) -> int:
     """The joint angles of the run drawn on the RSL map of the world at the log's end."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    plant = [r.message for r in read_log(log) if r.channel == "AA_PLANT"]
+    plt, plant = plant_samples(log)
     if not plant:
-        print(f"aa-log: no AA_PLANT messages in {log}", file=sys.stderr)
         return 1
     t = [m.utime * 1e-6 for m in plant]
     q1 = [m.q_deg[0] for m in plant]
