@@ -32,5 +32,6 @@ add_library(aa_firmware STATIC
   src/telemetry_encoder.cpp
   src/trajectory.cpp)
 aa_firmware_flags(aa_firmware)
+aa_lto_objects(aa_firmware)
 target_include_directories(aa_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aa_firmware PUBLIC aa_hal aa_lcmtypes_c)

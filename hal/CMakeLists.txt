@@ -18,6 +18,7 @@ add_library(aa_hal_pil_wire OBJECT pil/src/wire.cpp)
 target_include_directories(aa_hal_pil_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pil/include)
 target_link_libraries(aa_hal_pil_wire PUBLIC aa_hal)
 aa_firmware_flags(aa_hal_pil_wire)
+aa_lto_objects(aa_hal_pil_wire)
 
 if(AA_HOST)
   # The simulator's board: every interface implemented on the simulated world.
@@ -25,6 +26,7 @@ if(AA_HOST)
   target_include_directories(aa_hal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/include)
   target_link_libraries(aa_hal_sim PUBLIC aa_hal aa_world)
   aa_strict_warnings(aa_hal_sim)
+  aa_lto_objects(aa_hal_sim)
   # Test doubles: one recording fake per interface, time stamped (host tests).
   add_library(aa_hal_testing INTERFACE)
   target_include_directories(aa_hal_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)

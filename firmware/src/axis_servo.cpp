@@ -5,7 +5,8 @@
 namespace aa::fw {
 namespace {
 
-int64_t per_tick(int64_t wide, uint32_t tick_hz) { return sat_div_shifted(wide, tick_hz, 0); }
+// sat_div_shifted(wide, tick_hz, 0), the same quotient (tick_hz > 0 by check_config).
+int64_t per_tick(int64_t wide, uint32_t tick_hz) { return div_round_u32(wide, tick_hz); }
 
 // The PID runs as PI: its derivative is taken from the observer (see the header).
 PidConfig pi_of(PidConfig pid) {

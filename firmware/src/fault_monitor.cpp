@@ -265,6 +265,9 @@ void FaultMonitor::update_rsl(const hal::RslSample& sample, hal::Status read_sta
 }
 
 void FaultMonitor::expire_transients(uint32_t now_ticks) {
+  // Only an active transient fault has anything to expire (the loop below
+  // skips every other kind): none, the usual tick, costs one test.
+  if ((active_ & ~kLatchedFaults) == 0) return;
   for (std::size_t k = 0; k < kFaultKinds; ++k) {
     const auto kind = static_cast<FaultKind>(k);
     if (!transient(kind) || !is_active(kind)) continue;

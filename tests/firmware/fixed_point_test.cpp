@@ -224,6 +224,9 @@ template <int Shift>
 void check_mul_wide(int64_t a, int32_t b) {
   ASSERT_EQ(aa::fw::sat_mul_wide<Shift>(a, b), sat64(round_half_up(int128{a} * b, Shift)))
       << a << " * " << b << " >> " << Shift;
+  // The image's form (two 32 x 64 partial products) gives the same value.
+  ASSERT_EQ(aa::fw::sat_mul_wide_portable<Shift>(a, b), aa::fw::sat_mul_wide<Shift>(a, b))
+      << a << " * " << b << " >> " << Shift;
 }
 
 TEST(WideHelpers, SatMulWideIsExactlyRoundedAndSaturated) {
@@ -268,6 +271,32 @@ TEST(WideHelpers, SatDivShiftedIsExactlyRoundedAndSaturated) {
     const int64_t den = source.next() >> 8;
     const int s = static_cast<int>(static_cast<uint32_t>(i) % 63);
     ASSERT_EQ(aa::fw::sat_div_shifted(num, den, s), reference(num, den, s)) << num << "/" << den << " << " << s;
+  }
+}
+
+// div_round_u32() is sat_div_shifted(num, den, 0) for every den > 0, in
+// both of its paths (|num| below 2^32 or not).
+TEST(WideHelpers, DivRoundU32IsSatDivShiftedByAPositiveDenominator) {
+  RawSource source(10);
+  auto nums = edge_raws64();
+  for (const int64_t v : {int64_t{1} << 32, (int64_t{1} << 32) - 1, -(int64_t{1} << 32), -(int64_t{1} << 32) + 1,
+                          int64_t{499}, int64_t{500}, int64_t{501}, int64_t{-500}, int64_t{-1500}}) {
+    nums.push_back(v);
+  }
+  for (int i = 0; i < 1000; ++i) nums.push_back(source.next64());
+  std::vector<uint32_t> dens = {1, 2, 3, 7, 100, 999, 1000, 1001, 10000, 65535, 65536, 0x7FFFFFFFu, 0x80000000u,
+                                0xFFFFFFFEu, 0xFFFFFFFFu};
+  for (int i = 0; i < 100; ++i) dens.push_back(static_cast<uint32_t>(source.next()) | 1u);
+  for (const int64_t num : nums) {
+    for (const uint32_t den : dens) {
+      ASSERT_EQ(aa::fw::div_round_u32(num, den), aa::fw::sat_div_shifted(num, den, 0)) << num << " / " << den;
+    }
+  }
+  for (int i = 0; i < kRandomCases; ++i) {
+    const int64_t num = source.next64() >> (static_cast<uint32_t>(i) % 40);
+    const auto den = static_cast<uint32_t>(source.next()) >> (static_cast<uint32_t>(i) % 31);
+    if (den == 0) continue;
+    ASSERT_EQ(aa::fw::div_round_u32(num, den), aa::fw::sat_div_shifted(num, den, 0)) << num << " / " << den;
   }
 }
 

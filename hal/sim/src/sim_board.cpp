@@ -15,7 +15,9 @@ SimClock::SimClock(const sim::World& world, uint32_t start_ticks)
 
 uint32_t SimClock::ticks() const {
   // Modulo 2^32, as the hardware counter wraps.
-  return static_cast<uint32_t>(start_ticks_ + world_.steps() / steps_per_tick_);
+  // One step per tick (the usual 1 kHz step) needs no 64-bit division.
+  const uint64_t steps = world_.steps();
+  return static_cast<uint32_t>(start_ticks_ + (steps_per_tick_ == 1 ? steps : steps / steps_per_tick_));
 }
 
 namespace {

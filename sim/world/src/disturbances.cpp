@@ -123,6 +123,7 @@ void Disturbances::draw_gusts(double t_s) {
 
 void Disturbances::advance_to(double t_s) {
   now_s_ = std::max(now_s_, t_s);
+  if (now_s_ < quiet_before_s_ && now_s_ <= quiet_until_s_) return;
   while (next_ < queue_.size() && queue_[next_].t_s <= now_s_) start(next_++);
   const auto over = [&](std::vector<std::size_t>& under_way, auto&& on_end) {
     std::erase_if(under_way, [&](std::size_t i) {
@@ -140,6 +141,16 @@ void Disturbances::advance_to(double t_s) {
   over(rains_, [](const Event&) {});
   draw_gusts(now_s_);
   std::erase_if(gusts_, [&](const Gust& g) { return now_s_ > g.start_s + g.duration_s; });
+  // The next time any of the tests above can pass.
+  double before_s = next_ < queue_.size() ? queue_[next_].t_s : std::numeric_limits<double>::infinity();
+  for (const GustStream& stream : streams_) before_s = std::min(before_s, stream.next_start_s);
+  double until_s = std::numeric_limits<double>::infinity();
+  for (const auto* under_way : {&drifts_, &winds_, &rains_}) {
+    for (const std::size_t i : *under_way) until_s = std::min(until_s, end_s(queue_[i]));
+  }
+  for (const Gust& g : gusts_) until_s = std::min(until_s, g.start_s + g.duration_s);
+  quiet_before_s_ = before_s;
+  quiet_until_s_ = until_s;
 }
 
 BaseRotation Disturbances::base_rotation() const {

@@ -168,7 +168,7 @@ constexpr int32_t sat_div(int32_t a, int32_t b) {
 //   wide coefficient (Q31.32) x Q16.16 signal  -> Q31.32 : Shift = 16
 //   wide state (Q31.32)       x Q1.31 coefficient -> Q31.32 : Shift = 31
 template <int Shift>
-constexpr int64_t sat_mul_wide(int64_t a, int32_t b) {
+constexpr int64_t sat_mul_wide_portable(int64_t a, int32_t b) {
   static_assert(Shift >= 0 && Shift <= 32, "Shift must be in [0, 32]");
   constexpr int kUp = 32 - Shift;
   constexpr int64_t kLow32 = int64_t{0xFFFF'FFFF};
@@ -187,6 +187,46 @@ constexpr int64_t sat_mul_wide(int64_t a, int32_t b) {
   } else {
     return sat_add64(floor_result, (low >> (Shift - 1)) & 1);
   }
+}
+
+// The same value from one 64 x 64 -> 128-bit multiply on hosts that have it
+// (the simulator: issue 14, the observer and the PID call this every tick;
+// ctest firmware.WideHelpers.SatMulWideIsExactlyRoundedAndSaturated checks
+// both forms against a 128-bit reference and each other).
+// The image keeps the portable form: no 128-bit type there.
+template <int Shift>
+constexpr int64_t sat_mul_wide(int64_t a, int32_t b) {
+#if defined(__SIZEOF_INT128__)
+  static_assert(Shift >= 0 && Shift <= 32, "Shift must be in [0, 32]");
+  __extension__ using int128 = __int128;
+  const int128 product = static_cast<int128>(a) * b;  // |.| <= 2^94
+  int128 result = product >> Shift;                   // floor
+  if constexpr (Shift > 0) result += (product >> (Shift - 1)) & 1;
+  if (result > kInt64Max) return kInt64Max;
+  if (result < kInt64Min) return kInt64Min;
+  return static_cast<int64_t>(result);
+#else
+  return sat_mul_wide_portable<Shift>(a, b);
+#endif
+}
+
+// round(num / den) for den > 0, ties away from zero: sat_div_shifted(num,
+// den, 0) (which never saturates for a positive den) without its general
+// cases; one 32-bit division where |num| < 2^32 (the observer's per-tick
+// rates and steps at rest and at servo speeds).
+constexpr int64_t div_round_u32(int64_t num, uint32_t den) {
+  const uint64_t n = num < 0 ? uint64_t{0} - static_cast<uint64_t>(num) : static_cast<uint64_t>(num);
+  uint64_t q = 0;
+  uint64_t r = 0;
+  if ((n >> 32) == 0) {
+    q = static_cast<uint32_t>(n) / den;
+    r = static_cast<uint32_t>(n) % den;
+  } else {
+    q = n / den;
+    r = n % den;
+  }
+  if (r >= den - r) ++q;  // remainder >= den/2: round the magnitude up
+  return num < 0 ? static_cast<int64_t>(uint64_t{0} - q) : static_cast<int64_t>(q);
 }
 
 // ---- Fixed<F> --------------------------------------------------------------

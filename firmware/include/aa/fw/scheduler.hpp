@@ -31,7 +31,9 @@ template <typename Owner, std::size_t N>
 class Scheduler {
  public:
   Scheduler(Owner& owner, const std::array<Task<Owner>, N>& tasks, const hal::CycleCounter& cycles)
-      : owner_(owner), tasks_(tasks), cycles_(cycles) {}
+      : owner_(owner), tasks_(tasks), cycles_(cycles) {
+    set_due();
+  }
 
   // Runs the tasks due at this tick. The tick number wraps after 2^32 ticks
   // (49.7 days at 1 kHz); a period that does not divide 2^32 then shifts its
@@ -40,7 +42,10 @@ class Scheduler {
     const uint32_t tick_start = cycles_.cycles();
     for (std::size_t i = 0; i < N; ++i) {
       const Task<Owner>& task = tasks_[i];
-      if (tick_ % task.period_ticks != task.offset_ticks % task.period_ticks) continue;
+      // Due when tick % period == offset % period: counted down, not divided.
+      const bool due = until_due_[i] == 0;
+      until_due_[i] = due ? task.period_ticks - 1 : until_due_[i] - 1;
+      if (!due) continue;
       const uint32_t start = cycles_.cycles();
       (owner_.*task.run)();
       const uint32_t used = cycles_.cycles() - start;
@@ -55,6 +60,7 @@ class Scheduler {
     if (tick_us > max_tick_us_) max_tick_us_ = tick_us;
     last_tick_us_ = tick_us;
     ++tick_;
+    if (tick_ == 0) set_due();  // wrapped: the phases restart from tick 0
   }
 
   uint32_t tick() const { return tick_; }
@@ -65,6 +71,16 @@ class Scheduler {
   const std::array<Task<Owner>, N>& tasks() const { return tasks_; }
 
  private:
+  // Ticks from tick_ until each task is due: (offset - tick) mod period.
+  void set_due() {
+    for (std::size_t i = 0; i < N; ++i) {
+      const uint32_t period = tasks_[i].period_ticks;
+      const uint32_t phase = tasks_[i].offset_ticks % period;
+      const uint32_t now = tick_ % period;
+      until_due_[i] = phase >= now ? phase - now : period - (now - phase);
+    }
+  }
+
   Owner& owner_;
   const std::array<Task<Owner>, N>& tasks_;
   const hal::CycleCounter& cycles_;
@@ -72,6 +88,7 @@ class Scheduler {
   uint32_t tick_ = 0;
   uint32_t max_tick_us_ = 0;
   uint32_t last_tick_us_ = 0;
+  std::array<uint32_t, N> until_due_{};
 };
 
 }  // namespace aa::fw

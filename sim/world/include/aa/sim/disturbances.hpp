@@ -13,6 +13,7 @@
 // not depend on how long the run or the event is. Deterministic for a seed.
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -80,6 +81,12 @@ class Disturbances {
   std::vector<GustStream> streams_;      // winds with gusts still to come
   std::vector<Gust> gusts_;              // blowing, by start
   std::size_t gusts_drawn_ = 0;
+  // Until these, advance_to() has nothing to start, end or draw (issue 14:
+  // the lists were scanned every step): quiet while now < before_s_ (the
+  // next start, the next gust's draw) and now <= until_s_ (the first end of
+  // anything under way), exactly the tests the full pass makes.
+  double quiet_before_s_ = -std::numeric_limits<double>::infinity();
+  double quiet_until_s_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace aa::sim
