@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -39,9 +40,16 @@ std::vector<sim::Event> many_slips(double duration_s) {
 }
 
 struct Speeds {
-  std::vector<double> speeds_x;  // simulated s per wall s, one per repeat
-  double checksum = 0.0;         // keeps the work observable
+  std::vector<double> speeds_x;      // simulated s per wall s, one per repeat
+  std::vector<double> cpu_speeds_x;  // simulated s per CPU s of this thread: what a busy machine takes least from
+  double checksum = 0.0;             // keeps the work observable
 };
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 // The world alone, or with the firmware on its board (software in the loop:
 // aa-sim's loop without its outputs; the telemetry frames are drained unread).
@@ -53,6 +61,7 @@ Speeds measure(const sim::ScenarioConfig& config, const SimBenchOptions& options
     if (with_firmware) firmware.emplace(world, sil::firmware_config_for(config));
     const auto steps = static_cast<uint64_t>(options.simulated_s / config.sim.step_s);
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start_s = thread_cpu_s();
     if (firmware) {
       for (uint64_t i = 0; i < steps; ++i) {
         firmware->step();
@@ -61,8 +70,10 @@ Speeds measure(const sim::ScenarioConfig& config, const SimBenchOptions& options
       for (uint64_t i = 0; i < steps; ++i) world.step();
     }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double cpu_s = thread_cpu_s() - cpu_start_s;
     out.checksum += world.truth().rsl_meas_dbm;
     out.speeds_x.push_back(options.simulated_s / wall_s);
+    out.cpu_speeds_x.push_back(options.simulated_s / cpu_s);
   }
   return out;
 }
@@ -96,6 +107,14 @@ int run_sim_bench(const SimBenchOptions& options) {
               range(sil.speeds_x).c_str());
   std::printf("  %-28s %14.3f %14.3f %14.3f\n", "median us per step", 1e6 * config.sim.step_s / med,
               1e6 * config.sim.step_s / med_many, 1e6 * config.sim.step_s / med_sil);
+  // CPU time: the wall figures fall with the machine's load (another job's
+  // share of the cores); the thread's own CPU time much less.
+  const double cpu_med = median(plain.cpu_speeds_x);
+  const double cpu_med_many = median(many.cpu_speeds_x);
+  const double cpu_med_sil = median(sil.cpu_speeds_x);
+  std::printf("  %-28s %14.0f %14.0f %14.0f\n", "median sim s / CPU s", cpu_med, cpu_med_many, cpu_med_sil);
+  std::printf("  %-28s %14s %14s %14s\n", "range (CPU)", range(plain.cpu_speeds_x).c_str(), range(many.cpu_speeds_x).c_str(),
+              range(sil.cpu_speeds_x).c_str());
   std::printf("  %-28s %14s %14.2f\n", "slowdown by the events", "", med / med_many);
   std::printf("  (checksum %.3f)\n", plain.checksum + many.checksum + sil.checksum);
   if (options.json_path) {
@@ -104,7 +123,10 @@ int run_sim_bench(const SimBenchOptions& options) {
                           {"repeats", options.repeats}, {"speeds_x", plain.speeds_x}, {"median_speed_x", med},
                           {"extra_events", kManyEvents}, {"speeds_x_with_events", many.speeds_x},
                           {"median_speed_x_with_events", med_many}, {"speeds_x_sil", sil.speeds_x},
-                          {"median_speed_x_sil", med_sil}}
+                          {"median_speed_x_sil", med_sil}, {"cpu_speeds_x", plain.cpu_speeds_x},
+                          {"median_cpu_speed_x", cpu_med}, {"cpu_speeds_x_with_events", many.cpu_speeds_x},
+                          {"median_cpu_speed_x_with_events", cpu_med_many}, {"cpu_speeds_x_sil", sil.cpu_speeds_x},
+                          {"median_cpu_speed_x_sil", cpu_med_sil}}
                .dump(2)
         << '\n';
   }

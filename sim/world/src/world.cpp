@@ -256,8 +256,12 @@ double World::rsl_at_joints_dbm(double q1_deg, double q2_deg) const {
 }
 
 int32_t World::true_encoder_counts(hal::Axis axis) const {
-  return axis == hal::Axis::q1 ? encoder_h_.counts(axis_h_.motor_angle_rad())
-                               : encoder_v_.counts(axis_v_.motor_angle_rad());
+  const std::size_t i = axis == hal::Axis::q1 ? 0 : 1;
+  if (true_counts_step_[i] != steps_) {
+    true_counts_[i] = i == 0 ? encoder_h_.counts(axis_h_.motor_angle_rad()) : encoder_v_.counts(axis_v_.motor_angle_rad());
+    true_counts_step_[i] = steps_;
+  }
+  return true_counts_[i];
 }
 
 int32_t World::encoder_counts(hal::Axis axis) const {

@@ -198,6 +198,15 @@ template <int Shift>
 constexpr int64_t sat_mul_wide(int64_t a, int32_t b) {
 #if defined(__SIZEOF_INT128__)
   static_assert(Shift >= 0 && Shift <= 32, "Shift must be in [0, 32]");
+  if (a >= kInt32Min && a <= kInt32Max) {
+    // |a b| <= 2^62: the product, and it rounded, fit 64 bits; nothing saturates.
+    const int64_t small = a * int64_t{b};
+    if constexpr (Shift == 0) {
+      return small;
+    } else {
+      return (small >> Shift) + ((small >> (Shift - 1)) & 1);
+    }
+  }
   __extension__ using int128 = __int128;
   const int128 product = static_cast<int128>(a) * b;  // |.| <= 2^94
   int128 result = product >> Shift;                   // floor

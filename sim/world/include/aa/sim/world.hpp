@@ -3,6 +3,7 @@
 // the relay to the horizontal pair or the vertical motor, the geared motors
 // with their end stops and encoders, the mount kinematics under the base
 // rotation of the disturbances, and the link and RSL sensor. It owns time.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -140,6 +141,10 @@ class World {
   ScenarioConfig config_;
   double step_s_;
   uint64_t steps_ = 0;
+  // The true counts of each axis as of step true_counts_step_: the motors
+  // move only in step(), and a tick reads each counter two or three times.
+  mutable std::array<int32_t, 2> true_counts_{};
+  mutable std::array<uint64_t, 2> true_counts_step_{UINT64_MAX, UINT64_MAX};
   plant::GearedMotorAxis axis_h_;
   plant::GearedMotorAxis axis_v_;
   plant::QuadratureEncoderModel encoder_h_;
