@@ -109,7 +109,9 @@ void AxisServo::sense(int32_t encoder_counts) {
 void AxisServo::applied(Q16_16 volts) {
   const AxisModel& m = config_.trajectory.model;
   const uint32_t hz = config_.trajectory.tick_hz;
-  const int64_t accel_w = sat_sub64(sat_mul_wide<16>(to_wide(volts), m.gain_dps2_per_v.raw()),
+  // sat_mul_wide<16>(to_wide(volts), b) is exactly volts.raw() b: to_wide()
+  // shifts by the 16 bits the product drops, and |.| <= 2^62 saturates nothing.
+  const int64_t accel_w = sat_sub64(int64_t{volts.raw()} * m.gain_dps2_per_v.raw(),
                                     sat_mul_wide<16>(rate_w_, m.pole_a_per_s.raw()));
   angle_w_ = sat_add64(angle_w_, per_tick(rate_w_, hz));
   rate_w_ = sat_add64(rate_w_, per_tick(accel_w, hz));

@@ -274,6 +274,36 @@ TEST(WideHelpers, SatDivShiftedIsExactlyRoundedAndSaturated) {
   }
 }
 
+// sat_add64() and sat_sub64(): the exact sum and difference, saturated.
+TEST(WideHelpers, SatAddSub64AreExactOrSaturated) {
+  RawSource source(11);
+  auto values = edge_raws64();
+  for (int i = 0; i < 2000; ++i) values.push_back(source.next64());
+  for (const int64_t a : values) {
+    for (const int64_t b : values) {
+      ASSERT_EQ(aa::fw::sat_add64(a, b), sat64(int128{a} + b)) << a << " + " << b;
+      ASSERT_EQ(aa::fw::sat_sub64(a, b), sat64(int128{a} - b)) << a << " - " << b;
+    }
+  }
+}
+
+// The observer's model voltage term: a Q16.16 value made wide and multiplied
+// back down by 16 bits is the plain product (AxisServo::applied() uses that).
+TEST(WideHelpers, SatMulWideOfAWideQ16IsThePlainProduct) {
+  RawSource source(12);
+  const auto edges = edge_raws<16>();
+  for (const int32_t x : edges) {
+    for (const int32_t b : edges) {
+      ASSERT_EQ(aa::fw::sat_mul_wide<16>(aa::fw::to_wide(aa::fw::Q16_16::from_raw(x)), b), int64_t{x} * b) << x << " " << b;
+    }
+  }
+  for (int i = 0; i < kRandomCases; ++i) {
+    const int32_t x = source.next();
+    const int32_t b = source.next();
+    ASSERT_EQ(aa::fw::sat_mul_wide<16>(aa::fw::to_wide(aa::fw::Q16_16::from_raw(x)), b), int64_t{x} * b) << x << " " << b;
+  }
+}
+
 // div_round_u32() is sat_div_shifted(num, den, 0) for every den > 0, in
 // both of its paths (|num| below 2^32 or not).
 TEST(WideHelpers, DivRoundU32IsSatDivShiftedByAPositiveDenominator) {

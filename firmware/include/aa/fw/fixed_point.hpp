@@ -40,15 +40,19 @@ constexpr int32_t sat_i32(int64_t value) {
 }
 
 // a + b, a - b on int64, saturated to [INT64_MIN, INT64_MAX]; exact otherwise.
+// The sum overflows only upwards for b > 0 and downwards for b < 0 (the
+// difference: the other way round), so the overflow flag and b's sign give
+// the saturated value (GCC's and clang's checked arithmetic: an add and a
+// branch on the flag).
 constexpr int64_t sat_add64(int64_t a, int64_t b) {
-  if (b > 0 && a > kInt64Max - b) return kInt64Max;
-  if (b < 0 && a < kInt64Min - b) return kInt64Min;
-  return a + b;
+  int64_t sum = 0;
+  if (__builtin_add_overflow(a, b, &sum)) return b > 0 ? kInt64Max : kInt64Min;
+  return sum;
 }
 constexpr int64_t sat_sub64(int64_t a, int64_t b) {
-  if (b < 0 && a > kInt64Max + b) return kInt64Max;
-  if (b > 0 && a < kInt64Min + b) return kInt64Min;
-  return a - b;
+  int64_t difference = 0;
+  if (__builtin_sub_overflow(a, b, &difference)) return b < 0 ? kInt64Max : kInt64Min;
+  return difference;
 }
 
 // a + b, a - b, -a on int32 (any Q format, same for both operands), computed
