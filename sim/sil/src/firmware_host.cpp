@@ -285,7 +285,8 @@ void FirmwareHost::before_step() {
     restart(hal::ResetCause::brownout);
   }
   run_overruns(now_s, half_step_s);
-  if (world_.steps() % steps_per_tick_ != 0) return;
+  const uint64_t steps = world_.steps();
+  if (steps_per_tick_ != 1 && steps % steps_per_tick_ != 0) return;
   if (board_.watchdog().expired()) {
     // The reset floats every output: bridge off, coil off, brake engaged.
     world_.set_driver(hal::DriveMode::coast, 0);
@@ -301,8 +302,11 @@ void FirmwareHost::before_step() {
   // than the tick's work. The other ticks measure the injected overrun work
   // alone (and so judge an overrun fault as before); a prime period samples
   // every phase of the 10 ms and 50 ms tasks.
-  const uint64_t tick = world_.steps() / steps_per_tick_;
-  board_.cycles().set_host_timed(tick % kHostTimedEveryTicks == 0);
+  const uint64_t tick = steps_per_tick_ == 1 ? steps : steps / steps_per_tick_;
+  timed_phase_ = timed_tick_ != UINT64_MAX && tick == timed_tick_ + 1 ? (timed_phase_ + 1 == kHostTimedEveryTicks ? 0 : timed_phase_ + 1)
+                                         : tick % kHostTimedEveryTicks;
+  timed_tick_ = tick;
+  board_.cycles().set_host_timed(timed_phase_ == 0);
   if (pil_) {
     pil_->tick(board_);
   } else {

@@ -105,6 +105,10 @@ class FirmwareHost {
   int restarts_ = 0;
   int watchdog_resets_ = 0;
   uint64_t steps_per_tick_;
+  // The latest tick and its remainder mod kHostTimedEveryTicks: the next
+  // tick's remainder follows without a 64-bit division.
+  uint64_t timed_tick_ = UINT64_MAX;
+  uint64_t timed_phase_ = 0;
   std::vector<sim::CommandEntry> scheduled_;  // sorted by time
   std::size_t next_command_ = 0;
   int32_t next_seq_ = 1;
