@@ -5,8 +5,15 @@
 namespace aa::fw {
 namespace {
 
-// sat_div_shifted(wide, tick_hz, 0), the same quotient (tick_hz > 0 by check_config).
-int64_t per_tick(int64_t wide, uint32_t tick_hz) { return div_round_u32(wide, tick_hz); }
+// round(wide / tick_hz): on the host without sat_div_shifted's general
+// cases (the same quotient, tick_hz > 0 by check_config); the image keeps it.
+int64_t per_tick(int64_t wide, uint32_t tick_hz) {
+#if AA_FW_HOST_ARITHMETIC
+  return div_round_u32(wide, tick_hz);
+#else
+  return sat_div_shifted(wide, tick_hz, 0);
+#endif
+}
 
 // The PID runs as PI: its derivative is taken from the observer (see the header).
 PidConfig pi_of(PidConfig pid) {

@@ -32,6 +32,15 @@ inline constexpr int32_t kInt32Min = std::numeric_limits<int32_t>::min();
 inline constexpr int64_t kInt64Max = std::numeric_limits<int64_t>::max();
 inline constexpr int64_t kInt64Min = std::numeric_limits<int64_t>::min();
 
+// 1 on hosts with a 128-bit integer type (the simulator and the tests): a
+// few helpers below take faster forms there, with the same values (ctest
+// firmware.WideHelpers.*); the Cortex-M4 image keeps the portable ones.
+#if defined(__SIZEOF_INT128__)
+#define AA_FW_HOST_ARITHMETIC 1
+#else
+#define AA_FW_HOST_ARITHMETIC 0
+#endif
+
 // ---- Integer helpers -------------------------------------------------------
 
 // value clamped to [INT32_MIN, INT32_MAX].
@@ -40,10 +49,13 @@ constexpr int32_t sat_i32(int64_t value) {
 }
 
 // a + b, a - b on int64, saturated to [INT64_MIN, INT64_MAX]; exact otherwise.
-// The sum overflows only upwards for b > 0 and downwards for b < 0 (the
-// difference: the other way round), so the overflow flag and b's sign give
-// the saturated value (GCC's and clang's checked arithmetic: an add and a
-// branch on the flag).
+// On 64-bit hosts (the simulator, issue 14) by the compiler's checked
+// arithmetic: the sum overflows only upwards for b > 0 and downwards for b <
+// 0 (the difference: the other way round), so the overflow flag and b's sign
+// give the saturated value, an add and a branch. The image keeps the
+// compares it was sized and timed with (the checked form, inlined at -Os,
+// cost it 0.9 KB of flash).
+#if AA_FW_HOST_ARITHMETIC
 constexpr int64_t sat_add64(int64_t a, int64_t b) {
   int64_t sum = 0;
   if (__builtin_add_overflow(a, b, &sum)) return b > 0 ? kInt64Max : kInt64Min;
@@ -54,6 +66,18 @@ constexpr int64_t sat_sub64(int64_t a, int64_t b) {
   if (__builtin_sub_overflow(a, b, &difference)) return b < 0 ? kInt64Max : kInt64Min;
   return difference;
 }
+#else
+constexpr int64_t sat_add64(int64_t a, int64_t b) {
+  if (b > 0 && a > kInt64Max - b) return kInt64Max;
+  if (b < 0 && a < kInt64Min - b) return kInt64Min;
+  return a + b;
+}
+constexpr int64_t sat_sub64(int64_t a, int64_t b) {
+  if (b < 0 && a > kInt64Max + b) return kInt64Max;
+  if (b > 0 && a < kInt64Min + b) return kInt64Min;
+  return a - b;
+}
+#endif
 
 // a + b, a - b, -a on int32 (any Q format, same for both operands), computed
 // in int64 and saturated to int32: exact unless saturated. sat_neg(INT32_MIN)
@@ -172,7 +196,7 @@ constexpr int32_t sat_div(int32_t a, int32_t b) {
 //   wide coefficient (Q31.32) x Q16.16 signal  -> Q31.32 : Shift = 16
 //   wide state (Q31.32)       x Q1.31 coefficient -> Q31.32 : Shift = 31
 template <int Shift>
-constexpr int64_t sat_mul_wide_portable(int64_t a, int32_t b) {
+[[gnu::always_inline]] constexpr int64_t sat_mul_wide_portable(int64_t a, int32_t b) {
   static_assert(Shift >= 0 && Shift <= 32, "Shift must be in [0, 32]");
   constexpr int kUp = 32 - Shift;
   constexpr int64_t kLow32 = int64_t{0xFFFF'FFFF};
@@ -200,7 +224,7 @@ constexpr int64_t sat_mul_wide_portable(int64_t a, int32_t b) {
 // The image keeps the portable form: no 128-bit type there.
 template <int Shift>
 constexpr int64_t sat_mul_wide(int64_t a, int32_t b) {
-#if defined(__SIZEOF_INT128__)
+#if AA_FW_HOST_ARITHMETIC
   static_assert(Shift >= 0 && Shift <= 32, "Shift must be in [0, 32]");
   if (a >= kInt32Min && a <= kInt32Max) {
     // |a b| <= 2^62: the product, and it rounded, fit 64 bits; nothing saturates.
