@@ -32,6 +32,15 @@ inline constexpr int32_t kInt32Min = std::numeric_limits<int32_t>::min();
 inline constexpr int64_t kInt64Max = std::numeric_limits<int64_t>::max();
 inline constexpr int64_t kInt64Min = std::numeric_limits<int64_t>::min();
 
+// 1 on hosts with a 128-bit integer type (the simulator and the tests): a
+// few helpers below take faster forms there, with the same values (ctest
+// firmware.WideHelpers.*); the Cortex-M4 image keeps the portable ones.
+#if defined(__SIZEOF_INT128__)
+#define AA_FW_HOST_ARITHMETIC 1
+#else
+#define AA_FW_HOST_ARITHMETIC 0
+#endif
+
 // ---- Integer helpers -------------------------------------------------------
 
 // value clamped to [INT32_MIN, INT32_MAX].
@@ -40,6 +49,24 @@ constexpr int32_t sat_i32(int64_t value) {
 }
 
 // a + b, a - b on int64, saturated to [INT64_MIN, INT64_MAX]; exact otherwise.
+// On 64-bit hosts (the simulator, issue 14) by the compiler's checked
+// arithmetic: the sum overflows only upwards for b > 0 and downwards for b <
+// 0 (the difference: the other way round), so the overflow flag and b's sign
+// give the saturated value, an add and a branch. The image keeps the
+// compares it was sized and timed with (the checked form, inlined at -Os,
+// cost it 0.9 KB of flash).
+#if AA_FW_HOST_ARITHMETIC
+constexpr int64_t sat_add64(int64_t a, int64_t b) {
+  int64_t sum = 0;
+  if (__builtin_add_overflow(a, b, &sum)) return b > 0 ? kInt64Max : kInt64Min;
+  return sum;
+}
+constexpr int64_t sat_sub64(int64_t a, int64_t b) {
+  int64_t difference = 0;
+  if (__builtin_sub_overflow(a, b, &difference)) return b < 0 ? kInt64Max : kInt64Min;
+  return difference;
+}
+#else
 constexpr int64_t sat_add64(int64_t a, int64_t b) {
   if (b > 0 && a > kInt64Max - b) return kInt64Max;
   if (b < 0 && a < kInt64Min - b) return kInt64Min;
@@ -50,6 +77,7 @@ constexpr int64_t sat_sub64(int64_t a, int64_t b) {
   if (b > 0 && a < kInt64Min + b) return kInt64Min;
   return a - b;
 }
+#endif
 
 // a + b, a - b, -a on int32 (any Q format, same for both operands), computed
 // in int64 and saturated to int32: exact unless saturated. sat_neg(INT32_MIN)
@@ -168,7 +196,7 @@ constexpr int32_t sat_div(int32_t a, int32_t b) {
 //   wide coefficient (Q31.32) x Q16.16 signal  -> Q31.32 : Shift = 16
 //   wide state (Q31.32)       x Q1.31 coefficient -> Q31.32 : Shift = 31
 template <int Shift>
-constexpr int64_t sat_mul_wide(int64_t a, int32_t b) {
+[[gnu::always_inline]] constexpr int64_t sat_mul_wide_portable(int64_t a, int32_t b) {
   static_assert(Shift >= 0 && Shift <= 32, "Shift must be in [0, 32]");
   constexpr int kUp = 32 - Shift;
   constexpr int64_t kLow32 = int64_t{0xFFFF'FFFF};
@@ -187,6 +215,55 @@ constexpr int64_t sat_mul_wide(int64_t a, int32_t b) {
   } else {
     return sat_add64(floor_result, (low >> (Shift - 1)) & 1);
   }
+}
+
+// The same value from one 64 x 64 -> 128-bit multiply on hosts that have it
+// (the simulator: issue 14, the observer and the PID call this every tick;
+// ctest firmware.WideHelpers.SatMulWideIsExactlyRoundedAndSaturated checks
+// both forms against a 128-bit reference and each other).
+// The image keeps the portable form: no 128-bit type there.
+template <int Shift>
+constexpr int64_t sat_mul_wide(int64_t a, int32_t b) {
+#if AA_FW_HOST_ARITHMETIC
+  static_assert(Shift >= 0 && Shift <= 32, "Shift must be in [0, 32]");
+  if (a >= kInt32Min && a <= kInt32Max) {
+    // |a b| <= 2^62: the product, and it rounded, fit 64 bits; nothing saturates.
+    const int64_t small = a * int64_t{b};
+    if constexpr (Shift == 0) {
+      return small;
+    } else {
+      return (small >> Shift) + ((small >> (Shift - 1)) & 1);
+    }
+  }
+  __extension__ using int128 = __int128;
+  const int128 product = static_cast<int128>(a) * b;  // |.| <= 2^94
+  int128 result = product >> Shift;                   // floor
+  if constexpr (Shift > 0) result += (product >> (Shift - 1)) & 1;
+  if (result > kInt64Max) return kInt64Max;
+  if (result < kInt64Min) return kInt64Min;
+  return static_cast<int64_t>(result);
+#else
+  return sat_mul_wide_portable<Shift>(a, b);
+#endif
+}
+
+// round(num / den) for den > 0, ties away from zero: sat_div_shifted(num,
+// den, 0) (which never saturates for a positive den) without its general
+// cases; one 32-bit division where |num| < 2^32 (the observer's per-tick
+// rates and steps at rest and at servo speeds).
+constexpr int64_t div_round_u32(int64_t num, uint32_t den) {
+  const uint64_t n = num < 0 ? uint64_t{0} - static_cast<uint64_t>(num) : static_cast<uint64_t>(num);
+  uint64_t q = 0;
+  uint64_t r = 0;
+  if ((n >> 32) == 0) {
+    q = static_cast<uint32_t>(n) / den;
+    r = static_cast<uint32_t>(n) % den;
+  } else {
+    q = n / den;
+    r = n % den;
+  }
+  if (r >= den - r) ++q;  // remainder >= den/2: round the magnitude up
+  return num < 0 ? static_cast<int64_t>(uint64_t{0} - q) : static_cast<int64_t>(q);
 }
 
 // ---- Fixed<F> --------------------------------------------------------------
