@@ -46,8 +46,7 @@ ConfigError AxisServo::check_config(const ServoConfig& config) {
        check_range("observer_bandwidth_rad_s", config.observer_bandwidth_rad_s, 1, max_bandwidth),
        check(config.pid.derivative_time_us < 0, "pid.derivative_time_us", "must not be negative")});
   if (!own.ok()) return own;
-  // Whether the parts take it, without building them (two curve tables of
-  // 1 KiB each on the stack, and their integration, for a check).
+  // Whether the parts take it, without building them.
   return first_error({check(!Trajectory::accepts(config.trajectory), "trajectory",
                             "is refused by the trajectory generator (model, voltage or rate)"),
                       check(!Pid::accepts(pi_of(config.pid)), "pid", "is refused by the PID (gains or times)"),
@@ -57,13 +56,13 @@ ConfigError AxisServo::check_config(const ServoConfig& config) {
 
 hal::Status AxisServo::configure(const ServoConfig& config) {
   if (!check_config(config).ok()) return hal::Status::out_of_range;
-  // Checked, so neither configure() can fail: both tables are built in
-  // place (a Trajectory staged on the stack took 1.1 KiB of it on the
-  // Cortex-M4), and the reset below leaves nothing of the old reference.
+  // Checked, so neither configure() can fail, and the reset below leaves
+  // nothing of the old reference.
   Pid pid;
   trajectory_.configure(config.trajectory);
   pid.configure(pi_of(config.pid));
-  guard_curve_.configure(guard_curve_config(config));
+  const TrajectoryConfig guard = guard_curve_config(config);
+  guard_curve_.configure(guard.model, guard.u_max_v, guard.tick_hz);
   count_deg_ = counts_to_deg(1, config.encoder) - counts_to_deg(0, config.encoder);
   config_ = config;
   deg_stale_ = true;
@@ -153,14 +152,14 @@ hal::Status AxisServo::set_pid(const PidConfig& pid) {
   PidConfig pi = pid;
   pi.derivative_time_us = 0;
   pi.derivative_filter_time_us = 0;
-  // Trajectory::configure() refuses exactly what accepts() does: the guard's
-  // curve is checked first and built in place once the PID took the gains.
+  // The guard's curve is checked first and set up once the PID took the
+  // gains: a few hundred instructions (BrakingCurve), within the command's tick.
   const TrajectoryConfig guard_config = guard_curve_config(next);
   if (pid.derivative_time_us < 0 || gains_refusal(pid) != nullptr || !Trajectory::accepts(guard_config) ||
       pid_.configure(pi) != hal::Status::ok) {
     return hal::Status::out_of_range;
   }
-  guard_curve_.configure(guard_config);
+  guard_curve_.configure(guard_config.model, guard_config.u_max_v, guard_config.tick_hz);
   config_ = next;
   kd_v_per_dps_ = pid.gain * Q16_16::from_ratio(pid.derivative_time_us, 1000000);
   return hal::Status::ok;

@@ -13,96 +13,125 @@ int64_t wide_times(int64_t wide, Q16_16 factor) { return sat_mul_wide<16>(wide, 
 
 int32_t to_q16(int64_t wide) { return sat_i32(rshift_round(wide, kWideFracBits - 16)); }
 
+// 2^(i / 16), i = 0 .. 16, Q2.30, and 2^(i / 128), i = 0 .. 7, Q1.31 (rounded
+// to nearest; tests/firmware/trajectory_test.cpp checks them against exp2).
+constexpr uint32_t kExp2Sixteenths[17] = {1073741824, 1121280436, 1170923762, 1222764986, 1276901417, 1333434672,
+                                          1392470869, 1454120821, 1518500250, 1585730000, 1655936265, 1729250827,
+                                          1805811301, 1885761398, 1969251188, 2056437387, 2147483648};
+constexpr uint32_t kExp2Eighths128[8] = {2147483648, 2159144272, 2170868212, 2182655811,
+                                         2194507417, 2206423375, 2218404036, 2230449750};
+constexpr int64_t kLn2Over128Q32 = 23258160;  // ln2 / 128, Q0.32
+
+// e^(s_j) - 1 = 2^(j / 128) - 1, Q1.31 (0 .. 2^31), 0 <= j <= 128.
+int64_t curve_e(int j) {
+  const auto u = static_cast<unsigned>(j);
+  const uint64_t product = uint64_t{kExp2Sixteenths[u >> 3]} * kExp2Eighths128[u & 7];  // Q3.61, < 2^63
+  return static_cast<int64_t>(rshift_round(static_cast<int64_t>(product >> 1), 29)) - (int64_t{1} << 31);
+}
+
+// round(x * e / 2^31) for |x| < 2^31 and 0 <= e <= 2^31: |.| <= 2^62.
+int64_t times_e(int32_t x, int64_t e) { return rshift_round(int64_t{x} * e, 31); }
+
 }  // namespace
 
-bool Trajectory::accepts(const TrajectoryConfig& config) {
+bool BrakingCurve::accepts(const AxisModel& model, Q16_16 u_v, uint32_t tick_hz) {
   const Q16_16 zero{};
-  return config.model.pole_a_per_s > zero && config.model.gain_dps2_per_v > zero && config.u_max_v > zero &&
-         config.rate_limit_dps >= zero && config.tick_hz >= 100 && config.tick_hz <= 10000;
+  return model.pole_a_per_s > zero && model.gain_dps2_per_v > zero && u_v > zero && tick_hz >= 100 &&
+         tick_hz <= 10000 && int64_t{model.pole_a_per_s.raw()} * 2 < int64_t{tick_hz} * 65536;
+}
+
+void BrakingCurve::configure(const AxisModel& model, Q16_16 u_v, uint32_t tick_hz) {
+  if (!accepts(model, u_v, tick_hz)) return;
+  // V = b u / a and V / a, in Q31.32 first, then saturated to Q16.16.
+  const int64_t b_u_w = wide_times(to_wide(u_v), model.gain_dps2_per_v);
+  const int64_t top_w = sat_div_shifted(b_u_w, model.pole_a_per_s.raw(), 16);
+  top_q16_ = to_q16(top_w);
+  span_q16_ = to_q16(sat_div_shifted(top_w, model.pole_a_per_s.raw(), 16));
+  // g = 1 + y/2 + y^2/3 + ..., y = a h in Q0.32 (< 2^31): the terms y^n
+  // shrink by half at least, so the sum stops within 32 terms. Q32.32.
+  const auto y_q32 = static_cast<uint64_t>(sat_div_shifted(model.pole_a_per_s.raw(), tick_hz, 16));
+  uint64_t g_q32 = uint64_t{1} << 32;
+  for (uint64_t power = y_q32, n = 2; power != 0; power = (power * y_q32) >> 32, ++n) g_q32 += power / n;
+  step_w_ = sat_div_shifted(int64_t{span_q16_} * kLn2Over128Q32, static_cast<int64_t>(g_q32), 16);
+}
+
+int32_t BrakingCurve::point_rate_q16(int j) const { return static_cast<int32_t>(times_e(top_q16_, curve_e(j))); }
+
+int32_t BrakingCurve::point_distance_q16(int j) const {
+  const int64_t distance = times_e(span_q16_, curve_e(j)) - rshift_round(sat_mul_wide<0>(step_w_, j), 16);
+  return sat_i32(std::max<int64_t>(distance, 0));
+}
+
+int32_t BrakingCurve::rate_q16(int32_t distance_q16) const {
+  if (distance_q16 <= 0) return 0;
+  if (distance_q16 >= point_distance_q16(kLastPoint)) return top_q16_;
+  // The first point whose distance is beyond distance_q16 (point 0's is 0).
+  int low = 0;            // point_distance(low) <= distance
+  int high = kLastPoint;  // point_distance(high) > distance
+  while (high - low > 1) {
+    const int mid = (low + high) / 2;
+    (point_distance_q16(mid) <= distance_q16 ? low : high) = mid;
+  }
+  const int64_t d0 = point_distance_q16(low);
+  const int64_t d1 = point_distance_q16(high);
+  const int64_t v1 = point_rate_q16(high);
+  if (low == 0) {
+    // Near rest the braking distance is quadratic in the rate: v = v1 sqrt(d / d1), d < d1.
+    const auto ratio_q32 = static_cast<uint64_t>(sat_div_shifted(distance_q16, d1, 32));
+    return static_cast<int32_t>(rshift_round(v1 * static_cast<int64_t>(isqrt(ratio_q32)), 16));
+  }
+  const int64_t v0 = point_rate_q16(low);
+  return static_cast<int32_t>(v0 + div_round((v1 - v0) * (distance_q16 - d0), d1 - d0));
+}
+
+int32_t BrakingCurve::distance_q16(int32_t rate_q16) const {
+  if (rate_q16 <= 0) return 0;
+  if (rate_q16 >= point_rate_q16(kLastPoint)) return point_distance_q16(kLastPoint);
+  int low = 0;            // point_rate(low) <= rate
+  int high = kLastPoint;  // point_rate(high) > rate
+  while (high - low > 1) {
+    const int mid = (low + high) / 2;
+    (point_rate_q16(mid) <= rate_q16 ? low : high) = mid;
+  }
+  const int64_t d1 = point_distance_q16(high);
+  const int64_t v1 = point_rate_q16(high);
+  if (low == 0) {
+    // Quadratic near rest (as in rate_q16): d = d1 (v / v1)^2, v < v1.
+    const int64_t ratio_q31 = sat_div_shifted(rate_q16, v1, 31);
+    return static_cast<int32_t>(rshift_round(d1 * rshift_round(ratio_q31 * ratio_q31, 31), 31));
+  }
+  const int64_t d0 = point_distance_q16(low);
+  const int64_t v0 = point_rate_q16(low);
+  return static_cast<int32_t>(d0 + div_round((d1 - d0) * (rate_q16 - v0), v1 - v0));
+}
+
+Q16_16 BrakingCurve::braking_rate_dps(Q16_16 distance_deg) const {
+  return Q16_16::from_raw(rate_q16(distance_deg.raw()));
+}
+
+bool Trajectory::accepts(const TrajectoryConfig& config) {
+  return BrakingCurve::accepts(config.model, config.u_max_v, config.tick_hz) && config.rate_limit_dps >= Q16_16{};
 }
 
 hal::Status Trajectory::configure(const TrajectoryConfig& config) {
   if (!accepts(config)) return hal::Status::out_of_range;
-  const Q16_16 zero{};
   config_ = config;
-  const int64_t hz = config.tick_hz;
+  curve_.configure(config.model, config.u_max_v, config.tick_hz);
   // The model's own top rate b u_max / a; the reference never quite reaches it.
-  const int64_t b_u_w = wide_times(to_wide(config.u_max_v), config.model.gain_dps2_per_v);  // deg/s^2
-  const int64_t top_rate_w = sat_div_shifted(b_u_w, config.model.pole_a_per_s.raw(), 16);
-  rate_cap_w_ = config.rate_limit_dps > zero ? std::min(to_wide(config.rate_limit_dps), top_rate_w) : top_rate_w;
-
-  // Braking at -u_max runs forward as v' = v (1 - a h) - b u_max h, p' = p + v' h.
-  // Backwards from rest: v = (v' + b u_max h) / (1 - a h). The table pairs the
-  // rate v reached in a tick with the distance left at the start of that tick
-  // (braking distance from v, plus the tick's own travel v h), which is what
-  // update() looks up: the rate it may reach this tick for the distance it has.
-  const int64_t brake_step_w = div_round(b_u_w, hz);                                 // b u_max h
-  const int64_t keep_q32 = (int64_t{1} << 32) - div_round(config.model.pole_a_per_s.raw() * (int64_t{1} << 16), hz);
-  const auto step_back = [&](int64_t& rate_w, int64_t& distance_w) {
-    rate_w = sat_div_shifted(sat_add64(rate_w, brake_step_w), keep_q32, 32);
-    distance_w = sat_add64(distance_w, div_round(rate_w, hz));
-  };
-  int steps = 0;
-  for (int64_t rate_w = 0, distance_w = 0; rate_w < rate_cap_w_ && steps < 1000000; ++steps) step_back(rate_w, distance_w);
-  const int stride = std::max(1, (steps + kCurvePoints - 2) / (kCurvePoints - 1));
-  curve_points_ = 1;
-  curve_distance_q16_[0] = 0;
-  curve_rate_q16_[0] = 0;
-  int64_t rate_w = 0;
-  int64_t distance_w = 0;
-  for (int k = 1; curve_points_ < kCurvePoints && rate_w < rate_cap_w_; ++k) {
-    step_back(rate_w, distance_w);
-    if (k % stride == 0 || rate_w >= rate_cap_w_) {
-      curve_distance_q16_[static_cast<std::size_t>(curve_points_)] = to_q16(distance_w);
-      curve_rate_q16_[static_cast<std::size_t>(curve_points_)] = to_q16(rate_w);
-      ++curve_points_;
-    }
-  }
+  const int64_t top_rate_w = to_wide(curve_.top_rate_dps());
+  rate_cap_w_ = config.rate_limit_dps > Q16_16{} ? std::min(to_wide(config.rate_limit_dps), top_rate_w) : top_rate_w;
   move_cap_w_ = rate_cap_w_;
   reset(position_deg());
   return hal::Status::ok;
 }
 
 int64_t Trajectory::braking_rate_w(int64_t distance_w) const {
-  const int32_t d_q16 = to_q16(distance_w);
-  if (curve_points_ < 2 || d_q16 >= curve_distance_q16_[static_cast<std::size_t>(curve_points_ - 1)]) {
-    return move_cap_w_;
-  }
-  const auto first = curve_distance_q16_.begin();
-  const auto upper = std::upper_bound(first + 1, first + curve_points_, d_q16);
-  const auto i = static_cast<std::size_t>(upper - first);  // curve_distance[i-1] <= d < curve_distance[i]
-  const int64_t d0 = curve_distance_q16_[i - 1];
-  const int64_t d1 = curve_distance_q16_[i];
-  const int64_t v0 = curve_rate_q16_[i - 1];
-  const int64_t v1 = curve_rate_q16_[i];
-  int64_t rate_q16 = 0;
-  if (i == 1) {
-    // Near rest the braking distance is quadratic in the rate: v = v1 sqrt(d / d1).
-    rate_q16 = static_cast<int64_t>(isqrt(static_cast<uint64_t>(div_round(v1 * v1 * d_q16, d1))));
-  } else {
-    rate_q16 = v0 + div_round((v1 - v0) * (d_q16 - d0), d1 - d0);
-  }
-  return std::min(rate_q16 * (int64_t{1} << (kWideFracBits - 16)), move_cap_w_);
-}
-
-Q16_16 Trajectory::braking_rate_dps(Q16_16 distance_deg) const {
-  if (distance_deg <= Q16_16{}) return Q16_16{};
-  return from_wide<16>(braking_rate_w(to_wide(distance_deg)));
+  // Beyond the curve's last point its rate is V, above any cap.
+  return std::min(int64_t{curve_.rate_q16(to_q16(distance_w))} * (int64_t{1} << (kWideFracBits - 16)), move_cap_w_);
 }
 
 int64_t Trajectory::braking_distance_w(int64_t rate_w) const {
-  const int32_t v_q16 = to_q16(rate_w);
-  const auto last = static_cast<std::size_t>(curve_points_ - 1);
-  if (curve_points_ < 2 || v_q16 >= curve_rate_q16_[last]) return int64_t{curve_distance_q16_[last]} << 16;
-  const auto first = curve_rate_q16_.begin();
-  const auto i = static_cast<std::size_t>(std::upper_bound(first + 1, first + curve_points_, v_q16) - first);
-  const int64_t d0 = curve_distance_q16_[i - 1];
-  const int64_t d1 = curve_distance_q16_[i];
-  const int64_t v0 = curve_rate_q16_[i - 1];
-  const int64_t v1 = curve_rate_q16_[i];
-  // Quadratic near rest (as in braking_rate_w), linear between table points.
-  const int64_t d_q16 = i == 1 ? div_round(d1 * v_q16 * v_q16, v1 * v1) : d0 + div_round((d1 - d0) * (v_q16 - v0), v1 - v0);
-  return d_q16 * (int64_t{1} << (kWideFracBits - 16));
+  return int64_t{curve_.distance_q16(to_q16(rate_w))} * (int64_t{1} << (kWideFracBits - 16));
 }
 
 Q16_16 Trajectory::stop() {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 namespace aa::fw {
@@ -168,6 +169,81 @@ TEST(Trajectory, APerMoveRateLimitCapsThatMoveOnly) {
     top_dps = std::max(top_dps, q(t.rate_dps()));
   }
   EXPECT_GT(top_dps, 10.0);
+}
+
+}  // namespace
+}  // namespace aa::fw
+
+namespace aa::fw {
+namespace {
+
+// The curve's constant tables: e^(s_j) - 1 = 2^(j / 128) - 1 for every point.
+TEST(BrakingCurve, PointsAreOnTheExp2Grid) {
+  BrakingCurve curve;
+  const AxisModel model{fx(kA), fx(kB)};
+  curve.configure(model, fx(kU), 1000);
+  const double top = q(curve.top_rate_dps());
+  EXPECT_NEAR(top, kB * kU / kA, 1e-3);  // a, b and u in Q16.16
+  for (int j = 0; j <= BrakingCurve::kLastPoint; ++j) {
+    const double rate = curve.point_rate_q16(j) / 65536.0;
+    EXPECT_NEAR(rate, top * (std::exp2(j / 128.0) - 1.0), 2e-5) << j;
+  }
+}
+
+// Each point is the discrete law's own: braking forward from the point's rate
+// at -u, tick by tick (v' = v (1 - a h) - b u h), the travel until rest, the
+// tick at the point's rate included, is the point's distance (within the
+// last, partial tick's travel: the points lie between whole ticks).
+double law_travel_deg(double rate_dps, double a, double b, double u) {
+  double travel = 0.0;
+  while (rate_dps > 0.0) {
+    travel += rate_dps * 1e-3;
+    rate_dps = rate_dps * (1.0 - a * 1e-3) - b * u * 1e-3;
+  }
+  return travel;
+}
+
+TEST(BrakingCurve, PointsAreTheDiscreteBrakingLaw) {
+  for (const auto& [a, b, u] : {std::array{kA, kB, kU}, std::array{1.29782, 1.4748, 7.2}, std::array{20.0, 30.0, 7.2}}) {
+    BrakingCurve curve;
+    curve.configure(AxisModel{fx(a), fx(b)}, fx(u), 1000);
+    int32_t last_distance = 0;
+    for (int j = 1; j <= BrakingCurve::kLastPoint; ++j) {
+      const double rate = curve.point_rate_q16(j) / 65536.0;
+      const double distance = curve.point_distance_q16(j) / 65536.0;
+      EXPECT_NEAR(distance, law_travel_deg(rate, a, b, u), b * u * 1e-6 + 1e-4) << "a " << a << " point " << j;
+      EXPECT_GT(curve.point_distance_q16(j), last_distance) << "a " << a << " point " << j;  // increasing
+      last_distance = curve.point_distance_q16(j);
+    }
+  }
+}
+
+// Between the points: rate_q16 and distance_q16 are inverses of each other,
+// and rate_q16 never promises more than the law can brake from.
+TEST(BrakingCurve, RateAndDistanceAreInverseAndNeverAboveTheLaw) {
+  BrakingCurve curve;
+  curve.configure(AxisModel{fx(kA), fx(kB)}, fx(kU), 1000);
+  const int32_t end = curve.point_distance_q16(BrakingCurve::kLastPoint);
+  EXPECT_EQ(curve.rate_q16(end), curve.top_rate_dps().raw());
+  EXPECT_EQ(curve.rate_q16(0), 0);
+  EXPECT_EQ(curve.distance_q16(curve.top_rate_dps().raw() + 100), end);
+  for (int32_t d = 1; d < end; d = d + 1 + d / 7) {
+    const int32_t v = curve.rate_q16(d);
+    ASSERT_GE(v, 0);
+    EXPECT_LE(curve.rate_q16(d - 1), v);  // monotonic
+    EXPECT_NEAR(curve.distance_q16(v), d, 2 + d / 2000) << d;
+    // The law from v stops within d (but for a partial tick and rounding).
+    if (d > curve.point_distance_q16(1)) {
+      EXPECT_LE(law_travel_deg(v / 65536.0, kA, kB, kU), d / 65536.0 + 2e-5) << d;
+    }
+  }
+}
+
+TEST(BrakingCurve, RefusesAPoleAtHalfTheTickRate) {
+  EXPECT_TRUE(BrakingCurve::accepts(AxisModel{fx(kA), fx(kB)}, fx(kU), 1000));
+  EXPECT_FALSE(BrakingCurve::accepts(AxisModel{fx(500.0), fx(kB)}, fx(kU), 1000));
+  EXPECT_FALSE(BrakingCurve::accepts(AxisModel{fx(kA), fx(kB)}, Q16_16{}, 1000));
+  EXPECT_FALSE(BrakingCurve::accepts(AxisModel{fx(kA), fx(kB)}, fx(kU), 99));
 }
 
 }  // namespace

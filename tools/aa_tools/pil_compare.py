@@ -9,7 +9,11 @@ compares, bit for bit:
     AA_FAULT_EVENT, AA_ALIGN, AA_FAULT as bytes, AA_SERVO but for
     tick_work_max_us (the host's clock in SIL, the image's timer in PIL).
 Prints one line per comparison and the link's figures; exit 0 only when
-everything is identical and the link lost nothing.
+everything is identical and the link lost nothing, and within the budgets
+asked for: --max-tick-instructions N (the worst tick of all tasks together
+on the image, in instructions: timer counts x 1000 / timer_counts_per_us, as
+one instruction is 1 ns under -icount shift=0) and --stack-margin-pct P (the
+stack reserve at least P % over the painted high-water mark).
 """
 from __future__ import annotations
 
@@ -63,6 +67,8 @@ def main() -> int:
     p.add_argument("--aa-sim", required=True)
     p.add_argument("--lcmgen", required=True, help="directory holding the generated Python package aamsg")
     p.add_argument("--keep", help="keep the outputs under this prefix")
+    p.add_argument("--max-tick-instructions", type=int, help="fail if the image's worst tick takes more")
+    p.add_argument("--stack-margin-pct", type=float, help="fail if the stack reserve is less than this over the mark")
     p.add_argument("args", nargs=argparse.REMAINDER, help="aa-sim arguments (scenario, --duration ...)")
     o = p.parse_args()
     sys.path.insert(0, o.lcmgen)
@@ -91,12 +97,28 @@ def main() -> int:
             a, b = r_sim.get(channel, []), r_pil.get(channel, [])
             checks.append((channel, a == b, f"{len(a)} records"))
     ok = all(same for _, same, _ in checks) and pil.get("link_ok", False)
+    per_count = 1000.0 / pil.get("timer_counts_per_us", 25)  # instructions per timer count
+    tasks = pil.get("task_work_timer_counts", {})
+    worst = {name: round(t.get("worst", 0) * per_count) for name, t in tasks.items()}
+    budgets = []
+    if o.max_tick_instructions is not None:
+        budgets.append((f"worst tick <= {o.max_tick_instructions} instructions",
+                        worst.get("tick", 0) <= o.max_tick_instructions))
+    mark, reserve = pil.get("stack_high_water_bytes", 0), pil.get("stack_size_bytes", 0)
+    if o.stack_margin_pct is not None:
+        budgets.append((f"stack reserve >= {o.stack_margin_pct:g} % over the mark",
+                        reserve >= mark * (1.0 + o.stack_margin_pct / 100.0)))
+    ok = ok and all(met for _, met in budgets)
     for name, same, detail in checks:
         print(f"  {name:16s} {'identical' if same else 'DIFFERENT'} ({detail})")
     print(f"  link             requests {pil.get('requests')}, telemetry frames {pil.get('telemetry_frames')}, "
           f"lost {pil.get('lost_requests', 0) + pil.get('lost_replies', 0)}, link_ok {pil.get('link_ok')}, "
           f"{pil.get('requests_per_s', 0):.0f} requests/s")
     print(f"  wall             sim {sim_wall:.1f} s, qemu {pil_wall:.1f} s")
+    print("  worst, instr.    " + ", ".join(f"{name} {w}" for name, w in worst.items()))
+    print(f"  stack            high-water {mark} B of {reserve} B")
+    for name, met in budgets:
+        print(f"  budget           {name}: {'met' if met else 'MISSED'}")
     print("pil-compare: " + ("IDENTICAL" if ok else "DIFFERENT"))
     return 0 if ok else 1
 

@@ -19,7 +19,7 @@
 // Limit guard, whatever the gains: a joint heading for a soft limit faster
 // than full reverse voltage could stop it there (one tick early, for the
 // drive's delay) gets full reverse, and past the limit nothing pushes out.
-// The guard's braking curve is the trajectory's, tabulated at the PID's
+// The guard's braking curve is the trajectory's (BrakingCurve), at the PID's
 // output bound (the supply) instead of u_max: a move that follows its
 // reference never trips it, a loop that overshoots does.
 //
@@ -134,7 +134,7 @@ class AxisServo {
 
   ServoConfig config_{};
   Trajectory trajectory_;
-  Trajectory guard_curve_;        // only its braking curve is used
+  BrakingCurve guard_curve_;      // the axis model at the PID's output bound
   Q16_16 count_deg_{};            // one encoder count at the load
   Pid pid_;
   ServoState state_ = ServoState::idle;

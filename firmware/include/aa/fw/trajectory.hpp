@@ -13,19 +13,20 @@
 // model, stretched only by the headroom. u_ref is also the feed-forward
 // voltage: the feedback only corrects what the model does not know.
 //
-// The deceleration curve is tabulated at configure() by integrating the
-// braking model backwards in time from rest with the same discrete law the
-// reference uses, so no logarithms are needed at run time.
+// The deceleration curve (BrakingCurve, below) is the exact solution of the
+// same discrete law the reference uses, braking backwards in time from rest,
+// in closed form: no table in RAM, no logarithm at run time, and a
+// configure() (or the limit guard's curve at new gains) of a few hundred
+// instructions.
 //
 // Fixed-point formats:
 //   positions  Q31.32 deg in int64 ("wide"); Q16.16 deg at the interface
 //   rates      Q31.32 deg/s in int64; Q16.16 deg/s at the interface
 //   volts      Q16.16 V
 //   model a    Q16.16 1/s;  model b  Q16.16 deg/s^2 per V
-//   curve table: distance Q16.16 deg, rate Q16.16 deg/s
+//   curve points: distance Q16.16 deg, rate Q16.16 deg/s (BrakingCurve)
 // Overflow: every product is done in 64 bits and saturated (sat_mul_wide /
 // sat_add64); interface values saturate to the Q16.16 range.
-#include <array>
 #include <cstdint>
 
 #include "aa/fw/fixed_point.hpp"
@@ -45,13 +46,63 @@ struct TrajectoryConfig {
   uint32_t tick_hz = 1000;     // update() rate
 };
 
+// The braking curve of an axis model at a drive voltage u: the fastest rate
+// from which a full -u brake stops within a distance, and its inverse.
+// Braking runs forward, one tick h = 1 / tick_hz at a time, as
+//     v' = v r - b u h,   r = 1 - a h        (Trajectory::update()'s law)
+// so backwards from rest the rate after k ticks is v_k = V (r^-k - 1), with
+// V = b u / a the model's top rate, and the distance left at the start of
+// those k ticks (their travel, the last tick's own included) is
+//     D_k = h (v_1 + ... + v_k) = v_k / a - h V k.
+// With s = ln(1 + v / V) = k ln(1 / r), k taken as real:
+//     D(s) = (V / a) (e^s - 1) - (V / a) s / g,
+//     g = ln(1 / r) / (a h) = 1 + y/2 + y^2/3 + ...   (y = a h < 1/2)
+// The curve's points are s_j = j ln2 / 128, j = 0 .. 128 (v from 0 to V;
+// uniform in s, as the tabulated curve's points were uniform in ticks),
+// with e^s_j = 2^(j / 128) from two constant tables (2^(i / 16) and
+// 2^(i / 128): 25 words of flash). Between points the rate is linear in the
+// distance (the chord of a concave curve: never above it), below the first
+// point it is v_1 sqrt(d / d_1) (quadratic braking near rest).
+// Formats: V, and the rates, Q16.16 deg/s; V / a, and the distances, Q16.16
+// deg; e^s_j - 1 Q1.31 (0 .. 1); the per-point step (V / a) ln2 / (128 g)
+// Q31.32 deg. V and V / a saturate to the Q16.16 range (a curve that long
+// is no longer exact; it stays monotonic), every product is formed in 64
+// bits (|.| <= 2^62) and rounded to nearest.
+class BrakingCurve {
+ public:
+  static constexpr int kLastPoint = 128;
+  // a, b, u > 0, 100 <= tick_hz <= 10000 and a h < 1/2 (the model's pole
+  // slower than half the tick rate: the discrete law brakes, monotonically).
+  static bool accepts(const AxisModel& model, Q16_16 u_v, uint32_t tick_hz);
+  // The curve at u for a config that accepts() takes (else nothing changes).
+  void configure(const AxisModel& model, Q16_16 u_v, uint32_t tick_hz);
+
+  // The fastest rate from which braking stops within distance_q16 (>= 0):
+  // V at and beyond the curve's last point (its distance from V).
+  int32_t rate_q16(int32_t distance_q16) const;
+  // The distance braking takes from rate_q16 (>= 0): the last point's from
+  // V and faster.
+  int32_t distance_q16(int32_t rate_q16) const;
+  // rate_q16() of a distance (<= 0: 0), the servo's limit guard.
+  Q16_16 braking_rate_dps(Q16_16 distance_deg) const;
+  Q16_16 top_rate_dps() const { return Q16_16::from_raw(top_q16_); }
+
+  // Point j of the curve (0 <= j <= kLastPoint): its rate and distance.
+  int32_t point_rate_q16(int j) const;
+  int32_t point_distance_q16(int j) const;
+
+ private:
+  int32_t top_q16_ = 0;    // V, Q16.16 deg/s
+  int32_t span_q16_ = 0;   // V / a, Q16.16 deg
+  int64_t step_w_ = 0;     // (V / a) ln2 / (128 g), Q31.32 deg per point
+};
+
 class Trajectory {
  public:
-  // Validates (a, b, u_max > 0, 100 <= tick_hz <= 10000) and tabulates the
+  // Validates (BrakingCurve::accepts(), rate_limit_dps >= 0) and sets up the
   // deceleration curve. out_of_range on a bad config (the old one is kept).
   hal::Status configure(const TrajectoryConfig& config);
-  // Whether configure() takes config: a check without the table (a
-  // Trajectory is 1 KiB, too much for a check's stack frame).
+  // Whether configure() takes config.
   static bool accepts(const TrajectoryConfig& config);
 
   // Starts (or re-aims) the reference at target, from the current reference
@@ -73,12 +124,9 @@ class Trajectory {
   Q16_16 drive_v() const { return drive_v_; }   // u_ref, the feed-forward
   Q16_16 target_deg() const { return from_wide<16>(target_w_); }
   bool done() const { return done_; }           // at rest on the target
-  // The fastest rate from which braking at -u_max stops within distance_deg
-  // (<= 0: none); the servo's limit guard reads it from a curve at full supply.
-  Q16_16 braking_rate_dps(Q16_16 distance_deg) const;
+  const BrakingCurve& curve() const { return curve_; }
 
  private:
-  static constexpr int kCurvePoints = 128;
   // Rate from which braking at -u_max stops within distance_w (Q31.32 deg).
   int64_t braking_rate_w(int64_t distance_w) const;
   // Inverse: distance braking at -u_max takes from rate_w (Q31.32 deg/s, >= 0).
@@ -87,9 +135,7 @@ class Trajectory {
   TrajectoryConfig config_{};
   int64_t rate_cap_w_ = 0;    // the configured cap
   int64_t move_cap_w_ = 0;    // this move's: <= rate_cap_w_
-  std::array<int32_t, kCurvePoints> curve_distance_q16_{};  // increasing
-  std::array<int32_t, kCurvePoints> curve_rate_q16_{};
-  int curve_points_ = 0;
+  BrakingCurve curve_;        // at u_max
   int64_t position_w_ = 0;
   int64_t rate_w_ = 0;
   int64_t target_w_ = 0;
