@@ -67,11 +67,33 @@ void AlignContext::tick() {
   ++ticks;
   mode_ticks = sat_inc(mode_ticks);  // saturates: after 497 days in one mode its timers stay expired
   still_ticks = motion.moving() ? 0 : sat_inc(still_ticks);
-  for (std::size_t a = 0; a < 2; ++a) angle_history_[a][history_next_] = motion.angle_mdeg(static_cast<hal::Axis>(a));
-  history_next_ = (history_next_ + 1) % kHistory;
+  record_angles();
   if (rsl.valid() && rsl.filtered_cdbm() >= rsl.config().expected_rsl_cdbm - 100) near_expected_tick = ticks;
   levels.record(ticks, rsl.filtered_cdbm());
   if (rsl.latest_cdbm() >= link_up_threshold_cdbm + kLinkUpGuardCdb) link_up_tick = ticks;
+}
+
+void AlignContext::record_angles() {
+  for (std::size_t a = 0; a < 2; ++a) {
+    const int32_t angle = motion.angle_mdeg(static_cast<hal::Axis>(a));
+    const int64_t step = int64_t{angle} - newest_mdeg_[a];
+    if (step < INT16_MIN || step > INT16_MAX) {
+      restart_history(a, angle);
+    } else {
+      angle_steps_[a][history_next_] = static_cast<int16_t>(step);
+      newest_mdeg_[a] = angle;
+    }
+  }
+  history_next_ = (history_next_ + 1) % kHistory;
+  // The lagged entry moves on by one: by the step that entered it.
+  const std::size_t lagged_slot = (history_next_ + kHistory - 1 - lagged_ticks_) % kHistory;
+  for (std::size_t a = 0; a < 2; ++a) lagged_mdeg_[a] += angle_steps_[a][lagged_slot];
+}
+
+void AlignContext::restart_history(std::size_t axis, int32_t angle_mdeg) {
+  angle_steps_[axis].fill(0);
+  newest_mdeg_[axis] = angle_mdeg;
+  lagged_mdeg_[axis] = angle_mdeg;
 }
 
 bool AlignContext::still_levels_over(uint32_t span_ms) const {
@@ -93,10 +115,18 @@ AlignSample AlignContext::sample(const RslReading& reading) {
   s.consecutive = reading.seq == last_seq_ + 1;
   last_seq_ = reading.seq;
   s.cdbm = reading.cdbm;
-  const std::size_t lag = ms_to_ticks(config.rsl_lag_ms);
-  const std::size_t slot = (history_next_ + kHistory - 1 - lag) % kHistory;
-  s.q_mdeg[0] = angle_history_[0][slot];
-  s.q_mdeg[1] = angle_history_[1][slot];
+  const std::size_t lag = std::min<std::size_t>(ms_to_ticks(config.rsl_lag_ms), kHistory - 1);
+  if (lag != lagged_ticks_) {
+    // A new lag (configure()): the entry that far back, from the newest.
+    for (std::size_t a = 0; a < 2; ++a) {
+      int32_t angle = newest_mdeg_[a];
+      for (std::size_t k = 0; k < lag; ++k) angle -= angle_steps_[a][(history_next_ + kHistory - 1 - k) % kHistory];
+      lagged_mdeg_[a] = angle;
+    }
+    lagged_ticks_ = lag;
+  }
+  s.q_mdeg[0] = lagged_mdeg_[0];
+  s.q_mdeg[1] = lagged_mdeg_[1];
   return s;
 }
 

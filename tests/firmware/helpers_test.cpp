@@ -106,3 +106,68 @@ TEST(Isqrt, IsTheFloorOfTheSquareRootOnBothWordSizes) {
 
 }  // namespace
 }  // namespace aa::fw
+
+namespace aa::fw {
+namespace {
+
+// The angle history keeps each tick's step (int16 mdeg) and the angle at the
+// reading's lag: every sample pairs the reading with the angle an int32
+// history of every tick holds that many ticks back, through moves in both
+// directions, lag changes (configure()), and the history's wrap.
+TEST(AngleHistory, SamplesTheAngleAtTheReadingsLagAsAFullHistoryWould) {
+  FakeMotion motion;
+  hal_testing::FakeClock clock;
+  hal_testing::FakeNvStorage nv{clock};
+  NvPosition nv_store(nv);
+  RslMonitor rsl;
+  AlignContext ctx(motion, rsl, nv_store);
+  AlignConfig c;
+  c.tick_hz = 100;
+  ctx.configure(c);
+  std::vector<int32_t> full[2];  // every tick's angle; before the first, 0
+  uint32_t seq = 0;
+  for (int t = 0; t < 3000; ++t) {
+    if (t % 400 == 0) {
+      c.rsl_lag_ms = static_cast<uint32_t>((t * 7) % 2550);  // up to 255 ticks
+      ctx.configure(c);
+    }
+    // A sawtooth of steps up to +-2.9 deg a tick (the horizontal axis's top
+    // rate is 29 deg/s: 0.29 deg a tick), the two axes apart.
+    motion.q[0] = 20000.0 * std::sin(t * 0.013) + (t % 17) * 3.0;
+    motion.q[1] = -15000.0 + 10.0 * (t % 300);
+    ctx.tick();
+    for (int a = 0; a < 2; ++a) full[a].push_back(motion.angle_mdeg(static_cast<hal::Axis>(a)));
+    const AlignSample s = ctx.sample(RslReading{.seq = ++seq});
+    const auto lag = static_cast<int>(ctx.ms_to_ticks(c.rsl_lag_ms));
+    for (int a = 0; a < 2; ++a) {
+      const int at = static_cast<int>(full[a].size()) - 1 - lag;
+      ASSERT_EQ(s.q_mdeg[a], at >= 0 ? full[a][static_cast<std::size_t>(at)] : 0) << "tick " << t << " axis " << a;
+    }
+  }
+}
+
+// A step beyond 32.767 deg in one tick (the encoders' first reading, far
+// from the history's start at 0) restarts that axis's history at the new
+// angle: the samples read it at every lag until the mount moves.
+TEST(AngleHistory, AJumpBeyondTheStepRangeRestartsTheHistory) {
+  FakeMotion motion;
+  hal_testing::FakeClock clock;
+  hal_testing::FakeNvStorage nv{clock};
+  NvPosition nv_store(nv);
+  RslMonitor rsl;
+  AlignContext ctx(motion, rsl, nv_store);
+  AlignConfig c;
+  c.tick_hz = 100;
+  c.rsl_lag_ms = 1000;
+  ctx.configure(c);
+  for (int t = 0; t < 10; ++t) ctx.tick();
+  motion.q[0] = 40000.0;  // 40 deg
+  motion.q[1] = -32767.0;  // within the range: kept as a step
+  ctx.tick();
+  const AlignSample s = ctx.sample(RslReading{.seq = 1});
+  EXPECT_EQ(s.q_mdeg[0], 40000);
+  EXPECT_EQ(s.q_mdeg[1], 0);  // 100 ticks back: before the first reading
+}
+
+}  // namespace
+}  // namespace aa::fw

@@ -136,7 +136,13 @@ class AlignContext {
 
   // Angle history, one entry per tick, for pairing lagged readings with angles.
   // Sized for the slowest reading served at 100 Hz: lag = AGC tau + half an
-  // update period = 2 s + 0.5 s (1 Hz) < 256 ticks = 2.56 s; 2 KB of RAM.
+  // update period = 2 s + 0.5 s (1 Hz) < 256 ticks = 2.56 s. Kept as each
+  // tick's step, int16 mdeg (1 KB of RAM for both axes), with the newest
+  // angle and the angle at the reading's lag, which each tick moves on by
+  // the step entering the lag: the same angles as a history of int32 mdeg.
+  // A step beyond the int16 range (32.767 deg in one tick: no mount moves
+  // that fast; the encoders' first reading can jump that far from the
+  // history's start at 0) restarts the axis's history at the new angle.
   static constexpr std::size_t kHistory = 256;
 
   MotionPort& motion;
@@ -212,7 +218,15 @@ class AlignContext {
 
  private:
   static constexpr uint32_t kMaxBackoffDoublings = 6;
-  std::array<int32_t, kHistory> angle_history_[2] = {};
+  // This tick's angles into the history.
+  void record_angles();
+  // The history of one axis restarted at angle_mdeg: every entry of it.
+  void restart_history(std::size_t axis, int32_t angle_mdeg);
+
+  std::array<int16_t, kHistory> angle_steps_[2] = {};  // entry - the entry before, mdeg
+  int32_t newest_mdeg_[2] = {0, 0};                    // the newest entry
+  int32_t lagged_mdeg_[2] = {0, 0};                    // the entry lagged_ticks_ before the newest
+  std::size_t lagged_ticks_ = 0;
   std::size_t history_next_ = 0;
   uint32_t last_seq_ = 0;
 };
