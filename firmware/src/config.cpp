@@ -11,35 +11,11 @@ constexpr int32_t kUsPerS = 1000000;
 
 // The integrator's tracking time Tt ~ sqrt(Ti Td) (Astrom & Hagglund);
 // integer square root of a product of microseconds.
-int32_t tracking_time_us(int32_t ti_us, int32_t td_us) {
+constexpr int32_t tracking_time_us(int32_t ti_us, int32_t td_us) {
   return static_cast<int32_t>(isqrt(static_cast<uint64_t>(ti_us) * static_cast<uint64_t>(td_us)));
 }
 
-ServoConfig servo_defaults(AxisModel model, int32_t load_teeth, int32_t motor_teeth, Q16_16 in_position_deg,
-                           Q16_16 deadband_deg, Q16_16 supply_v) {
-  ServoConfig c;
-  c.encoder = {65536, motor_teeth, load_teeth};
-  c.trajectory.model = model;
-  c.trajectory.u_max_v = Q16_16::from_ratio(65, 10);  // 90 % of the 7.2 V supply: the rest is the loop's headroom
-  c.trajectory.rate_limit_dps = Q16_16{};
-  c.trajectory.tick_hz = kTickHz;
-  // Closed-loop poles wn = 8 rad/s, zeta = 0.9; Ti = 1 s for what the model misses.
-  c.pid = servo_pid_for(model, 8000, 900, 1000, supply_v);
-  c.soft_limit_deg = Q16_16::from_int(44);  // 1 deg inside the limit switches at 45 deg
-  c.in_position_deg = in_position_deg;
-  c.in_position_ticks = 100;
-  c.deadband_deg = deadband_deg;
-  // A joint the relay disconnects coasts on its residual rate (horizontal
-  // coast time constant 2.6 s): over the 100 ms window it may have moved at
-  // most 0.003 deg/s on average, i.e. 0.3 mdeg.
-  c.in_position_rate_dps = Q16_16::from_ratio(3, 1000);
-  c.observer_bandwidth_rad_s = 50;
-  return c;
-}
-
-}  // namespace
-
-PidConfig servo_pid_for(const AxisModel& model, int32_t wn_mrad_s, int32_t zeta_milli, int32_t ti_ms, Q16_16 supply_v) {
+constexpr PidConfig pid_for(const AxisModel& model, int32_t wn_mrad_s, int32_t zeta_milli, int32_t ti_ms, Q16_16 supply_v) {
   const Q16_16 wn = Q16_16::from_ratio(wn_mrad_s, 1000);
   const Q16_16 two_zeta_wn = Q16_16::from_ratio(int64_t{2} * zeta_milli * wn_mrad_s, 1000000);
   PidConfig pid;
@@ -58,7 +34,29 @@ PidConfig servo_pid_for(const AxisModel& model, int32_t wn_mrad_s, int32_t zeta_
   return pid;
 }
 
-FirmwareConfig default_firmware_config() {
+constexpr ServoConfig servo_defaults(AxisModel model, int32_t load_teeth, int32_t motor_teeth, Q16_16 in_position_deg,
+                           Q16_16 deadband_deg, Q16_16 supply_v) {
+  ServoConfig c;
+  c.encoder = {65536, motor_teeth, load_teeth};
+  c.trajectory.model = model;
+  c.trajectory.u_max_v = Q16_16::from_ratio(65, 10);  // 90 % of the 7.2 V supply: the rest is the loop's headroom
+  c.trajectory.rate_limit_dps = Q16_16{};
+  c.trajectory.tick_hz = kTickHz;
+  // Closed-loop poles wn = 8 rad/s, zeta = 0.9; Ti = 1 s for what the model misses.
+  c.pid = pid_for(model, 8000, 900, 1000, supply_v);
+  c.soft_limit_deg = Q16_16::from_int(44);  // 1 deg inside the limit switches at 45 deg
+  c.in_position_deg = in_position_deg;
+  c.in_position_ticks = 100;
+  c.deadband_deg = deadband_deg;
+  // A joint the relay disconnects coasts on its residual rate (horizontal
+  // coast time constant 2.6 s): over the 100 ms window it may have moved at
+  // most 0.003 deg/s on average, i.e. 0.3 mdeg.
+  c.in_position_rate_dps = Q16_16::from_ratio(3, 1000);
+  c.observer_bandwidth_rad_s = 50;
+  return c;
+}
+
+constexpr FirmwareConfig make_default_config() {
   FirmwareConfig c;
   c.supply_v = Q16_16::from_ratio(72, 10);
   const AxisModel horizontal{Q16_16::from_ratio(46819, 100000), Q16_16::from_ratio(20850, 10000)};
@@ -81,5 +79,16 @@ FirmwareConfig default_firmware_config() {
   c.rsl.hysteresis_cdb = 30;
   return c;
 }
+
+}  // namespace
+
+PidConfig servo_pid_for(const AxisModel& model, int32_t wn_mrad_s, int32_t zeta_milli, int32_t ti_ms, Q16_16 supply_v) {
+  return pid_for(model, wn_mrad_s, zeta_milli, ti_ms, supply_v);
+}
+
+// Computed by the compiler: a constant in flash, not code that builds it.
+constexpr FirmwareConfig kDefaultFirmwareConfig = make_default_config();
+
+FirmwareConfig default_firmware_config() { return kDefaultFirmwareConfig; }
 
 }  // namespace aa::fw

@@ -25,7 +25,7 @@ int main() {
   CortexM4Board& board = g_board.emplace();
   aa::fw::Firmware& firmware = g_firmware.emplace(board.hal());
   board.start();
-  if (!firmware.init(aa::fw::default_firmware_config()).ok()) safe_stop();
+  if (!firmware.init(aa::fw::kDefaultFirmwareConfig).ok()) safe_stop();
 
   uint32_t last = board.ticks();
   for (;;) {

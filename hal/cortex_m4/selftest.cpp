@@ -5,7 +5,7 @@
 // on the target instruction set, not only linked:
 //   - Reset_Handler copied .data, zeroed .bss and ran the static constructors
 //     (after the copy);
-//   - init(default_firmware_config()) returns ok;
+//   - init(kDefaultFirmwareConfig) returns ok;
 //   - kTicks firmware ticks run, paced by the SysTick interrupt;
 //   - a go_to command written to the command mailbox (LCM command_t, as the
 //     host sends it) is acknowledged as accepted with its seq, the sequencer
@@ -156,7 +156,7 @@ int main() {
   port::cm4::CortexM4Board& board = g_board.emplace();
   fw::Firmware& firmware = g_firmware.emplace(board.hal());
   board.start();
-  expect(firmware.init(fw::default_firmware_config()).ok(), "init(default_firmware_config())");
+  expect(firmware.init(fw::kDefaultFirmwareConfig).ok(), "init(kDefaultFirmwareConfig)");
 
   constexpr auto kAckChannel = static_cast<std::size_t>(hal::Channel::command_ack);
   constexpr auto kStatusChannel = static_cast<std::size_t>(hal::Channel::servo_status);

@@ -30,7 +30,9 @@ struct FirmwareConfig {
 // shafts and a 7.2 V driver:
 //   horizontal  a = 0.46819 1/s, b = 2.0850 deg/s^2/V (gear 50:200)
 //   vertical    a = 1.29782 1/s, b = 1.4748 deg/s^2/V (gear 100:70)
-// (b = Kt/(Ra Jm) x gear ratio x 180/pi).
+// (b = Kt/(Ra Jm) x gear ratio x 180/pi). A constant, computed by the
+// compiler (in flash on the Cortex-M4, not code that builds it), and a copy.
+extern const FirmwareConfig kDefaultFirmwareConfig;
 FirmwareConfig default_firmware_config();
 
 // PID settings for a given model and closed-loop poles: the loop around

@@ -45,8 +45,10 @@ class Firmware final {
 
   // Once, before the first tick(). On a bad configuration, the first rule it
   // breaks (part, field, reason, value, bound; ok() when accepted), and the
-  // bridge stays in coast and tick() does nothing.
-  ConfigError init(const FirmwareConfig& config);
+  // bridge stays in coast and tick() does nothing. Never inlined: its frame
+  // (1 KiB on the Cortex-M4, the checks' records) is the stack's only while
+  // it runs, not for good in the caller's (main's) frame under every tick.
+  [[gnu::noinline]] ConfigError init(const FirmwareConfig& config);
   // What init() would say about config, without touching anything.
   static ConfigError check_config(const FirmwareConfig& config);
   void tick();
