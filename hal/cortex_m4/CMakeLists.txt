@@ -5,7 +5,12 @@
 #   fw-selftest.elf  the same with selftest.cpp's main(): a scripted session
 #                    reported over semihosting, run under QEMU (mps2-an386)
 # hal/pil links its image, fw-pil.elf, with aa_cm4_image too.
-add_library(aa_hal_cortex_m4 OBJECT startup.cpp board.cpp)
+add_library(aa_hal_cortex_m4 OBJECT startup.cpp board.cpp libc_min.cpp)
+# The C library functions: machine code, not link-time IR (the compiler's own
+# calls to memset and memcpy appear only after link-time optimisation, when an
+# IR definition nothing named has already been dropped), and no loop of them
+# turned into a call to themselves.
+set_source_files_properties(libc_min.cpp PROPERTIES COMPILE_OPTIONS "-fno-lto;-fno-tree-loop-distribute-patterns")
 target_include_directories(aa_hal_cortex_m4 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aa_hal_cortex_m4 PUBLIC aa_firmware)
 aa_firmware_flags(aa_hal_cortex_m4)
