@@ -30,6 +30,7 @@ add_library(aa_firmware STATIC
   src/rsl_noise.cpp
   src/step_detector.cpp
   src/telemetry_encoder.cpp
+  src/lcm_record.cpp
   src/trajectory.cpp)
 aa_firmware_flags(aa_firmware)
 target_include_directories(aa_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,13 +4,8 @@
 #include <array>
 #include <cstring>
 
+#include "aa/fw/lcm_record.hpp"
 #include "aa/hal/channels.hpp"
-#include "aamsg_align_event_t.h"
-#include "aamsg_align_status_t.h"
-#include "aamsg_command_ack_t.h"
-#include "aamsg_fault_event_t.h"
-#include "aamsg_fault_status_t.h"
-#include "aamsg_servo_status_t.h"
 
 // The supervisor's modes are the telemetry's MODE_* numbers.
 static_assert(static_cast<int>(aa::fw::AlignMode::monitor) == AAMSG_ALIGN_STATUS_T_MODE_MONITOR);
@@ -26,11 +21,11 @@ static_assert(aa::fw::kAlignModeCount == AAMSG_ALIGN_STATUS_T_MODE_PARKED + 1);
 namespace aa::fw {
 namespace {
 
-// Encodes one LCM record with its lcm-gen C encoder and sends it on channel.
-template <typename Message, typename Encode>
-void send_record(hal::TelemetryPort& port, hal::Channel channel, const Message& message, Encode encode) {
+// Encodes one LCM record (lcm_record.hpp: lcm-gen's bytes) and sends it on channel.
+template <typename Message>
+void send_record(hal::TelemetryPort& port, hal::Channel channel, const Message& message) {
   std::array<uint8_t, hal::kMaxFrameBytes> buffer{};
-  const int len = encode(buffer.data(), 0, static_cast<int>(buffer.size()), &message);
+  const int len = lcm_encode(buffer.data(), static_cast<int>(buffer.size()), message);
   if (len > 0) port.send(static_cast<uint8_t>(channel), buffer.data(), static_cast<std::size_t>(len));
 }
 
@@ -50,7 +45,7 @@ void TelemetryEncoder::ack(int32_t seq, int8_t kind, int8_t result, const char* 
   ack.reason = reason_text;
   ack.param_id = param.id;
   ack.param_value = param.value;
-  send_record(port_, hal::Channel::command_ack, ack, aamsg_command_ack_t_encode);
+  send_record(port_, hal::Channel::command_ack, ack);
 }
 
 void TelemetryEncoder::align_event(const AlignmentSupervisor::Event& event, int32_t rsl_cdbm,
@@ -65,7 +60,7 @@ void TelemetryEncoder::align_event(const AlignmentSupervisor::Event& event, int3
   e.q_mdeg[0] = q_mdeg[0];
   e.q_mdeg[1] = q_mdeg[1];
   e.reason = reason_text;
-  send_record(port_, hal::Channel::align_event, e, aamsg_align_event_t_encode);
+  send_record(port_, hal::Channel::align_event, e);
 }
 
 void TelemetryEncoder::fault_event(const FaultMonitor::Event& event) {
@@ -79,7 +74,7 @@ void TelemetryEncoder::fault_event(const FaultMonitor::Event& event) {
   e.detail = static_cast<int8_t>(event.detail);
   e.active_mask = static_cast<int32_t>(event.active_mask);
   e.reason = reason_text;
-  send_record(port_, hal::Channel::fault_event, e, aamsg_fault_event_t_encode);
+  send_record(port_, hal::Channel::fault_event, e);
 }
 
 void TelemetryEncoder::status(const Status& in) {
@@ -110,7 +105,7 @@ void TelemetryEncoder::status(const Status& in) {
   s.commands_busy = count32(in.commands_busy);
   s.commands_lost = count32(in.commands_lost);
   s.param_store = static_cast<int8_t>(in.param_store);
-  send_record(port_, hal::Channel::servo_status, s, aamsg_servo_status_t_encode);
+  send_record(port_, hal::Channel::servo_status, s);
   const AlignmentSupervisor::Status a = in.align.status();
   aamsg_align_status_t m{};
   m.utime = s.utime;
@@ -131,7 +126,7 @@ void TelemetryEncoder::status(const Status& in) {
   }
   m.alignments = static_cast<int32_t>(a.alignments);
   m.search_legs = static_cast<int32_t>(a.search_legs);
-  send_record(port_, hal::Channel::align_status, m, aamsg_align_status_t_encode);
+  send_record(port_, hal::Channel::align_status, m);
   fault_status(in.faults, in.brake_released);
 }
 
@@ -149,7 +144,7 @@ void TelemetryEncoder::fault_status(const FaultMonitor& faults, bool brake_relea
     f.axis[k] = r.axis;
     f.detail[k] = static_cast<int8_t>(r.detail);
   }
-  send_record(port_, hal::Channel::fault_status, f, aamsg_fault_status_t_encode);
+  send_record(port_, hal::Channel::fault_status, f);
 }
 
 }  // namespace aa::fw
