@@ -38,10 +38,14 @@ void SysTick_Handler();  // board.cpp
 
 namespace {
 
-// STM32F407: 82 device interrupts (position 0 = WWDG ... 81 = FPU). The board
-// uses none of them yet: encoder timers count in hardware, the stub's ADC and
-// serial link have no interrupt. They all go to Default_Handler.
-constexpr std::size_t kDeviceIrqCount = 82;
+// Device interrupts: the table ends at the last one an image enables. The
+// board uses none yet (encoder timers count in hardware, the stub's ADC and
+// serial link have no interrupt); the PIL image enables IRQ 0 (the MPS2's
+// UART0 receive) only to end wfi, with interrupts masked. An interrupt past
+// the table would fetch code as its vector, so a board adds every interrupt
+// it enables here (an STM32F407 has 82: WWDG = 0 ... FPU = 81); each entry
+// costs 4 B of flash, which the 81 unused ones of that chip took (324 B).
+constexpr std::size_t kDeviceIrqCount = 1;
 
 struct VectorTable {
   const void* initial_stack;
