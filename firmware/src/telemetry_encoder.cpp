@@ -24,7 +24,7 @@ namespace {
 // Encodes one LCM record (lcm_record.hpp: lcm-gen's bytes) and sends it on channel.
 template <typename Message>
 void send_record(hal::TelemetryPort& port, hal::Channel channel, const Message& message) {
-  std::array<uint8_t, hal::kMaxFrameBytes> buffer{};
+  std::array<uint8_t, hal::kMaxFrameBytes> buffer;  // not cleared: the encoder writes every byte it counts
   const int len = lcm_encode(buffer.data(), static_cast<int>(buffer.size()), message);
   if (len > 0) port.send(static_cast<uint8_t>(channel), buffer.data(), static_cast<std::size_t>(len));
 }

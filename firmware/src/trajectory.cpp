@@ -58,7 +58,8 @@ void BrakingCurve::configure(const AxisModel& model, Q16_16 u_v, uint32_t tick_h
 int32_t BrakingCurve::point_rate_q16(int j) const { return static_cast<int32_t>(times_e(top_q16_, curve_e(j))); }
 
 int32_t BrakingCurve::point_distance_q16(int j) const {
-  const int64_t distance = times_e(span_q16_, curve_e(j)) - rshift_round(sat_mul_wide<0>(step_w_, j), 16);
+  // step_w_ < 2^40 (span < 2^31 LSB, ln2 / 128 < 2^-7, g >= 1): j step_w_ < 2^47.
+  const int64_t distance = times_e(span_q16_, curve_e(j)) - rshift_round(step_w_ * j, 16);
   return sat_i32(std::max<int64_t>(distance, 0));
 }
 

@@ -1,7 +1,7 @@
 // The four C library functions the images call (-nostdlib: nothing else of a
 // C library is linked), written for size: newlib-nano's are tuned for speed
-// (794 B for these four; these take about 150 B). memcpy and memset move
-// words when both ends are word-aligned, bytes otherwise; the callers are
+// (794 B for these four; these take about 230 B). memcpy and memset move
+// words, four a pass, when both ends are word-aligned, bytes otherwise; the callers are
 // the LCM encoders, the telemetry's strncpy of a reason, struct copies the
 // compiler did not inline, and start-up clearing of static objects.
 // No pattern of these loops may be turned back into a call to itself: the
@@ -21,9 +21,17 @@ extern "C" {
   auto* d = static_cast<unsigned char*>(dst);
   const auto* s = static_cast<const unsigned char*>(src);
   if (((reinterpret_cast<uintptr_t>(d) | reinterpret_cast<uintptr_t>(s)) & kWordMask) == 0) {
-    for (; n >= sizeof(Word); n -= sizeof(Word), d += sizeof(Word), s += sizeof(Word)) {
-      *reinterpret_cast<Word*>(d) = *reinterpret_cast<const Word*>(s);
+    auto* dw = reinterpret_cast<Word*>(d);
+    const auto* sw = reinterpret_cast<const Word*>(s);
+    for (; n >= 4 * sizeof(Word); n -= 4 * sizeof(Word), dw += 4, sw += 4) {  // four words a pass
+      dw[0] = sw[0];
+      dw[1] = sw[1];
+      dw[2] = sw[2];
+      dw[3] = sw[3];
     }
+    for (; n >= sizeof(Word); n -= sizeof(Word)) *dw++ = *sw++;
+    d = reinterpret_cast<unsigned char*>(dw);
+    s = reinterpret_cast<const unsigned char*>(sw);
   }
   for (; n != 0; --n) *d++ = *s++;
   return dst;
@@ -34,7 +42,15 @@ extern "C" {
   const auto byte = static_cast<unsigned char>(value);
   if ((reinterpret_cast<uintptr_t>(d) & kWordMask) == 0) {
     const Word word = byte * 0x01010101u;
-    for (; n >= sizeof(Word); n -= sizeof(Word), d += sizeof(Word)) *reinterpret_cast<Word*>(d) = word;
+    auto* dw = reinterpret_cast<Word*>(d);
+    for (; n >= 4 * sizeof(Word); n -= 4 * sizeof(Word), dw += 4) {  // four words a pass
+      dw[0] = word;
+      dw[1] = word;
+      dw[2] = word;
+      dw[3] = word;
+    }
+    for (; n >= sizeof(Word); n -= sizeof(Word)) *dw++ = word;
+    d = reinterpret_cast<unsigned char*>(dw);
   }
   for (; n != 0; --n) *d++ = byte;
   return dst;
@@ -52,7 +68,7 @@ extern "C" {
                                                                    std::size_t n) {
   std::size_t i = 0;
   for (; i < n && src[i] != '\0'; ++i) dst[i] = src[i];
-  for (; i < n; ++i) dst[i] = '\0';
+  memset(dst + i, 0, n - i);
   return dst;
 }
 
