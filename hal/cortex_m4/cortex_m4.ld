@@ -20,12 +20,14 @@ MEMORY
 }
 
 /* Reserved for the main stack at the top of RAM (exceptions use it too).
- * 3.5 KiB: the painted high-water mark is 2 788 B in fw-selftest.elf (init,
+ * 2.5 KiB: the painted high-water mark is 1 872 B in fw-selftest.elf (init,
  * 1000 ticks, a go_to and a stop; tools/build-cortex-m4.sh prints it) and
- * 2 088-2 504 B in the PIL runs, so 3 584 B keeps 796 B (28.5 % over the
+ * 1 768 B in the PIL runs (default, slip_gross 75 s, goto_combined,
+ * params_persist_power_loss), so 2 560 B keeps 688 B (36.8 % over the
  * deepest mark, at least 25 % by issue 13's rule) for what neither reaches
- * (an exception frame, a deeper command path). */
-__stack_size = DEFINED(__stack_size) ? __stack_size : 3584;
+ * (an exception frame, a deeper command path). It was 3 584 B while
+ * Firmware::init was inlined into main (1 KiB frame under every tick). */
+__stack_size = DEFINED(__stack_size) ? __stack_size : 2560;
 
 SECTIONS
 {
