@@ -110,27 +110,38 @@ TEST(Isqrt, IsTheFloorOfTheSquareRootOnBothWordSizes) {
 namespace aa::fw {
 namespace {
 
+// An alignment context on a fake motion layer.
+struct AngleRig {
+  FakeMotion motion;
+  hal_testing::FakeClock clock;
+  hal_testing::FakeNvStorage nv{clock};
+  NvPosition nv_store{nv};
+  RslMonitor rsl;
+  AlignContext ctx{motion, rsl, nv_store};
+  AlignConfig config = [] {
+    AlignConfig c;
+    c.tick_hz = 100;
+    return c;
+  }();
+  void configure(uint32_t rsl_lag_ms) {
+    config.rsl_lag_ms = rsl_lag_ms;
+    ctx.configure(config);
+  }
+};
+
 // The angle history keeps each tick's step (int16 mdeg) and the angle at the
 // reading's lag: every sample pairs the reading with the angle an int32
 // history of every tick holds that many ticks back, through moves in both
 // directions, lag changes (configure()), and the history's wrap.
 TEST(AngleHistory, SamplesTheAngleAtTheReadingsLagAsAFullHistoryWould) {
-  FakeMotion motion;
-  hal_testing::FakeClock clock;
-  hal_testing::FakeNvStorage nv{clock};
-  NvPosition nv_store(nv);
-  RslMonitor rsl;
-  AlignContext ctx(motion, rsl, nv_store);
-  AlignConfig c;
-  c.tick_hz = 100;
-  ctx.configure(c);
+  AngleRig rig;
+  FakeMotion& motion = rig.motion;
+  AlignContext& ctx = rig.ctx;
+  rig.configure(0);
   std::vector<int32_t> full[2];  // every tick's angle; before the first, 0
   uint32_t seq = 0;
   for (int t = 0; t < 3000; ++t) {
-    if (t % 400 == 0) {
-      c.rsl_lag_ms = static_cast<uint32_t>((t * 7) % 2550);  // up to 255 ticks
-      ctx.configure(c);
-    }
+    if (t % 400 == 0) rig.configure(static_cast<uint32_t>((t * 7) % 2550));  // up to 255 ticks
     // A sawtooth of steps up to +-2.9 deg a tick (the horizontal axis's top
     // rate is 29 deg/s: 0.29 deg a tick), the two axes apart.
     motion.q[0] = 20000.0 * std::sin(t * 0.013) + (t % 17) * 3.0;
@@ -138,7 +149,7 @@ TEST(AngleHistory, SamplesTheAngleAtTheReadingsLagAsAFullHistoryWould) {
     ctx.tick();
     for (int a = 0; a < 2; ++a) full[a].push_back(motion.angle_mdeg(static_cast<hal::Axis>(a)));
     const AlignSample s = ctx.sample(RslReading{.seq = ++seq});
-    const auto lag = static_cast<int>(ctx.ms_to_ticks(c.rsl_lag_ms));
+    const auto lag = static_cast<int>(ctx.ms_to_ticks(rig.config.rsl_lag_ms));
     for (int a = 0; a < 2; ++a) {
       const int at = static_cast<int>(full[a].size()) - 1 - lag;
       ASSERT_EQ(s.q_mdeg[a], at >= 0 ? full[a][static_cast<std::size_t>(at)] : 0) << "tick " << t << " axis " << a;
@@ -150,17 +161,11 @@ TEST(AngleHistory, SamplesTheAngleAtTheReadingsLagAsAFullHistoryWould) {
 // from the history's start at 0) restarts that axis's history at the new
 // angle: the samples read it at every lag until the mount moves.
 TEST(AngleHistory, AJumpBeyondTheStepRangeRestartsTheHistory) {
-  FakeMotion motion;
-  hal_testing::FakeClock clock;
-  hal_testing::FakeNvStorage nv{clock};
-  NvPosition nv_store(nv);
-  RslMonitor rsl;
-  AlignContext ctx(motion, rsl, nv_store);
-  AlignConfig c;
-  c.tick_hz = 100;
-  c.rsl_lag_ms = 1000;
-  ctx.configure(c);
-  for (int t = 0; t < 10; ++t) ctx.tick();
+  AngleRig rig;
+  rig.configure(1000);
+  for (int t = 0; t < 10; ++t) rig.ctx.tick();
+  FakeMotion& motion = rig.motion;
+  AlignContext& ctx = rig.ctx;
   motion.q[0] = 40000.0;  // 40 deg
   motion.q[1] = -32767.0;  // within the range: kept as a step
   ctx.tick();
