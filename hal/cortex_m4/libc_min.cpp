@@ -1,6 +1,6 @@
 // The four C library functions the images call (-nostdlib: nothing else of a
 // C library is linked), written for size: newlib-nano's are tuned for speed
-// (794 B for these four; these take about 230 B). memcpy and memset move
+// (794 B for these four; these take 264 B). memcpy and memset move
 // words, four a pass, when both ends are word-aligned, bytes otherwise; the callers are
 // the LCM encoders, the telemetry's strncpy of a reason, struct copies the
 // compiler did not inline, and start-up clearing of static objects.
