@@ -1,8 +1,9 @@
 // The four C library functions the images call (-nostdlib: nothing else of a
 // C library is linked), written for size: newlib-nano's are tuned for speed
-// (794 B for these four; these take 264 B). memcpy and memset move
-// words, four a pass, when both ends are word-aligned, bytes otherwise; the callers are
-// the LCM encoders, the telemetry's strncpy of a reason, struct copies the
+// (794 B for these four; these take about 300 B). memset moves words, four a
+// pass, when its end is word-aligned; memcpy words to an aligned
+// destination from any source; strlen reads words once aligned; the callers are
+// the LCM encoder (a reason's strlen and copy), struct copies the
 // compiler did not inline, and start-up clearing of static objects.
 // No pattern of these loops may be turned back into a call to itself: the
 // loop-distribution pass that does that is off for them.
@@ -11,6 +12,9 @@
 
 namespace {
 using Word [[gnu::may_alias]] = uint32_t;
+struct [[gnu::packed, gnu::may_alias]] UnalignedWord {
+  uint32_t w;
+};
 constexpr uintptr_t kWordMask = sizeof(Word) - 1;
 }  // namespace
 
@@ -20,18 +24,13 @@ extern "C" {
                                                                   std::size_t n) {
   auto* d = static_cast<unsigned char*>(dst);
   const auto* s = static_cast<const unsigned char*>(src);
-  if (((reinterpret_cast<uintptr_t>(d) | reinterpret_cast<uintptr_t>(s)) & kWordMask) == 0) {
+  if (n >= 2 * sizeof(Word)) {
+    for (; (reinterpret_cast<uintptr_t>(d) & kWordMask) != 0; --n) *d++ = *s++;
+    // dst aligned, src anywhere: the Cortex-M4 loads a word from any address
+    // with LDR (not LDM or LDRD, which a packed type keeps the compiler from).
     auto* dw = reinterpret_cast<Word*>(d);
-    const auto* sw = reinterpret_cast<const Word*>(s);
-    for (; n >= 4 * sizeof(Word); n -= 4 * sizeof(Word), dw += 4, sw += 4) {  // four words a pass
-      dw[0] = sw[0];
-      dw[1] = sw[1];
-      dw[2] = sw[2];
-      dw[3] = sw[3];
-    }
-    for (; n >= sizeof(Word); n -= sizeof(Word)) *dw++ = *sw++;
+    for (; n >= sizeof(Word); n -= sizeof(Word), s += sizeof(Word)) *dw++ = reinterpret_cast<const UnalignedWord*>(s)->w;
     d = reinterpret_cast<unsigned char*>(dw);
-    s = reinterpret_cast<const unsigned char*>(sw);
   }
   for (; n != 0; --n) *d++ = *s++;
   return dst;
@@ -56,10 +55,19 @@ extern "C" {
   return dst;
 }
 
+// A word at a time once aligned: a word has a zero byte iff
+// (w - 0x01010101) & ~w & 0x80808080 is not 0. The aligned words read past
+// the NUL stay within its word.
 [[gnu::optimize("no-tree-loop-distribute-patterns")]] std::size_t strlen(const char* s) {
-  std::size_t n = 0;
-  while (s[n] != '\0') ++n;
-  return n;
+  const char* p = s;
+  for (; (reinterpret_cast<uintptr_t>(p) & kWordMask) != 0; ++p) {
+    if (*p == '\0') return static_cast<std::size_t>(p - s);
+  }
+  const auto* w = reinterpret_cast<const Word*>(p);
+  while (((*w - 0x01010101u) & ~*w & 0x80808080u) == 0) ++w;
+  for (p = reinterpret_cast<const char*>(w); *p != '\0'; ++p) {
+  }
+  return static_cast<std::size_t>(p - s);
 }
 
 // Copies up to n characters of src and pads the rest of dst's n with NULs
