@@ -37,7 +37,7 @@ int64_t times_e(int32_t x, int64_t e) { return rshift_round(int64_t{x} * e, 31);
 bool BrakingCurve::accepts(const AxisModel& model, Q16_16 u_v, uint32_t tick_hz) {
   const Q16_16 zero{};
   return model.pole_a_per_s > zero && model.gain_dps2_per_v > zero && u_v > zero && tick_hz >= 100 &&
-         tick_hz <= 10000 && int64_t{model.pole_a_per_s.raw()} * 2 < int64_t{tick_hz} * 65536;
+         tick_hz <= 10000;
 }
 
 void BrakingCurve::configure(const AxisModel& model, Q16_16 u_v, uint32_t tick_hz) {
@@ -47,9 +47,11 @@ void BrakingCurve::configure(const AxisModel& model, Q16_16 u_v, uint32_t tick_h
   const int64_t top_w = sat_div_shifted(b_u_w, model.pole_a_per_s.raw(), 16);
   top_q16_ = to_q16(top_w);
   span_q16_ = to_q16(sat_div_shifted(top_w, model.pole_a_per_s.raw(), 16));
-  // g = 1 + y/2 + y^2/3 + ..., y = a h in Q0.32 (< 2^31): the terms y^n
-  // shrink by half at least, so the sum stops within 32 terms. Q32.32.
-  const auto y_q32 = static_cast<uint64_t>(sat_div_shifted(model.pole_a_per_s.raw(), tick_hz, 16));
+  // g = 1 + y/2 + y^2/3 + ..., y = a h in Q0.32 (at most 63/64 2^32): the terms
+  // y^n shrink by 63/64 at least, so the sum stops within about 1 400 terms
+  // (3 for the default axes). Q32.32; y^n y < 2^64.
+  constexpr uint64_t kMaxYQ32 = (uint64_t{63} << 32) / 64;
+  const uint64_t y_q32 = std::min(static_cast<uint64_t>(sat_div_shifted(model.pole_a_per_s.raw(), tick_hz, 16)), kMaxYQ32);
   uint64_t g_q32 = uint64_t{1} << 32;
   for (uint64_t power = y_q32, n = 2; power != 0; power = (power * y_q32) >> 32, ++n) g_q32 += power / n;
   step_w_ = sat_div_shifted(int64_t{span_q16_} * kLn2Over128Q32, static_cast<int64_t>(g_q32), 16);

@@ -204,7 +204,8 @@ double law_travel_deg(double rate_dps, double a, double b, double u) {
 }
 
 TEST(BrakingCurve, PointsAreTheDiscreteBrakingLaw) {
-  for (const auto& [a, b, u] : {std::array{kA, kB, kU}, std::array{1.29782, 1.4748, 7.2}, std::array{20.0, 30.0, 7.2}}) {
+  for (const auto& [a, b, u] : {std::array{kA, kB, kU}, std::array{1.29782, 1.4748, 7.2}, std::array{20.0, 30.0, 7.2},
+                                std::array{900.0, 3000.0, 7.2}}) {
     BrakingCurve curve;
     curve.configure(AxisModel{fx(a), fx(b)}, fx(u), 1000);
     int32_t last_distance = 0;
@@ -239,9 +240,19 @@ TEST(BrakingCurve, RateAndDistanceAreInverseAndNeverAboveTheLaw) {
   }
 }
 
-TEST(BrakingCurve, RefusesAPoleAtHalfTheTickRate) {
+// What the tabulated curve took, it takes: a pole at or beyond the tick rate
+// too (no discrete braking law there: g as at a h = 63/64), with a curve
+// that still rises (but for one LSB of rounding: V / a is 142 LSB here).
+TEST(BrakingCurve, AcceptsWhatTheTableDidAPoleBeyondTheTickRateToo) {
   EXPECT_TRUE(BrakingCurve::accepts(AxisModel{fx(kA), fx(kB)}, fx(kU), 1000));
-  EXPECT_FALSE(BrakingCurve::accepts(AxisModel{fx(500.0), fx(kB)}, fx(kU), 1000));
+  EXPECT_TRUE(BrakingCurve::accepts(AxisModel{fx(900.0), fx(kB)}, fx(kU), 1000));  // a heavily damped axis
+  EXPECT_TRUE(BrakingCurve::accepts(AxisModel{fx(3000.0), fx(kB)}, fx(kU), 1000));
+  BrakingCurve curve;
+  curve.configure(AxisModel{fx(3000.0), fx(3000.0)}, fx(kU), 1000);
+  for (int j = 1; j <= BrakingCurve::kLastPoint; ++j) {
+    EXPECT_GE(curve.point_distance_q16(j), curve.point_distance_q16(j - 1) - 1) << j;
+    EXPECT_GE(curve.point_rate_q16(j), curve.point_rate_q16(j - 1)) << j;
+  }
   EXPECT_FALSE(BrakingCurve::accepts(AxisModel{fx(kA), fx(kB)}, Q16_16{}, 1000));
   EXPECT_FALSE(BrakingCurve::accepts(AxisModel{fx(kA), fx(kB)}, fx(kU), 99));
 }

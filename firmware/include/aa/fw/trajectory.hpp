@@ -56,7 +56,7 @@ struct TrajectoryConfig {
 //     D_k = h (v_1 + ... + v_k) = v_k / a - h V k.
 // With s = ln(1 + v / V) = k ln(1 / r), k taken as real:
 //     D(s) = (V / a) (e^s - 1) - (V / a) s / g,
-//     g = ln(1 / r) / (a h) = 1 + y/2 + y^2/3 + ...   (y = a h < 1/2)
+//     g = ln(1 / r) / (a h) = 1 + y/2 + y^2/3 + ...   (y = a h)
 // The curve's points are s_j = j ln2 / 128, j = 0 .. 128 (v from 0 to V;
 // uniform in s, as the tabulated curve's points were uniform in ticks),
 // with e^s_j = 2^(j / 128) from two constant tables (2^(i / 16) and
@@ -71,8 +71,9 @@ struct TrajectoryConfig {
 class BrakingCurve {
  public:
   static constexpr int kLastPoint = 128;
-  // a, b, u > 0, 100 <= tick_hz <= 10000 and a h < 1/2 (the model's pole
-  // slower than half the tick rate: the discrete law brakes, monotonically).
+  // a, b, u > 0 and 100 <= tick_hz <= 10000. A pole at or beyond the tick
+  // rate (a h >= 63/64: r = 1 - a h <= 0, no discrete braking law) gets
+  // g as at a h = 63/64 (its series then needs at most about 1 400 terms).
   static bool accepts(const AxisModel& model, Q16_16 u_v, uint32_t tick_hz);
   // The curve at u for a config that accepts() takes (else nothing changes).
   void configure(const AxisModel& model, Q16_16 u_v, uint32_t tick_hz);
