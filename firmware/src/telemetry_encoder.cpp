@@ -4,13 +4,8 @@
 #include <array>
 #include <cstring>
 
+#include "aa/fw/lcm_record.hpp"
 #include "aa/hal/channels.hpp"
-#include "aamsg_align_event_t.h"
-#include "aamsg_align_status_t.h"
-#include "aamsg_command_ack_t.h"
-#include "aamsg_fault_event_t.h"
-#include "aamsg_fault_status_t.h"
-#include "aamsg_servo_status_t.h"
 
 // The supervisor's modes are the telemetry's MODE_* numbers.
 static_assert(static_cast<int>(aa::fw::AlignMode::monitor) == AAMSG_ALIGN_STATUS_T_MODE_MONITOR);
@@ -26,37 +21,47 @@ static_assert(aa::fw::kAlignModeCount == AAMSG_ALIGN_STATUS_T_MODE_PARKED + 1);
 namespace aa::fw {
 namespace {
 
-// Encodes one LCM record with its lcm-gen C encoder and sends it on channel.
-template <typename Message, typename Encode>
-void send_record(hal::TelemetryPort& port, hal::Channel channel, const Message& message, Encode encode) {
-  std::array<uint8_t, hal::kMaxFrameBytes> buffer{};
-  const int len = encode(buffer.data(), 0, static_cast<int>(buffer.size()), &message);
+// Encodes one LCM record (lcm_record.hpp: lcm-gen's bytes) and sends it on channel.
+template <typename Message>
+void send_record(hal::TelemetryPort& port, hal::Channel channel, const Message& message) {
+  std::array<uint8_t, hal::kMaxFrameBytes> buffer;  // not cleared: the encoder writes every byte it counts
+  const int len = lcm_encode(buffer.data(), static_cast<int>(buffer.size()), message);
   if (len > 0) port.send(static_cast<uint8_t>(channel), buffer.data(), static_cast<std::size_t>(len));
 }
 
 // The records' int32 counters: a saturated uint32 count, capped at INT32_MAX.
 int32_t count32(uint32_t n) { return static_cast<int32_t>(std::min<uint32_t>(n, 0x7FFFFFFF)); }
 
+// The record's text: reason itself when it has fewer than N characters (the
+// record's limit, as before: N - 1 and its NUL), else its first N - 1 copied
+// into buffer. The encoder only reads it (lcm-gen's structs hold a char*).
+template <std::size_t N>
+char* record_text(const char* reason, char (&buffer)[N]) {
+  const std::size_t length = std::strlen(reason);
+  if (length < N) return const_cast<char*>(reason);
+  std::memcpy(buffer, reason, N - 1);
+  buffer[N - 1] = '\0';
+  return buffer;
+}
+
 }  // namespace
 
 void TelemetryEncoder::ack(int32_t seq, int8_t kind, int8_t result, const char* reason, const AckParam& param) {
-  char reason_text[96] = {};
-  std::strncpy(reason_text, reason, sizeof reason_text - 1);
+  char reason_text[96];
   aamsg_command_ack_t ack{};
   ack.utime = int64_t{clock_.ticks()} * 1000;
   ack.seq = seq;
   ack.kind = kind;
   ack.result = result;
-  ack.reason = reason_text;
+  ack.reason = record_text(reason, reason_text);
   ack.param_id = param.id;
   ack.param_value = param.value;
-  send_record(port_, hal::Channel::command_ack, ack, aamsg_command_ack_t_encode);
+  send_record(port_, hal::Channel::command_ack, ack);
 }
 
 void TelemetryEncoder::align_event(const AlignmentSupervisor::Event& event, int32_t rsl_cdbm,
                                    const int32_t (&q_mdeg)[hal::kAxisCount]) {
-  char reason_text[96] = {};
-  std::strncpy(reason_text, event.reason, sizeof reason_text - 1);
+  char reason_text[96];
   aamsg_align_event_t e{};
   e.utime = int64_t{clock_.ticks()} * 1000;
   e.from_mode = static_cast<int8_t>(event.from);
@@ -64,13 +69,12 @@ void TelemetryEncoder::align_event(const AlignmentSupervisor::Event& event, int3
   e.rsl_cdbm = rsl_cdbm;
   e.q_mdeg[0] = q_mdeg[0];
   e.q_mdeg[1] = q_mdeg[1];
-  e.reason = reason_text;
-  send_record(port_, hal::Channel::align_event, e, aamsg_align_event_t_encode);
+  e.reason = record_text(event.reason, reason_text);
+  send_record(port_, hal::Channel::align_event, e);
 }
 
 void TelemetryEncoder::fault_event(const FaultMonitor::Event& event) {
-  char reason_text[64] = {};
-  std::strncpy(reason_text, fault_name(event.kind), sizeof reason_text - 1);
+  char reason_text[64];
   aamsg_fault_event_t e{};
   e.utime = int64_t{event.tick} * 1000;
   e.kind = static_cast<int8_t>(event.kind);
@@ -78,8 +82,8 @@ void TelemetryEncoder::fault_event(const FaultMonitor::Event& event) {
   e.axis = event.axis;
   e.detail = static_cast<int8_t>(event.detail);
   e.active_mask = static_cast<int32_t>(event.active_mask);
-  e.reason = reason_text;
-  send_record(port_, hal::Channel::fault_event, e, aamsg_fault_event_t_encode);
+  e.reason = record_text(fault_name(event.kind), reason_text);
+  send_record(port_, hal::Channel::fault_event, e);
 }
 
 void TelemetryEncoder::status(const Status& in) {
@@ -110,7 +114,7 @@ void TelemetryEncoder::status(const Status& in) {
   s.commands_busy = count32(in.commands_busy);
   s.commands_lost = count32(in.commands_lost);
   s.param_store = static_cast<int8_t>(in.param_store);
-  send_record(port_, hal::Channel::servo_status, s, aamsg_servo_status_t_encode);
+  send_record(port_, hal::Channel::servo_status, s);
   const AlignmentSupervisor::Status a = in.align.status();
   aamsg_align_status_t m{};
   m.utime = s.utime;
@@ -131,7 +135,7 @@ void TelemetryEncoder::status(const Status& in) {
   }
   m.alignments = static_cast<int32_t>(a.alignments);
   m.search_legs = static_cast<int32_t>(a.search_legs);
-  send_record(port_, hal::Channel::align_status, m, aamsg_align_status_t_encode);
+  send_record(port_, hal::Channel::align_status, m);
   fault_status(in.faults, in.brake_released);
 }
 
@@ -149,7 +153,7 @@ void TelemetryEncoder::fault_status(const FaultMonitor& faults, bool brake_relea
     f.axis[k] = r.axis;
     f.detail[k] = static_cast<int8_t>(r.detail);
   }
-  send_record(port_, hal::Channel::fault_status, f, aamsg_fault_status_t_encode);
+  send_record(port_, hal::Channel::fault_status, f);
 }
 
 }  // namespace aa::fw
