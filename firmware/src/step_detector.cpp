@@ -337,9 +337,8 @@ void StepDetector::evaluate() {
   const std::size_t last_m = std::min(post_max_, count - 2 * n_pre - gap);
   // The windows of the first split; each further split moves them one block
   // older ("after" grows). At every split the loop slides only what the drop
-  // test needs (sum h of "after" and "before"); the rest is brought to a
-  // split when it gets that far (the gap's sum past the drop and r tests,
-  // few past the gap test):
+  // and gap tests need (sum h of "after", "before" and the gap); the rest is
+  // brought to a split when it gets that far (few do after the gap test):
   // "trend"'s line, "after"'s sum t h and oldest third, and the full sums of
   // "before" and "trend" for a split whose windows were not judged at an
   // earlier evaluation. The cost per split is a few loads, adds, multiplies
@@ -375,6 +374,8 @@ void StepDetector::evaluate() {
   int32_t shape_sy = after_sy;
   int32_t oldest_third_sy = *oldest_after;  // kMinPost / 3 = 1 block
   std::size_t third_len = kMinPost / 3, third_phase = kMinPost % 3;
+  int32_t gap_sy = 0;
+  for (std::size_t k = 1; k <= gap; ++k) gap_sy += oldest_after[-static_cast<std::ptrdiff_t>(k)];
   int32_t before_sy = lead_before_.sy;
   int32_t trend_sy = lead_trend_.sy, trend_sty = lead_trend_.sty;
   std::size_t trend_m = kMinPost;  // the split whose "trend" they are
@@ -391,31 +392,25 @@ void StepDetector::evaluate() {
   const auto n_trend = static_cast<int32_t>(2 * n_pre);
   const auto g32 = static_cast<int32_t>(gap);
   const int64_t spread_trend = spread12(2 * n);
-  std::size_t m = kMinPost;
-  const int16_t* newest_before = oldest_after - gap;
-  // On to split m + 1 (false past the last): the block that joins "after";
-  // "before" loses its newest block to the gap and gains the one before it.
-  const auto next_split = [&] {
-    if (++m > last_m) return false;
-    --oldest_after;
-    after_sy += *oldest_after;
-    --newest_before;
-    before_sy += newest_before[-n_before] - *newest_before;
-    return true;
-  };
-  for (bool more = m <= last_m; more; more = next_split()) {
+  for (std::size_t m = kMinPost; m <= last_m; ++m) {
+    if (m > kMinPost) {
+      // The block that joins "after"; "before" loses its newest block to
+      // the gap and gains the one before it.
+      --oldest_after;
+      const int32_t joins = *oldest_after;
+      after_sy += joins;
+      const int16_t* const newest_before = oldest_after - gap;
+      const int32_t leaves = *newest_before;
+      gap_sy += leaves - joins;  // 0 without a gap
+      before_sy += newest_before[-n_before] - leaves;
+    }
     // The drop test first, bounded without a division (most splits fail
     // it): r_q8 = trunc(A / N) - trunc(B / m) < A / N - B / m + 2 (A, B the
     // sums of "before" and "after", x 256), so where 256 (A m - B N) + 2 N m
     // <= need N m, r_q8 is short of need too; for integers that is
-    // A m - B N <= floor((need - 2) N m / 256). The splits that fail it
-    // are slid past in a loop of their own, which holds only these sums.
-    bool drops = false;
-    do {
-      drops = before_sy * static_cast<int32_t>(m) - after_sy * n_before > drop_bound_[m];  // |.| <= 1.8e8
-    } while (!drops && next_split());
-    if (!drops) break;
+    // A m - B N <= floor((need - 2) N m / 256).
     const auto m32 = static_cast<int32_t>(m);
+    if (before_sy * m32 - after_sy * n_before <= drop_bound_[m]) continue;  // |.| <= 1.8e8
     // Its windows, judged at an earlier evaluation; the others are judged
     // last (all tests must pass, so their order only sets the cost).
     const std::size_t age = m - kMinPost;
@@ -432,9 +427,6 @@ void StepDetector::evaluate() {
     if (r32_q8 < kDetectSigmas32 * sigma32_q8 || r32_q8 < d_min32_q8) continue;
     const int64_t sigma_q8 = sigma32_q8, after_q8 = after32_q8, before_q8 = before32_q8, r_q8 = r32_q8;
     // The fall lies in the gap: mean(before) - mean(gap) >= r f_gap - kGapSigmas sigma_gap.
-    // The gap's sum here, for the few splits that get this far, not slid at every split.
-    int32_t gap_sy = 0;
-    for (std::size_t k = 1; k <= gap; ++k) gap_sy += oldest_after[-static_cast<std::ptrdiff_t>(k)];
     const int32_t gap_y = gap_sy - g32 * base;
     if (gap > 0) {
       const int64_t gap_fall_q8 = before_q8 - div32(gap_y * 256, g32);
