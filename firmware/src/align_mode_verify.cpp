@@ -289,10 +289,14 @@ void VerifyMode::act_on(Shape shape) {
 }
 
 int32_t VerifyMode::near_drop_cdb() const {
+  // Centre mean less the +-d pair's. The inner-only probe took the centre
+  // again right after the pair (dwells 0 and 3 around 1 and 2: the same mean
+  // time, no drift to take out); the full probe's centres (0 and 5) lie one
+  // dwell after the pair's mean time, a fifth of their drift (judge_shape()).
   const int32_t* r = levels_cdbm_;
   const int64_t drift = int64_t{r[5]} - r[0];
   const int64_t sum = int64_t{r[0]} + r[5] - r[1] - r[2];
-  return sat_i32(inner_only_ ? sum / 2 : sum / 2 - drift / 5);  // as judge_inner_pair() / judge_shape()
+  return sat_i32(inner_only_ ? sum / 2 : sum / 2 - drift / 5);
 }
 
 int32_t VerifyMode::cross_offset_mdeg() const { return ctx_.derived.shape_probe_mdeg / 2; }
@@ -421,7 +425,7 @@ VerifyMode::Shape VerifyMode::judge_shape() const {
   const int64_t drift = int64_t{r[5]} - r[0];
   if (drift > expected || drift < -expected) return Shape::level_moved;
   const int64_t centre2 = int64_t{r[0]} + r[5];
-  const int64_t near_drop = (centre2 - r[1] - r[2]) / 2 - drift / 5;  // at +-d
+  const int64_t near_drop = near_drop_cdb();  // at +-d
   const int64_t far_drop = (centre2 - r[3] - r[4]) / 2 + drift / 5;   // at +-2d
   // Each drop's rms is that of one level's mean, expected / 10: the bands are
   // 5 rms wide or more. The main beam's far drop is four times its near one
@@ -451,7 +455,7 @@ VerifyMode::Shape VerifyMode::judge_inner_pair() const {
   const int64_t expected = ctx_.derived.shape_drop_cdb;
   const int64_t drift = int64_t{r[5]} - r[0];
   if (drift > expected || drift < -expected) return Shape::level_moved;
-  const int64_t near_drop = (int64_t{r[0]} + r[5] - r[1] - r[2]) / 2;
+  const int64_t near_drop = near_drop_cdb();
   if (near_drop < expected / 2 || near_drop > 2 * expected) return Shape::not_main_beam;
   const int64_t slope = (int64_t{r[1]} - r[2] + drift / 3) * 1000 / (2 * int64_t{ctx_.derived.shape_probe_mdeg});
   const int64_t needed = ctx_.derived.slope_needed_cdb_per_deg;

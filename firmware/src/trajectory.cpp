@@ -69,12 +69,8 @@ int32_t BrakingCurve::rate_q16(int32_t distance_q16) const {
   if (distance_q16 <= 0) return 0;
   if (distance_q16 >= point_distance_q16(kLastPoint)) return top_q16_;
   // The first point whose distance is beyond distance_q16 (point 0's is 0).
-  int low = 0;            // point_distance(low) <= distance
-  int high = kLastPoint;  // point_distance(high) > distance
-  while (high - low > 1) {
-    const int mid = (low + high) / 2;
-    (point_distance_q16(mid) <= distance_q16 ? low : high) = mid;
-  }
+  const int low = last_point_at_or_below([this](int j) { return point_distance_q16(j); }, distance_q16);
+  const int high = low + 1;
   const int64_t d0 = point_distance_q16(low);
   const int64_t d1 = point_distance_q16(high);
   const int64_t v1 = point_rate_q16(high);
@@ -90,12 +86,8 @@ int32_t BrakingCurve::rate_q16(int32_t distance_q16) const {
 int32_t BrakingCurve::distance_q16(int32_t rate_q16) const {
   if (rate_q16 <= 0) return 0;
   if (rate_q16 >= point_rate_q16(kLastPoint)) return point_distance_q16(kLastPoint);
-  int low = 0;            // point_rate(low) <= rate
-  int high = kLastPoint;  // point_rate(high) > rate
-  while (high - low > 1) {
-    const int mid = (low + high) / 2;
-    (point_rate_q16(mid) <= rate_q16 ? low : high) = mid;
-  }
+  const int low = last_point_at_or_below([this](int j) { return point_rate_q16(j); }, rate_q16);
+  const int high = low + 1;
   const int64_t d1 = point_distance_q16(high);
   const int64_t v1 = point_rate_q16(high);
   if (low == 0) {

@@ -93,6 +93,19 @@ class BrakingCurve {
   int32_t point_distance_q16(int j) const;
 
  private:
+  // The last point j < kLastPoint with key(j) <= value, for a key rising
+  // with j whose point 0 is at or below value and kLastPoint above it: a
+  // bisection, 7 evaluations of key.
+  template <class Key>
+  static int last_point_at_or_below(Key key, int32_t value) {
+    int low = 0;            // key(low) <= value
+    int high = kLastPoint;  // key(high) > value
+    while (high - low > 1) {
+      const int mid = (low + high) / 2;
+      (key(mid) <= value ? low : high) = mid;
+    }
+    return low;
+  }
   int32_t top_q16_ = 0;    // V, Q16.16 deg/s
   int32_t span_q16_ = 0;   // V / a, Q16.16 deg
   int64_t step_w_ = 0;     // (V / a) ln2 / (128 g), Q31.32 deg per point
