@@ -13,7 +13,17 @@ void AcquireMode::enter(bool resume) {
   climbing_ = false;
   climb_lines_ = 0;
   start_row_ = false;
-  if (resume) return;  // the rows, the pass, the budget and the best go on
+  if (resume) {
+    // The rows, the pass, the budget and the best go on. Resumed from a
+    // doubted candidate where the link is up: first, guarded, the row
+    // through here and its climbs (its chord is the region above this level,
+    // centred on the beam): it leaves the link up, and where its climbs meet
+    // the candidate again, that is the beam.
+    local_row_ = link_up_now() ? LocalRow::pending : LocalRow::none;
+    return;
+  }
+  local_row_ = LocalRow::none;
+  ctx_.beam_met_twice = false;
   for (std::size_t a = 0; a < 2; ++a) {
     const int32_t here = ctx_.motion.angle_mdeg(static_cast<hal::Axis>(a));
     center_mdeg_[a] = ctx_.has_bearing ? ctx_.bearing_q_mdeg[a] : ctx_.has_last_good ? ctx_.last_good.q_mdeg[a] : here;
@@ -26,8 +36,7 @@ void AcquireMode::enter(bool resume) {
   // The receiver threshold in the reading's own terms: the reference less the
   // plan's clear-sky margin (an offset of the reading cancels).
   ctx_.link_up_threshold_cdbm = ctx_.rsl.config().expected_rsl_cdbm - ctx_.config.fade_margin_cdb;
-  link_up_search_ = ctx_.config.fade_margin_cdb > 0 &&
-                    ctx_.rsl.filtered_cdbm() >= ctx_.link_up_threshold_cdbm + AlignContext::kLinkUpGuardCdb;
+  link_up_search_ = link_up_now();
   unguarded_ = false;
   ctx_.link_up_tick = ctx_.ticks;
   leg_cut_ = false;
@@ -36,6 +45,7 @@ void AcquireMode::enter(bool resume) {
   start_q_mdeg_[0] = ctx_.motion.angle_mdeg(hal::Axis::q1);
   start_q_mdeg_[1] = ctx_.motion.angle_mdeg(hal::Axis::q2);
   start_cdbm_ = ctx_.rsl.filtered_cdbm();
+  start_row_cdbm_ = start_cdbm_;
   background_cdbm_ = std::max(start_cdbm_, ctx_.rsl.config().floor_cdbm);
   ctx_.best_cdbm = -20000;
 }
@@ -57,15 +67,16 @@ void AcquireMode::on_sample(const AlignSample& s) {
   if (!s.ok) return;
   ctx_.note_best(s.cdbm, s.q_mdeg);
   if (stage_ == Stage::sweeping) profile_.add(s.q_mdeg[hal::index(line_axis_)], s.cdbm);
-  const int32_t beam = ctx_.config.beamwidth_mdeg;
-  const bool near_rejected = ctx_.has_rejected && abs32(s.q_mdeg[0] - ctx_.rejected_q_mdeg[0]) < beam &&
-                             abs32(s.q_mdeg[1] - ctx_.rejected_q_mdeg[1]) < beam;
-  if (stage_ == Stage::sweeping && !detected_ && !near_rejected &&
+  if (stage_ == Stage::sweeping && !detected_ && !(ctx_.has_rejected && near_rejected(s.q_mdeg, ctx_.config.beamwidth_mdeg)) &&
       s.cdbm >= ctx_.beam_level_cdbm() - ctx_.config.detect_margin_cdb) {
     detected_ = true;
     ctx_.detect_q_mdeg[0] = s.q_mdeg[0];
     ctx_.detect_q_mdeg[1] = s.q_mdeg[1];
   }
+}
+
+bool AcquireMode::near_rejected(const int32_t (&q_mdeg)[2], int32_t within_mdeg) const {
+  return abs32(q_mdeg[0] - ctx_.rejected_q_mdeg[0]) < within_mdeg && abs32(q_mdeg[1] - ctx_.rejected_q_mdeg[1]) < within_mdeg;
 }
 
 int32_t AcquireMode::edge_cdbm() const {
@@ -81,7 +92,7 @@ int32_t AcquireMode::edge_cdbm() const {
   // of the ring the mount is on (the rise below its level): a contour round
   // the beam as well, but one its lines leave within a ring or two, not at
   // the far end of the sidelobes (or where the link goes down).
-  if (start_row_) edge = std::max(edge, sat_i32(int64_t{start_cdbm_} - rise));
+  if (start_row_) edge = std::max(edge, sat_i32(int64_t{start_row_cdbm_} - rise));
   if (!guarded()) return edge;
   return std::max(edge, ctx_.link_up_threshold_cdbm + AlignContext::kLinkUpGuardCdb);
 }
@@ -135,13 +146,30 @@ void AcquireMode::update() {
       break;
     case Stage::to_detection:
       if (ctx_.motion.moving()) return;
-      next_.to_peak(converged_ ? "the climbs' chords meet: peaking there" : "main beam found: peaking");
+      if (converged_ && ctx_.has_rejected && near_rejected(ctx_.detect_q_mdeg, ctx_.config.beamwidth_mdeg / 2)) {
+        ctx_.beam_met_twice = true;
+        next_.to_peak("the climbs met again where the doubted peak was: the main beam, peaking there");
+      } else {
+        next_.to_peak(converged_ ? "the climbs' chords meet: peaking there" : "main beam found: peaking");
+      }
       break;
   }
 }
 
+bool AcquireMode::link_up_now() const {
+  return ctx_.config.fade_margin_cdb > 0 &&
+         ctx_.rsl.filtered_cdbm() >= ctx_.link_up_threshold_cdbm + AlignContext::kLinkUpGuardCdb;
+}
+
 void AcquireMode::update_next_row() {
   const AlignConfig& c = ctx_.config;
+  if (local_row_ == LocalRow::pending) {
+    local_row_ = LocalRow::running;
+    start_row_cdbm_ = ctx_.rsl.filtered_cdbm();
+    begin_row(ctx_.motion.angle_mdeg(hal::Axis::q2), true);
+    return;
+  }
+  local_row_ = LocalRow::none;  // (its climbs over, the beam not met there: the rows go on)
   if (guarded() && row_ > 0) {
     // The row through where the search began, and the climbs from its
     // chord, covered the region where the link stays up: the beam is not
@@ -176,6 +204,11 @@ void AcquireMode::update_next_row() {
   const int32_t el = sat_i32(center_mdeg_[1] + offset);
   ++row_;
   if (el > c.soft_limit_mdeg || el < -c.soft_limit_mdeg) return;  // outside the travel: next row
+  begin_row(el, row_ == 1 && pass_ == 0 && !unguarded_);
+}
+
+void AcquireMode::begin_row(int32_t el, bool start_row) {
+  const AlignConfig& c = ctx_.config;
   const int32_t radius = radius_mdeg_;
   line_axis_ = hal::Axis::q1;
   line_low_mdeg_ = std::max(center_mdeg_[0] - radius, -c.soft_limit_mdeg);
@@ -192,7 +225,7 @@ void AcquireMode::update_next_row() {
   climbing_ = false;
   climb_lines_ = 0;
   last_line_closed_ = false;
-  start_row_ = row_ == 1 && pass_ == 0 && !unguarded_;
+  start_row_ = start_row;
   ctx_.go(line_at_mdeg_[0], el);
   stage_ = Stage::to_line;
 }

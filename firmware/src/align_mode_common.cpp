@@ -48,6 +48,7 @@ void ParkedMode::update() {
 }
 
 void FaultMode::enter(bool interrupted) {
+  ctx_.beam_met_twice = false;  // the fault may have moved the mount: what met there proves nothing now
   interrupted_ = interrupted;
   entry_level_valid_ = ctx_.rsl.valid();
   entry_level_cdbm_ = ctx_.rsl.filtered_cdbm();

@@ -17,6 +17,7 @@ bool MonitorMode::configure() {
 
 void MonitorMode::enter() {
   ctx_.shape_rechecked = false;
+  ctx_.beam_met_twice = false;
   // Its history is of the mount still in monitor; its thresholds follow the
   // noise as estimated now (an estimate updated on every reading would count
   // the step it is to call as noise).

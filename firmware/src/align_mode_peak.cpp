@@ -184,6 +184,10 @@ void PeakMode::judge_round() {
       conclude_on_peak(average, false, "aligned on the main beam", "on our peak, below the reference: a fade",
                        "on our peak after a sudden drop, below the reference: the loss lies beyond this mount");
     }
+  } else if ((last_round || (!improved && !main_beam)) && ctx_.beam_met_twice) {
+    // Far below the reference on the beam two searches met on: a fade.
+    conclude_on_peak(average, false, "aligned on the main beam", "on the beam two searches met on, far below the reference: a fade",
+                     "on the beam two searches met on after a sudden drop, far below the reference: the loss lies beyond this mount");
   } else if ((last_round || (!improved && !main_beam)) && !ctx_.shape_rechecked) {
     // Far below the reference: a fade on the peak, or not the main beam.
     // Only the beam's shape tells; a search happens only if it is not there.

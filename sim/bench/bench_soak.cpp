@@ -15,12 +15,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aa/fw/align_types.hpp"
+#include "aa/hal/channels.hpp"
 #include "aa/plant/link_quality.hpp"
 #include "aa/sil/alignment_metrics.hpp"
 #include "aa/sil/firmware_host.hpp"
 #include "aa/sil/service_ledger.hpp"
 #include "aa/sim/fault_schedule.hpp"
+#include "aamsg/align_event_t.hpp"
 #include "aamsg/command_t.hpp"
+#include "aamsg/fault_event_t.hpp"
 
 namespace aa::bench {
 namespace {
@@ -32,6 +36,24 @@ constexpr double kFaultHoldS = 5.0;           // a transient fault's own hold af
 constexpr double kControllerOutageBoundS = 60.0;  // a 99.99 % link has 53 min a year; the controller may take one of them a day
 constexpr double kFirstEventS = 600.0;  // the commissioned position is stored by then
 constexpr double kBaseBoundDeg = 20.0;  // the base's total offset stays within this, inside the soft limits
+
+// One firmware frame of the --trace window, told with the truth beside it.
+void trace_frame(const sim::World& world, const hal_sim::Frame& frame) {
+  const auto len = static_cast<int>(frame.bytes.size());
+  const double t_s = world.time_s();
+  const double loss_db = sil::pointing_loss_db(world);
+  if (frame.channel == static_cast<uint8_t>(hal::Channel::align_event)) {
+    aamsg::align_event_t e;
+    if (e.decode(frame.bytes.data(), 0, len) < 0) return;
+    std::printf("%10.3f s  align: %s -> %s: %s   [reading %.1f dBm, true %.1f dBm, pointing loss %.2f dB, q %.3f %.3f deg]\n", t_s,
+                fw::align_mode_name(e.from_mode), fw::align_mode_name(e.to_mode), e.reason.c_str(), e.rsl_cdbm / 100.0,
+                world.truth().rsl_true_dbm, loss_db, e.q_mdeg[0] / 1000.0, e.q_mdeg[1] / 1000.0);
+  } else if (frame.channel == static_cast<uint8_t>(hal::Channel::fault_event)) {
+    aamsg::fault_event_t e;
+    if (e.decode(frame.bytes.data(), 0, len) < 0) return;
+    std::printf("%10.3f s  FAULT %s %s\n", t_s, e.reason.c_str(), e.raised ? "raised" : "cleared");
+  }
+}
 
 // The disturbances of a stormy day and more, drawn with their own generator.
 std::vector<sim::Event> draw_events(double duration_s, uint64_t seed, double hpbw_deg) {
@@ -239,10 +261,14 @@ int run_soak_bench(const SoakBenchOptions& o) {
   sil::HarmMeter harm;
   const auto wall_start = std::chrono::steady_clock::now();
 
+  const bool tracing = o.trace_s.size() == 2;
   memory.push_back(sample_memory(0.0));
   while (world.time_s() < config.sim.duration_s) {
     const bool coil_before = world.truth().relay_coil;
-    host.step();
+    const std::vector<hal_sim::Frame>& frames = host.step();
+    if (tracing && world.time_s() >= o.trace_s[0] && world.time_s() <= o.trace_s[1]) {
+      for (const hal_sim::Frame& frame : frames) trace_frame(world, frame);
+    }
     // Before this step's operator look: the hours fall on looks, and a
     // CLEAR_FAULT waiting in the command queue for the next command cycle is
     // no leak.

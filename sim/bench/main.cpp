@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
   soak->add_option("--hours", soak_options.hours, "simulated hours")->check(aa::cli::finite_range(0.1, 1000.0));
   soak->add_option("--seed", soak_options.seed, "seed of the disturbances and the world")->check(aa::cli::seed_range());
   soak->add_option("--json", soak_options.json_path, "also write every alignment and memory sample as JSON");
+  soak->add_option("--trace", soak_options.trace_s, "FROM_S TO_S: print the firmware's alignment and fault events in this window")
+      ->expected(2)
+      ->check(aa::cli::finite_range(0.0, 3.6e6));
   aa::bench::FaultBenchOptions fault_options;
   auto* faults = app.add_subcommand("faults", "fault injection campaign: detection, latency, safe state, crashes and hangs");
   faults->add_option("--runs", fault_options.runs, "runs per fault kind (a quarter per phase)")->check(CLI::Range(1, 100000));

@@ -283,3 +283,21 @@ def test_a_search_in_a_fade_deeper_than_its_margin_peaks_where_its_climbs_meet(a
     assert ends[0][0] - searches[0][0] < 60.0, why  # measured 27.5 s
     assert s["final_loss_db"] < 0.5, why
     assert s["hot_switches"] == 0 and s["hard_stop_contacts"] == 0
+
+
+def test_a_peak_two_searches_meet_on_in_a_fade_under_wind_ends_the_search(aa_sim, tmp_path):
+    s, events, _, _ = run_scenario(aa_sim, tmp_path, "slip_in_rain_and_wind_during_fault")
+    why = f"\n{figures(s, 'outcome', 'final_loss_db', 'searches', 'self_inflicted_outage_s')}\n{timeline(events)}"
+    met_again = [e for e in events if "met again" in e[3]]
+    assert met_again, why
+    # The resumed search's guarded row through the doubted peak (measured
+    # 24.3 s); the peak after it ends the alignment, a fade on the beam.
+    doubted = [e for e in events if e[1] == "verify" and e[2] == "acquire" and "sidelobe" in e[3]]
+    assert doubted and met_again[0][0] - doubted[0][0] < 60.0, why
+    after = [e for e in events if e[0] > met_again[0][0]]
+    assert after and after[0][1] == "peak" and after[0][2] == "monitor" and "two searches met on" in after[0][3], why
+    # Before: search, doubt, search again until the run's end, the link
+    # down in every search (66.7 s of it the controller's doing).
+    assert s["outcome"] == "realigned" and s["final_loss_db"] < 1.0, why
+    assert s["self_inflicted_outage_s"] == 0.0, why
+    assert s["hot_switches"] == 0 and s["hard_stop_contacts"] == 0

@@ -213,6 +213,11 @@ class AlignContext {
   int32_t detect_q_mdeg[2] = {0, 0};    // where the search saw the beam
   bool has_rejected = false;            // a candidate peak turned out not to be the main beam
   int32_t rejected_q_mdeg[2] = {0, 0};
+  // The climbs' chords met again within HPBW / 2 of the rejected candidate:
+  // the rings' centre is there, so the beam is, whatever its level or a shape
+  // probe spoilt by sway says (a fade under wind). The peak that follows ends
+  // the alignment; no second probe, no further search.
+  bool beam_met_twice = false;
   int32_t link_up_threshold_cdbm = 0;   // the receiver threshold in the reading's terms
   uint32_t link_up_tick = 0;            // last tick the raw reading was above it (plus the guard)
 

@@ -238,6 +238,9 @@ class AcquireMode final : public SupervisorMode {
  private:
   enum class Stage : uint8_t { next_row, to_line, sweeping, braking, to_detection };
   void update_next_row();
+  // A row along q1 at elevation el over the search's width; start_row: the
+  // row through where the search (or its guarded resumption) began.
+  void begin_row(int32_t el, bool start_row);
   void update_to_line();
   void update_sweeping();
   void end_line(const LineProfile::Chord& chord);
@@ -246,6 +249,8 @@ class AcquireMode final : public SupervisorMode {
   void start_line(hal::Axis axis, const int32_t (&at_mdeg)[2], int32_t low_mdeg, int32_t high_mdeg);
   void sweep_leg(bool to_high);
   int32_t line_rate_mdeg_s() const;
+  // Within within_mdeg of the rejected candidate on both axes.
+  bool near_rejected(const int32_t (&q_mdeg)[2], int32_t within_mdeg) const;
   // The level a chord is taken above: the background plus the rise its
   // readings show above noise; with the link up, no lower than where it is up.
   int32_t edge_cdbm() const;
@@ -255,8 +260,10 @@ class AcquireMode final : public SupervisorMode {
   // Gives up: parks where the best reading was, if it beat where the search
   // began by more than the noise of a best-of-many, else where it began.
   void park(const char* reason);
-  // A search that began with the link up first looks where it stays up.
-  bool guarded() const { return link_up_search_ && !unguarded_; }
+  // A search that began with the link up first looks where it stays up (as
+  // does a resumed one's row through where the link is up).
+  bool guarded() const { return local_row_ != LocalRow::none || (link_up_search_ && !unguarded_); }
+  bool link_up_now() const;
 
   static constexpr uint32_t kLinkUpCrossingMs = 100;  // a null is crossed in less at row speed; a dead region is not
   static constexpr uint32_t kLinkUpBrakeMs = 300;     // a row's end costs at most this much outage to brake
@@ -284,6 +291,10 @@ class AcquireMode final : public SupervisorMode {
   bool last_line_closed_ = false;   // the line before this one found both ends of its chord
   bool link_up_search_ = false;     // the link was up when it began: first where it stays up
   bool unguarded_ = false;          // the link-up region held no beam: the whole radius
+  // The guarded row through where a resumed search began (enter()).
+  enum class LocalRow : uint8_t { none, pending, running };
+  LocalRow local_row_ = LocalRow::none;
+  int32_t start_row_cdbm_ = 0;      // the filtered level where the start row began
   bool leg_cut_ = false;            // this leg turned back where the link went down
   int32_t center_mdeg_[2] = {0, 0};
   int32_t radius_mdeg_ = 0;         // half-width of the searched area per axis (the config's, or COMMISSION's)
