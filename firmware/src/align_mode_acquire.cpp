@@ -40,7 +40,7 @@ void AcquireMode::enter(bool resume) {
   ctx_.best_cdbm = -20000;
 }
 
-void AcquireMode::park(const char* reason) {
+void AcquireMode::park(AlignReason reason) {
   // A best below the start's level plus its noise and the alarm margin is
   // noise on a floor (or a fade down to it), not a beam: the mount goes back
   // to where it began, not to a noise peak that would leave it off the beam
@@ -121,7 +121,7 @@ void AcquireMode::update() {
   const AlignConfig& c = ctx_.config;
   if (ctx_.ticks - start_tick_ > c.search_budget_s * c.tick_hz) {
     ctx_.motion.stop_motion();
-    park("search budget spent: parked at the best position found");
+    park(AlignReason::search_budget_spent);
     return;
   }
   switch (stage_) {
@@ -135,7 +135,7 @@ void AcquireMode::update() {
       break;
     case Stage::to_detection:
       if (ctx_.motion.moving()) return;
-      next_.to_peak(converged_ ? "the climbs' chords meet: peaking there" : "main beam found: peaking");
+      next_.to_peak(converged_ ? AlignReason::chords_meet : AlignReason::main_beam_found);
       break;
   }
 }
@@ -166,7 +166,7 @@ void AcquireMode::update_next_row() {
   if ((offset < 0 ? -offset : offset) > radius_mdeg_) {
     // This pass is done: the next one fills in halfway, down to the step.
     if ((spacing_mdeg_ >> (pass_ + 1)) < c.search_step_mdeg) {
-      park("search area covered: parked at the best position found");
+      park(AlignReason::search_area_covered);
       return;
     }
     ++pass_;

@@ -4,7 +4,7 @@
 
 namespace aa::fw {
 
-void SupervisorMode::finish_alignment(const char* reason) {
+void SupervisorMode::finish_alignment(AlignReason reason) {
   ctx_.searching = false;
   ctx_.futile_tries = 0;
   ctx_.save_last_good();
@@ -13,8 +13,8 @@ void SupervisorMode::finish_alignment(const char* reason) {
   next_.to_monitor(reason);
 }
 
-void SupervisorMode::conclude_on_peak(int32_t level_cdbm, bool probed, const char* at_reference, const char* fade,
-                                      const char* beyond_reason) {
+void SupervisorMode::conclude_on_peak(int32_t level_cdbm, bool probed, AlignReason at_reference, AlignReason fade,
+                                      AlignReason beyond_reason) {
   const RslMonitor& rsl = ctx_.rsl;
   const int32_t reference = rsl.config().expected_rsl_cdbm;
   // Commissioning takes a level below the plan only from a probe that showed
@@ -40,10 +40,10 @@ void SupervisorMode::conclude_on_peak(int32_t level_cdbm, bool probed, const cha
 void ParkedMode::update() {
   if (ctx_.mode_ticks == 1) ctx_.go(ctx_.best_q_mdeg[0], ctx_.best_q_mdeg[1]);
   if (ctx_.rsl.valid() && !ctx_.rsl.alarm()) {
-    next_.to_monitor("RSL back within the margin");
+    next_.to_monitor(AlignReason::rsl_back_within_margin);
   } else if (ctx_.mode_ticks >= ctx_.backed_off_ticks(ctx_.config.retry_after_s)) {
     ++ctx_.alignments;
-    next_.to_acquire(false, "retry after giving up");
+    next_.to_acquire(false, AlignReason::retry_after_giving_up);
   }
 }
 
@@ -65,7 +65,7 @@ void FaultMode::update() {
   const bool resume = (was_interrupted || fell_deep) && ctx_.rsl.valid() && ctx_.rsl.alarm();
   interrupted_ = false;
   if (!resume) {
-    next_.to_monitor("motion layer recovered");
+    next_.to_monitor(AlignReason::motion_recovered);
     return;
   }
   // Where the mount points now is unknown to the interrupted alignment: the
@@ -78,8 +78,8 @@ void FaultMode::update() {
   ctx_.searching = false;
   ++ctx_.alignments;
   next_.to_verify(VerifyFor::deep_drop, fell_deep && !was_interrupted
-                                            ? "motion layer recovered, the level fell deep during the fault: probing the beam's shape"
-                                            : "motion layer recovered, the loss remains: probing the beam's shape");
+                                            ? AlignReason::motion_recovered_fell_deep
+                                            : AlignReason::motion_recovered_loss_remains);
 }
 
 }  // namespace aa::fw

@@ -65,7 +65,7 @@ void MonitorMode::update() {
       if (ctx_.motion.moving() || at_floor || !level_settled()) return;
       ctx_.relook_pending = false;
       ++ctx_.alignments;
-      next_.to_verify(ctx_.relook_for, "the level settled: probing again");
+      next_.to_verify(ctx_.relook_for, AlignReason::level_settled);
       return;
     }
   }
@@ -79,7 +79,7 @@ void MonitorMode::update() {
     if (!touch_up) return;
     ++ctx_.alignments;
     note_trigger(false, false, filtered);
-    next_.to_verify(VerifyFor::slow_drop, "a small loss that stays: probing for mispointing");
+    next_.to_verify(VerifyFor::slow_drop, AlignReason::small_loss_stays);
     return;
   }
   // Far below the reference just after a start (a power loss mid-move), or
@@ -90,8 +90,8 @@ void MonitorMode::update() {
   note_trigger(sudden, just_started && deep, before_cdbm);
   if (deep && (just_started || sudden)) {
     ++ctx_.alignments;
-    next_.to_verify(VerifyFor::deep_drop, just_started ? "started far below the reference: probing the beam's shape"
-                                                       : "sudden deep drop: probing the beam's shape");
+    next_.to_verify(VerifyFor::deep_drop, just_started ? AlignReason::started_far_below
+                                                       : AlignReason::sudden_deep_drop);
     return;
   }
   // A level still falling (rain building) would make the probe's readings
@@ -99,9 +99,9 @@ void MonitorMode::update() {
   if (!sudden && level_falling()) return;
   ++ctx_.alignments;
   if (!sudden) {
-    next_.to_verify(VerifyFor::slow_drop, "slow sustained drop: probing for mispointing");
+    next_.to_verify(VerifyFor::slow_drop, AlignReason::slow_sustained_drop);
   } else {
-    next_.to_peak("sudden drop: the mount moved, peaking");
+    next_.to_peak(AlignReason::sudden_drop_peaking);
   }
 }
 

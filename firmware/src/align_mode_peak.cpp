@@ -179,10 +179,10 @@ void PeakMode::judge_round() {
       // peak measures (the plan only seeds it), so an offset or slope
       // error of the reading hides nothing.
       if (ctx_.rsl.set_expected(average) == hal::Status::ok) ctx_.reference_measured = true;
-      finish_alignment("aligned on the main beam");
+      finish_alignment(AlignReason::aligned_main_beam);
     } else {
-      conclude_on_peak(average, false, "aligned on the main beam", "on our peak, below the reference: a fade",
-                       "on our peak after a sudden drop, below the reference: the loss lies beyond this mount");
+      conclude_on_peak(average, false, AlignReason::aligned_main_beam, AlignReason::peak_below_reference_fade,
+                       AlignReason::peak_below_reference_beyond);
     }
   } else if ((last_round || (!improved && !main_beam)) && !ctx_.shape_rechecked) {
     // Far below the reference: a fade on the peak, or not the main beam.
@@ -190,17 +190,17 @@ void PeakMode::judge_round() {
     ctx_.has_rejected = true;
     ctx_.rejected_q_mdeg[0] = ctx_.detect_q_mdeg[0];
     ctx_.rejected_q_mdeg[1] = ctx_.detect_q_mdeg[1];
-    next_.to_verify(VerifyFor::peak_end, "peak far below the reference: probing the beam's shape");
+    next_.to_verify(VerifyFor::peak_end, AlignReason::peak_far_below_probing);
   } else if ((last_round || (!improved && !main_beam)) && ctx_.beam_may_have_left()) {
     // Probed once already, peaked again, and still nothing: a sidelobe.
     ctx_.shape_rechecked = false;
-    next_.to_acquire(ctx_.searching, "peak far below the reference: a sidelobe, searching");
+    next_.to_acquire(ctx_.searching, AlignReason::peak_far_below_sidelobe);
   } else if (last_round || (!improved && !main_beam)) {
     // The same, but no drop could have taken the mount off the main lobe:
     // it is on its peak in a fade.
     ctx_.shape_rechecked = false;
-    conclude_on_peak(average, false, "aligned on the main beam", "on our peak, far below the reference: a fade",
-                     "on our peak after a sudden drop, far below the reference: the loss lies beyond this mount");
+    conclude_on_peak(average, false, AlignReason::aligned_main_beam, AlignReason::peak_far_below_fade,
+                     AlignReason::peak_far_below_beyond);
   } else {
     round_start_cdbm_ = average;
     axis_ = ctx_.motion.connected_axis();

@@ -50,7 +50,7 @@ void VerifyMode::relook_after_level_moved() {
   const bool fell_deep = start_level_cdbm_ - ctx_.rsl.filtered_cdbm() > ctx_.config.in_lobe_drop_cdb;
   if (fell_deep) ctx_.fell_deep_mid_probe = true;
   if (!fell_suddenly_) ctx_.relook_for = fell_deep ? VerifyFor::deep_drop : why_;
-  next_.to_monitor("the level moved during the probe: looking again once it settles");
+  next_.to_monitor(AlignReason::level_moved_during_probe);
 }
 
 void VerifyMode::note_slip_during_probe() {
@@ -127,14 +127,14 @@ void VerifyMode::update_slope_probe() {
       } else if (bounded_) {
         conclude_below_range();
       } else if (slope >= ctx_.derived.slope_needed_cdb_per_deg) {
-        next_.to_peak("probe slope shows mispointing: peaking");
+        next_.to_peak(AlignReason::slope_mispointing);
       } else if (!second_pass_) {
         second_pass_ = true;  // the other axis
         stage_ = Stage::start;
       } else {
-        conclude_on_peak(start_level_cdbm_, true, "both sides alike: on the peak, the reference measured",
-                         "both sides alike: a fade, not chasing it",
-                         "both sides alike: on our peak, the loss lies beyond this mount");
+        conclude_on_peak(start_level_cdbm_, true, AlignReason::slope_on_peak_reference,
+                         AlignReason::slope_fade,
+                         AlignReason::slope_beyond);
       }
       break;
     }
@@ -230,7 +230,7 @@ void VerifyMode::act_on(Shape shape) {
     case Shape::below_range:
       if (ctx_.beam_may_have_left()) {
         // A sudden deep fall to the floor: the beam left (no rain falls that fast).
-        next_.to_acquire(ctx_.searching, "probe: the reading is below its range here: searching");
+        next_.to_acquire(ctx_.searching, AlignReason::probe_below_range_searching);
       } else {
         conclude_below_range();
       }
@@ -246,11 +246,11 @@ void VerifyMode::act_on(Shape shape) {
         // here) or in a fade: no blind search either way.
         if (!ctx_.shape_rechecked) {
           ctx_.shape_rechecked = true;
-          next_.to_peak("probe: no main-beam shape after a shallow step: peaking again");
+          next_.to_peak(AlignReason::probe_shallow_peaking_again);
         } else {
-          conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, "probe: no main-beam shape after a shallow step",
-                           "probe: no main-beam shape after a shallow step, peaked twice: a fade, no blind search",
-                           "probe: no main-beam shape after a shallow step, peaked twice: a fade, no blind search");
+          conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, AlignReason::probe_shallow,
+                           AlignReason::probe_shallow_fade,
+                           AlignReason::probe_shallow_fade);
         }
         break;
       }
@@ -258,18 +258,18 @@ void VerifyMode::act_on(Shape shape) {
         // A slow drop is a fade or a drift; a drift never left the main beam
         // unnoticed (the alarm is 0.8 dB). No blind search on a slow drop:
         // a rain fade below the threshold looks flat too.
-        conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, "probe: no main-beam shape, the drop came slowly",
-                         "probe: no main-beam shape, but the drop came slowly: a fade, no blind search",
-                         "probe: no main-beam shape, but the drop came slowly: a fade, no blind search");
+        conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, AlignReason::probe_slow_drop,
+                         AlignReason::probe_slow_drop_fade,
+                         AlignReason::probe_slow_drop_fade);
         break;
       }
-      next_.to_acquire(ctx_.searching, why_ == VerifyFor::peak_end ? "probe: a sidelobe, not the main beam: searching"
-                                                                   : "probe: not on the main beam: searching");
+      next_.to_acquire(ctx_.searching, why_ == VerifyFor::peak_end ? AlignReason::probe_sidelobe_searching
+                                                                   : AlignReason::probe_not_main_beam);
       break;
     }
     case Shape::mispointed:
       if (why_ == VerifyFor::peak_end) ctx_.shape_rechecked = true;
-      next_.to_peak("probe: on the main beam, mispointed: peaking");
+      next_.to_peak(AlignReason::probe_mispointed);
       break;
     case Shape::on_peak:
       if (!second_pass_) {
@@ -281,9 +281,9 @@ void VerifyMode::act_on(Shape shape) {
         begin_cross_probe();
         break;
       }
-      conclude_on_peak((levels_cdbm_[0] + levels_cdbm_[5]) / 2, true, "probe: on the main beam's peak, the reference measured",
-                       "probe: on the main beam's peak: a fade, not chasing it",
-                       "probe: on our own peak after a sudden drop: the loss lies beyond this mount (far end?)");
+      conclude_on_peak((levels_cdbm_[0] + levels_cdbm_[5]) / 2, true, AlignReason::probe_on_peak_reference,
+                       AlignReason::probe_on_peak_fade,
+                       AlignReason::probe_on_peak_beyond);
       break;
   }
 }
@@ -383,9 +383,9 @@ void VerifyMode::conclude_below_range() {
   // reading's range, or a beam lost behind one. Nothing here can tell, so
   // no blind search; once the reading is back in range and settled, the
   // slow drop is probed as any other (the monitor's re-look waits for that).
-  conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, "below the reading's range: nothing to measure",
-                   "below the reading's range after a slow drop: a fade or a lost beam, probing once it reads again",
-                   "below the reading's range after a slow drop: a fade or a lost beam, probing once it reads again");
+  conclude_on_peak(ctx_.rsl.filtered_cdbm(), false, AlignReason::below_range_nothing,
+                   AlignReason::below_range_slow_drop,
+                   AlignReason::below_range_slow_drop);
   ctx_.relook_pending = true;
   ctx_.relook_for = VerifyFor::slow_drop;
 }

@@ -8,17 +8,17 @@ namespace aa::fw {
 ConfigError AlignmentSupervisor::check_config(const Config& c) {
   constexpr std::size_t kHistory = AlignContext::kHistory;
   return first_error(
-      {check_range("tick_hz", c.tick_hz, 10, 1000), check_range("beamwidth_mdeg", c.beamwidth_mdeg, kMinBeamwidthMdeg, kMaxBeamwidthMdeg),
-       check_range("peak_sweep_mdeg", c.peak_sweep_mdeg, 1, INT32_MAX),
-       check_range("search_step_mdeg", c.search_step_mdeg, 1, c.beamwidth_mdeg / 2 + 1),
-       check_range("soft_limit_mdeg", c.soft_limit_mdeg, 1, INT32_MAX),
+      {check_range(ConfigField::tick_hz, c.tick_hz, 10, 1000), check_range(ConfigField::beamwidth_mdeg, c.beamwidth_mdeg, kMinBeamwidthMdeg, kMaxBeamwidthMdeg),
+       check_range(ConfigField::peak_sweep_mdeg, c.peak_sweep_mdeg, 1, INT32_MAX),
+       check_range(ConfigField::search_step_mdeg, c.search_step_mdeg, 1, c.beamwidth_mdeg / 2 + 1),
+       check_range(ConfigField::soft_limit_mdeg, c.soft_limit_mdeg, 1, INT32_MAX),
        // The angle history must reach back over the reading's lag: ms_to_ticks(lag) <= kHistory - 1.
-       check(uint64_t{c.rsl_lag_ms} * c.tick_hz > (kHistory - 1) * 1000, "rsl_lag_ms",
-             "is longer than the firmware's angle history holds, at most", c.rsl_lag_ms,
+       check(uint64_t{c.rsl_lag_ms} * c.tick_hz > (kHistory - 1) * 1000, ConfigField::rsl_lag_ms,
+             ConfigWhy::longer_than_angle_history, c.rsl_lag_ms,
              static_cast<uint32_t>((kHistory - 1) * 1000 / std::max<uint32_t>(c.tick_hz, 1))),
-       check_range("max_peak_rounds", c.max_peak_rounds, 1, UINT32_MAX),
-       check_range("rsl_update_hz", c.rsl_update_hz, 1, 1000), check_range("agc_tau_ms", c.agc_tau_ms, 0, 10000),
-       check_range("noise_cdb", c.noise_cdb, 0, 1000), check_range("resolution_cdb", c.resolution_cdb, 0, 500)});
+       check_range(ConfigField::max_peak_rounds, c.max_peak_rounds, 1, UINT32_MAX),
+       check_range(ConfigField::rsl_update_hz, c.rsl_update_hz, 1, 1000), check_range(ConfigField::agc_tau_ms, c.agc_tau_ms, 0, 10000),
+       check_range(ConfigField::noise_cdb, c.noise_cdb, 0, 1000), check_range(ConfigField::resolution_cdb, c.resolution_cdb, 0, 500)});
 }
 
 const char* align_mode_name(int8_t mode) {
@@ -41,63 +41,63 @@ bool AlignmentSupervisor::update(Event& event) {
   if (ctx_.motion.fault() && mode_ != &fault_) {
     const bool interrupted = mode_ == &verify_ || mode_ == &peak_ || mode_ == &acquire_ || mode_ == &parked_;
     if (interrupted) ctx_.motion.stop_motion();  // whatever it was doing stops (a fault of the RSL input leaves motion allowed)
-    switch_to(fault_, "motion layer in fault: no automatic alignment");
+    switch_to(fault_, AlignReason::motion_fault);
     fault_.enter(interrupted);
   }
   RslReading reading;
   while (ctx_.rsl.pop_reading(reading)) mode_->on_sample(ctx_.sample(reading));
   mode_->update();
-  if (pending_reason_ == nullptr) return false;
+  if (pending_reason_ == AlignReason::none) return false;
   event = {pending_from_, mode_->id(), pending_reason_};
-  pending_reason_ = nullptr;
+  pending_reason_ = AlignReason::none;
   return true;
 }
 
-void AlignmentSupervisor::switch_to(SupervisorMode& mode, const char* reason) {
-  if (pending_reason_ == nullptr) pending_from_ = mode_->id();
+void AlignmentSupervisor::switch_to(SupervisorMode& mode, AlignReason reason) {
+  if (pending_reason_ == AlignReason::none) pending_from_ = mode_->id();
   pending_reason_ = reason;
   mode_ = &mode;
   ctx_.mode_ticks = 0;
   ctx_.derived = ctx_.derive();  // the noise estimate as it is now, for this mode's dwells and sweeps
 }
 
-void AlignmentSupervisor::to_monitor(const char* reason) {
+void AlignmentSupervisor::to_monitor(AlignReason reason) {
   switch_to(monitor_, reason);
   monitor_.enter();
 }
 
-void AlignmentSupervisor::to_verify(VerifyFor why, const char* reason) {
+void AlignmentSupervisor::to_verify(VerifyFor why, AlignReason reason) {
   switch_to(verify_, reason);
   verify_.enter(why);
 }
 
-void AlignmentSupervisor::to_peak(const char* reason) {
+void AlignmentSupervisor::to_peak(AlignReason reason) {
   switch_to(peak_, reason);
   peak_.enter();
 }
 
-void AlignmentSupervisor::to_acquire(bool resume, const char* reason) {
+void AlignmentSupervisor::to_acquire(bool resume, AlignReason reason) {
   switch_to(acquire_, reason);
   acquire_.enter(resume);
 }
 
-void AlignmentSupervisor::to_parked(const char* reason) { switch_to(parked_, reason); }
+void AlignmentSupervisor::to_parked(AlignReason reason) { switch_to(parked_, reason); }
 
 void AlignmentSupervisor::start_align() {
   if (mode_ == &fault_) return;
   ++ctx_.alignments;
   ctx_.fade = false;
   ctx_.has_fade_level = false;
-  if (ctx_.rsl.drop_cdb() > ctx_.config.in_lobe_drop_cdb) to_acquire(false, "operator: START_ALIGN, deep drop: searching");
-  else to_peak("operator: START_ALIGN");
+  if (ctx_.rsl.drop_cdb() > ctx_.config.in_lobe_drop_cdb) to_acquire(false, AlignReason::operator_start_deep_drop);
+  else to_peak(AlignReason::operator_start);
 }
 
-const char* AlignmentSupervisor::commission(const int32_t (&bearing_mdeg)[2], int32_t radius_mdeg) {
+AckReason AlignmentSupervisor::commission(const int32_t (&bearing_mdeg)[2], int32_t radius_mdeg) {
   const AlignConfig& c = ctx_.config;
-  if (mode_ == &fault_) return "fault active: no alignment until it clears";
-  if (radius_mdeg <= 0 || radius_mdeg > c.search_radius_mdeg) return "search radius beyond the configured search_radius_mdeg";
+  if (mode_ == &fault_) return AckReason::fault_blocks_alignment;
+  if (radius_mdeg <= 0 || radius_mdeg > c.search_radius_mdeg) return AckReason::radius_beyond_config;
   for (const int32_t q : bearing_mdeg) {
-    if (q > c.soft_limit_mdeg || q < -c.soft_limit_mdeg) return "bearing beyond the soft limits";
+    if (q > c.soft_limit_mdeg || q < -c.soft_limit_mdeg) return AckReason::bearing_beyond;
   }
   ctx_.has_bearing = true;
   ctx_.bearing_q_mdeg[0] = bearing_mdeg[0];
@@ -108,22 +108,22 @@ const char* AlignmentSupervisor::commission(const int32_t (&bearing_mdeg)[2], in
   ++ctx_.alignments;
   ctx_.fade = false;
   ctx_.has_fade_level = false;
-  to_acquire(false, "operator: COMMISSION: searching around the bearing");
-  return nullptr;
+  to_acquire(false, AlignReason::operator_commission);
+  return AckReason::none;
 }
 
 void AlignmentSupervisor::hold() {
   if (mode_ == &peak_ || mode_ == &acquire_ || mode_ == &verify_) ctx_.motion.stop_motion();
-  switch_to(hold_, "operator: HOLD");
+  switch_to(hold_, AlignReason::operator_hold);
 }
 
 void AlignmentSupervisor::abort() {
   ctx_.motion.stop_motion();
-  switch_to(hold_, "operator: ABORT");
+  switch_to(hold_, AlignReason::operator_abort);
 }
 
 void AlignmentSupervisor::manual() {
-  if (mode_ != &manual_) switch_to(manual_, "operator moves the mount");
+  if (mode_ != &manual_) switch_to(manual_, AlignReason::operator_manual);
 }
 
 hal::Status AlignmentSupervisor::set_reference(int32_t reference_cdbm) {

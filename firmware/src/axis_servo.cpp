@@ -44,22 +44,22 @@ ConfigError AxisServo::check_config(const ServoConfig& config) {
   const auto max_bandwidth = static_cast<int32_t>(config.trajectory.tick_hz / 10);
   // The bounds keep counts_to_deg's 64-bit products in range.
   const ConfigError own = first_error(
-      {check_range("encoder.counts_per_motor_rev", config.encoder.counts_per_motor_rev, 1, 1 << 24),
-       check_range("encoder.gear_motor_teeth", config.encoder.gear_motor_teeth, 1, 10000),
-       check_range("encoder.gear_load_teeth", config.encoder.gear_load_teeth, 1, 10000),
-       check(config.soft_limit_deg <= zero, "soft_limit_deg", "must be positive"),
-       check(config.in_position_deg <= zero, "in_position_deg", "must be positive"),
-       check(config.deadband_deg < config.in_position_deg, "deadband_deg", "must not be below in_position_deg"),
-       check(config.in_position_rate_dps <= zero, "in_position_rate_dps", "must be positive"),
-       check_range("observer_bandwidth_rad_s", config.observer_bandwidth_rad_s, 1, max_bandwidth),
-       check(config.pid.derivative_time_us < 0, "pid.derivative_time_us", "must not be negative")});
+      {check_range(ConfigField::encoder_counts_per_motor_rev, config.encoder.counts_per_motor_rev, 1, 1 << 24),
+       check_range(ConfigField::encoder_gear_motor_teeth, config.encoder.gear_motor_teeth, 1, 10000),
+       check_range(ConfigField::encoder_gear_load_teeth, config.encoder.gear_load_teeth, 1, 10000),
+       check(config.soft_limit_deg <= zero, ConfigField::soft_limit_deg, ConfigWhy::must_be_positive),
+       check(config.in_position_deg <= zero, ConfigField::in_position_deg, ConfigWhy::must_be_positive),
+       check(config.deadband_deg < config.in_position_deg, ConfigField::deadband_deg, ConfigWhy::deadband_below_in_position),
+       check(config.in_position_rate_dps <= zero, ConfigField::in_position_rate_dps, ConfigWhy::must_be_positive),
+       check_range(ConfigField::observer_bandwidth_rad_s, config.observer_bandwidth_rad_s, 1, max_bandwidth),
+       check(config.pid.derivative_time_us < 0, ConfigField::pid_derivative_time_us, ConfigWhy::must_not_be_negative)});
   if (!own.ok()) return own;
   // Whether the parts take it, without building them.
-  return first_error({check(!Trajectory::accepts(config.trajectory), "trajectory",
-                            "is refused by the trajectory generator (model, voltage or rate)"),
-                      check(!Pid::accepts(pi_of(config.pid)), "pid", "is refused by the PID (gains or times)"),
-                      check(!Trajectory::accepts(guard_curve_config(config)), "pid.output_min",
-                            "and pid.output_max must lie either side of 0: the limit guard brakes at them")});
+  return first_error({check(!Trajectory::accepts(config.trajectory), ConfigField::trajectory,
+                            ConfigWhy::refused_by_trajectory),
+                      check(!Pid::accepts(pi_of(config.pid)), ConfigField::pid, ConfigWhy::refused_by_pid),
+                      check(!Trajectory::accepts(guard_curve_config(config)), ConfigField::pid_output_min,
+                            ConfigWhy::output_limits_straddle_zero)});
 }
 
 hal::Status AxisServo::configure(const ServoConfig& config) {
@@ -143,8 +143,8 @@ void AxisServo::stop() {
   }
 }
 
-const char* AxisServo::gains_refusal(const PidConfig& pid) const {
-  if (pid.integral_time_us <= 0) return nullptr;  // PD: stable for any K > 0
+AckReason AxisServo::gains_refusal(const PidConfig& pid) const {
+  if (pid.integral_time_us <= 0) return AckReason::none;  // PD: stable for any K > 0
   const AxisModel& m = config_.trajectory.model;
   constexpr int64_t kUsPerS = 1000000;
   // Q16.16 1/s^2, then 1/s, saturated to int32 so that the last product fits
@@ -152,8 +152,8 @@ const char* AxisServo::gains_refusal(const PidConfig& pid) const {
   const int64_t bk_q16 = (m.gain_dps2_per_v * pid.gain).raw();
   const int64_t damping_q16 = sat_i32(int64_t{m.pole_a_per_s.raw()} + bk_q16 * pid.derivative_time_us / kUsPerS);
   const int64_t margin_q16 = damping_q16 * pid.integral_time_us / kUsPerS;  // (a + b K Td) Ti
-  if (margin_q16 < 2 * 65536) return "gains unstable on this axis: (a + b K Td) Ti must be >= 2 (ti too short)";
-  return nullptr;
+  if (margin_q16 < 2 * 65536) return AckReason::gains_unstable;
+  return AckReason::none;
 }
 
 hal::Status AxisServo::set_pid(const PidConfig& pid) {
@@ -165,7 +165,7 @@ hal::Status AxisServo::set_pid(const PidConfig& pid) {
   // The guard's curve is checked first and set up once the PID took the
   // gains: a few hundred instructions (BrakingCurve), within the command's tick.
   const TrajectoryConfig guard_config = guard_curve_config(next);
-  if (pid.derivative_time_us < 0 || gains_refusal(pid) != nullptr || !Trajectory::accepts(guard_config) ||
+  if (pid.derivative_time_us < 0 || gains_refusal(pid) != AckReason::none || !Trajectory::accepts(guard_config) ||
       pid_.configure(pi) != hal::Status::ok) {
     return hal::Status::out_of_range;
   }

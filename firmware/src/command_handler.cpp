@@ -20,40 +20,40 @@ constexpr uint32_t kGroups[] = {bits({ParamId::q1_kp, ParamId::q1_ti, ParamId::q
 
 }  // namespace
 
-const char* CommandHandler::run(const Command& c) {
-  const char* refusal = fault_refusal(c);
-  if (refusal != nullptr) return refusal;
+AckReason CommandHandler::run(const Command& c) {
+  AckReason refusal = fault_refusal(c);
+  if (refusal != AckReason::none) return refusal;
   switch (c.kind) {
     case CommandKind::stop:
       p_.align.abort();
       p_.motion.stop_motion();
-      return nullptr;
+      return AckReason::none;
     case CommandKind::go_to:
       p_.align.manual();
       p_.motion.start_goto(c.target_deg);
-      return nullptr;
+      return AckReason::none;
     case CommandKind::jog: {
       const AxisServo& servo = p_.servos[hal::index(c.axis)];
-      if (!jog_target_ok(servo.target_deg(), c.delta_deg, limits_)) return "jog would pass the soft limit";
+      if (!jog_target_ok(servo.target_deg(), c.delta_deg, limits_)) return AckReason::jog_past_soft_limit;
       p_.align.manual();
       p_.motion.start_leg(c.axis, servo.target_deg() + c.delta_deg);
-      return nullptr;
+      return AckReason::none;
     }
     case CommandKind::start_align:
       p_.align.start_align();
-      return nullptr;
+      return AckReason::none;
     case CommandKind::commission:
       return p_.align.commission(c.bearing_mdeg, c.radius_mdeg);
     case CommandKind::clear_fault:
       return clear_fault();
     case CommandKind::abort:
       p_.align.abort();
-      return nullptr;
+      return AckReason::none;
     case CommandKind::hold:
       p_.align.hold();
-      return nullptr;
+      return AckReason::none;
     case CommandKind::get_param:
-      return nullptr;
+      return AckReason::none;
     case CommandKind::set_expected_rsl:
     case CommandKind::set_thresholds:
     case CommandKind::set_gains:
@@ -81,16 +81,16 @@ const char* CommandHandler::run(const Command& c) {
       return set_params(v, changed);
     }
   }
-  return "unknown command";  // unreachable: the decoder accepts only the kinds above
+  return AckReason::unknown_command;  // unreachable: the decoder accepts only the kinds above
 }
 
-// Why a command may not run with the faults now active (nullptr: it may).
-const char* CommandHandler::fault_refusal(const Command& c) const {
+// Why a command may not run with the faults now active (AckReason::none: it may).
+AckReason CommandHandler::fault_refusal(const Command& c) const {
   const bool moves = c.kind == CommandKind::go_to || c.kind == CommandKind::jog;
   const bool aligns = c.kind == CommandKind::start_align || c.kind == CommandKind::commission;
-  if (aligns && p_.faults.active() != 0) return "fault active: no alignment until it clears";
-  if (!moves) return nullptr;
-  if (p_.faults.blocks_motion()) return "motion fault active: CLEAR_FAULT (latched) or wait (transient)";
+  if (aligns && p_.faults.active() != 0) return AckReason::fault_blocks_alignment;
+  if (!moves) return AckReason::none;
+  if (p_.faults.blocks_motion()) return AckReason::motion_fault_active;
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
     const auto axis = static_cast<hal::Axis>(i);
     const int side = p_.faults.limit_side(axis);
@@ -98,15 +98,15 @@ const char* CommandHandler::fault_refusal(const Command& c) const {
     const Q16_16 from = p_.servos[i].angle_deg();
     const Q16_16 to = c.kind == CommandKind::jog ? p_.servos[i].target_deg() + c.delta_deg : c.target_deg[i];
     const int direction = to > from ? 1 : to < from ? -1 : 0;
-    if (direction == side) return "limit fault: only motion away from the limit";
+    if (direction == side) return AckReason::limit_fault;
   }
-  return nullptr;
+  return AckReason::none;
 }
 
-const char* CommandHandler::clear_fault() {
+AckReason CommandHandler::clear_fault() {
   const bool relay_was = p_.faults.is_active(FaultKind::relay);
-  const char* reason = p_.faults.clear(p_.relay_contact.read_contact(), p_.clock.ticks());
-  if (reason == nullptr && relay_was) p_.relay.clear_fault();
+  AckReason reason = p_.faults.clear(p_.relay_contact.read_contact(), p_.clock.ticks());
+  if (reason == AckReason::none && relay_was) p_.relay.clear_fault();
   return reason;
 }
 
@@ -118,40 +118,40 @@ void CommandHandler::values_in_force(int32_t (&values)[kParamCount]) const {
   for (std::size_t i = 0; i < kParamCount; ++i) values[i] = param_value(static_cast<ParamId>(i));
 }
 
-// Puts the values of one group (kGroups) in force; why not (nullptr: they are).
-const char* CommandHandler::apply_group(std::size_t group, const int32_t (&v)[kParamCount]) {
+// Puts the values of one group (kGroups) in force; why not (AckReason::none: they are).
+AckReason CommandHandler::apply_group(std::size_t group, const int32_t (&v)[kParamCount]) {
   const auto at = [&v](ParamId id) { return v[index(id)]; };
   if (group < hal::kAxisCount) {
     AxisServo& servo = p_.servos[group];
     const ParamId(&gains)[3] = kGainParams[group];
     const PidConfig pid = with_gains(servo.config().pid, {at(gains[0]), at(gains[1]), at(gains[2])});
-    const char* unstable = servo.gains_refusal(pid);
-    if (servo.set_pid(pid) == hal::Status::ok) return nullptr;
-    return unstable != nullptr ? unstable : "gains rejected by the PID";
+    AckReason unstable = servo.gains_refusal(pid);
+    if (servo.set_pid(pid) == hal::Status::ok) return AckReason::none;
+    return unstable != AckReason::none ? unstable : AckReason::gains_rejected;
   }
   if (group == hal::kAxisCount) {
-    return p_.align.set_reference(at(ParamId::expected_rsl)) == hal::Status::ok ? nullptr : "expected RSL rejected by the monitor";
+    return p_.align.set_reference(at(ParamId::expected_rsl)) == hal::Status::ok ? AckReason::none : AckReason::expected_rsl_rejected;
   }
   return p_.rsl.set_thresholds(at(ParamId::alarm_margin), at(ParamId::hysteresis),
                                static_cast<uint32_t>(at(ParamId::hold))) == hal::Status::ok
-             ? nullptr
-             : "thresholds rejected by the monitor";
+             ? AckReason::none
+             : AckReason::thresholds_rejected;
 }
 
 // An operator's set (the changed values are range-checked; the rest are
 // those in force): in force, then stored. Only one group changes per command.
-const char* CommandHandler::set_params(const int32_t (&v)[kParamCount], uint32_t changed) {
+AckReason CommandHandler::set_params(const int32_t (&v)[kParamCount], uint32_t changed) {
   for (std::size_t g = 0; g < sizeof kGroups / sizeof kGroups[0]; ++g) {
     if ((changed & kGroups[g]) == 0) continue;
-    const char* refusal = apply_group(g, v);
-    if (refusal != nullptr) return refusal;
+    AckReason refusal = apply_group(g, v);
+    if (refusal != AckReason::none) return refusal;
   }
   for (std::size_t i = 0; i < kParamCount; ++i) {
     if ((changed & (uint32_t{1} << i)) != 0) stored_.value[i] = v[i];
   }
   stored_.set |= changed;
   store_state_ = p_.store.save(stored_) == hal::Status::ok ? ParamStoreState::loaded : ParamStoreState::write_failed;
-  return nullptr;
+  return AckReason::none;
 }
 
 void CommandHandler::restore() {
@@ -169,9 +169,9 @@ void CommandHandler::restore() {
     if (group == 0) continue;
     bool in_range = true;
     for (std::size_t i = 0; i < kParamCount; ++i) {
-      if ((group & (uint32_t{1} << i)) != 0) in_range = in_range && param_range_refusal(static_cast<ParamId>(i), v[i]) == nullptr;
+      if ((group & (uint32_t{1} << i)) != 0) in_range = in_range && param_range_refusal(static_cast<ParamId>(i), v[i]) == AckReason::none;
     }
-    if (!in_range || apply_group(g, v) != nullptr) {
+    if (!in_range || apply_group(g, v) != AckReason::none) {
       store_state_ = ParamStoreState::refused;
       continue;
     }

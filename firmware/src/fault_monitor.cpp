@@ -78,18 +78,18 @@ FaultMonitor::AxisLimits fault_limits_for(const ServoConfig& servo, Q16_16 suppl
 
 ConfigError FaultMonitor::check_config(const Config& c, const AxisLimits (&axes)[hal::kAxisCount]) {
   const ConfigError own = first_error(
-      {check_range("tick_hz", c.tick_hz, 100, 100'000), check_range("stall_drive_mv", c.stall_drive_mv, 1, INT32_MAX),
-       check_range("stall_window_ms", c.stall_window_ms, 1, 60'000),
-       check_range("direction_window_ms", c.direction_window_ms, 2, 60'000),
-       check_range("overtravel_mdeg", c.overtravel_mdeg, 0, INT32_MAX),
-       check_range("rsl_invalid_ms", c.rsl_invalid_ms, 1, 60'000), check_range("rsl_stuck_ms", c.rsl_stuck_ms, 0, kMaxMs),
-       check_range("overrun_ticks", c.overrun_ticks, 1, UINT32_MAX), check_range("clear_hold_ms", c.clear_hold_ms, 0, kMaxMs),
-       check_range("boot_hold_ms", c.boot_hold_ms, 0, kMaxMs)});
+      {check_range(ConfigField::tick_hz, c.tick_hz, 100, 100'000), check_range(ConfigField::stall_drive_mv, c.stall_drive_mv, 1, INT32_MAX),
+       check_range(ConfigField::stall_window_ms, c.stall_window_ms, 1, 60'000),
+       check_range(ConfigField::direction_window_ms, c.direction_window_ms, 2, 60'000),
+       check_range(ConfigField::overtravel_mdeg, c.overtravel_mdeg, 0, INT32_MAX),
+       check_range(ConfigField::rsl_invalid_ms, c.rsl_invalid_ms, 1, 60'000), check_range(ConfigField::rsl_stuck_ms, c.rsl_stuck_ms, 0, kMaxMs),
+       check_range(ConfigField::overrun_ticks, c.overrun_ticks, 1, UINT32_MAX), check_range(ConfigField::clear_hold_ms, c.clear_hold_ms, 0, kMaxMs),
+       check_range(ConfigField::boot_hold_ms, c.boot_hold_ms, 0, kMaxMs)});
   if (!own.ok()) return own;
-  static constexpr const char* kStall[] = {"stall_min_counts[0]", "stall_min_counts[1]"};
-  static constexpr const char* kDirection[] = {"direction_min_counts[0]", "direction_min_counts[1]"};
-  static constexpr const char* kJump[] = {"axes[0].jump_counts_per_tick", "axes[1].jump_counts_per_tick"};
-  static constexpr const char* kSoft[] = {"axes[0].soft_limit_mdeg", "axes[1].soft_limit_mdeg"};
+  static constexpr ConfigField kStall[] = {ConfigField::stall_min_counts_0, ConfigField::stall_min_counts_1};
+  static constexpr ConfigField kDirection[] = {ConfigField::direction_min_counts_0, ConfigField::direction_min_counts_1};
+  static constexpr ConfigField kJump[] = {ConfigField::axes_0_jump_counts_per_tick, ConfigField::axes_1_jump_counts_per_tick};
+  static constexpr ConfigField kSoft[] = {ConfigField::axes_0_soft_limit_mdeg, ConfigField::axes_1_soft_limit_mdeg};
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
     const ConfigError axis = first_error({check_range(kStall[i], c.stall_min_counts[i], 1, UINT32_MAX),
                                           check_range(kDirection[i], c.direction_min_counts[i], 2, UINT32_MAX),
@@ -281,14 +281,14 @@ void FaultMonitor::expire_transients(uint32_t now_ticks) {
   }
 }
 
-const char* FaultMonitor::clear(hal::RelayContact contact_now, uint32_t now_ticks) {
-  if ((active_ & kLatchedFaults) == 0) return "no latched fault to clear (transient faults clear themselves)";
+AckReason FaultMonitor::clear(hal::RelayContact contact_now, uint32_t now_ticks) {
+  if ((active_ & kLatchedFaults) == 0) return AckReason::no_latched_fault;
   // The relay in fault rests its coil: the contact must read the rest contact.
   if (is_active(FaultKind::relay) && contact_now != hal::RelayContact::horizontal) {
-    return "relay contact still disagrees with the coil";
+    return AckReason::relay_still_disagrees;
   }
   for (const AxisState& s : axis_state_) {
-    if (is_active(FaultKind::encoder) && s.read_error_run > 0) return "encoder reads still failing";
+    if (is_active(FaultKind::encoder) && s.read_error_run > 0) return AckReason::encoder_still_failing;
   }
   for (const FaultKind kind : {FaultKind::stall, FaultKind::encoder, FaultKind::relay}) {
     if (!is_active(kind)) continue;
@@ -300,7 +300,7 @@ const char* FaultMonitor::clear(hal::RelayContact contact_now, uint32_t now_tick
     s.stall_path_counts = 0;
     s.direction_sign = 0;
   }
-  return nullptr;
+  return AckReason::none;
 }
 
 bool FaultMonitor::allows_drive(hal::Axis axis, int heading) const {

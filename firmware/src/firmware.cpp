@@ -10,7 +10,7 @@ namespace {
 // The task table: name, entry, period and offset in 1 ms ticks, budget in us.
 constexpr std::array<Task<Firmware>, Firmware::kTaskCount> kFirmwareTasks = {{
     {"servo", &Firmware::servo_task, 1, 0, 200},          // 1 kHz: sensors, sequencer, servos, relay, bridge
-    {"align", &Firmware::align_task, 10, 5, 300},         // 100 Hz: RSL monitor, alignment supervisor
+    {"align", &Firmware::align_task, 10, 5, 300}, // 100 Hz: RSL monitor, alignment supervisor
     {"commands", &Firmware::command_task, 10, 3, 300},    // 100 Hz: decode, validate, acknowledge
     {"telemetry", &Firmware::telemetry_task, 50, 7, 400}, // 20 Hz: servo_status_t, align_status_t
 }};
@@ -33,9 +33,9 @@ ConfigError check_nv(const FirmwareConfig& config, std::size_t nv_bytes) {
   const uint64_t position_end = uint64_t{config.nv_position_offset} + 2 * NvPosition::kSlotBytes;
   const bool overlap = config.nv_params_offset < position_end && config.nv_position_offset < params_end;
   const auto saturated = [](uint64_t x) { return static_cast<uint32_t>(x > UINT32_MAX ? UINT32_MAX : x); };
-  return first_error({check(overlap, "nv_params_offset", "overlaps the last good position's slots", config.nv_params_offset,
+  return first_error({check(overlap, ConfigField::nv_params_offset, ConfigWhy::overlaps_position_slots, config.nv_params_offset,
                             saturated(position_end)),
-                      check(params_end > nv_bytes, "nv_params_offset", "leaves the parameter store beyond the NV storage",
+                      check(params_end > nv_bytes, ConfigField::nv_params_offset, ConfigWhy::store_beyond_nv,
                             saturated(params_end), saturated(nv_bytes))});
 }
 
@@ -53,8 +53,8 @@ Firmware::Firmware(hal::Board& board)
       scheduler_(*this, kFirmwareTasks, board.cycles) {}
 
 ConfigError Firmware::check_config(const FirmwareConfig& config) {
-  static constexpr const char* kServo[hal::kAxisCount] = {"servo[0]", "servo[1]"};
-  if (config.supply_v <= Q16_16{}) return in_part("firmware", check(true, "supply_v", "must be positive"));
+  static constexpr ConfigPart kServo[hal::kAxisCount] = {ConfigPart::servo0, ConfigPart::servo1};
+  if (config.supply_v <= Q16_16{}) return in_part(ConfigPart::firmware, check(true, ConfigField::supply_v, ConfigWhy::must_be_positive));
   const ConfigError params = check_params(config);
   if (!params.ok()) return params;
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
@@ -66,9 +66,9 @@ ConfigError Firmware::check_config(const FirmwareConfig& config) {
       fault_limits_for(config.servo[1], config.supply_v, config.faults.tick_hz)};
   const RslMonitor::Config& rsl = config.rsl;
   const ConfigError parts[] = {
-      in_part("align", AlignmentSupervisor::check_config(config.align)), in_part("rsl", RslMonitor::check_config(rsl)),
-      in_part("relay", RelaySwitch::check_config(config.relay)),
-      in_part("faults", FaultMonitor::check_config(config.faults, limits))};
+      in_part(ConfigPart::align, AlignmentSupervisor::check_config(config.align)), in_part(ConfigPart::rsl, RslMonitor::check_config(rsl)),
+      in_part(ConfigPart::relay, RelaySwitch::check_config(config.relay)),
+      in_part(ConfigPart::faults, FaultMonitor::check_config(config.faults, limits))};
   for (const ConfigError& e : parts) {
     if (!e.ok()) return e;
   }
@@ -78,10 +78,10 @@ ConfigError Firmware::check_config(const FirmwareConfig& config) {
 ConfigError Firmware::init(const FirmwareConfig& config) {
   board_.motor.set_output(hal::DriveMode::coast, 0);
   board_.brake.set_released(false);
-  if (configured_) return in_part("firmware", check(true, "init", "was already called"));
+  if (configured_) return in_part(ConfigPart::firmware, check(true, ConfigField::init, ConfigWhy::already_called));
   const ConfigError refused = check_config(config);
   if (!refused.ok()) return refused;
-  const ConfigError nv = in_part("firmware", check_nv(config, board_.nv.size_bytes()));
+  const ConfigError nv = in_part(ConfigPart::firmware, check_nv(config, board_.nv.size_bytes()));
   if (!nv.ok()) return nv;
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) servos_[i].configure(config.servo[i]);
   relay_.init(config.relay);
@@ -208,27 +208,27 @@ void Firmware::command_task() {
     if (status == hal::Status::no_data) return;
     if (status != hal::Status::ok) {
       ++commands_rejected_;
-      telemetry_.ack(-1, -1, AAMSG_COMMAND_ACK_T_RESULT_REJECTED, "frame too long for the command port");
+      telemetry_.ack(-1, -1, AAMSG_COMMAND_ACK_T_RESULT_REJECTED, AckReason::frame_too_long);
       continue;
     }
     const DecodedCommand decoded = decode_command(frame.data(), len, command_limits_);
     // A refusal costs nothing to run; a valid command beyond this cycle's queue is not run.
     if (decoded.accepted && run == kCommandsPerRun) {
       commands_busy_ = sat_inc(commands_busy_);
-      telemetry_.ack(decoded.seq, decoded.kind, AAMSG_COMMAND_ACK_T_RESULT_BUSY, "busy: command queue full, send it again");
+      telemetry_.ack(decoded.seq, decoded.kind, AAMSG_COMMAND_ACK_T_RESULT_BUSY, AckReason::busy);
       continue;
     }
     if (decoded.accepted) ++run;
-    const char* refusal = decoded.accepted ? commands_.run(decoded.command) : decoded.reason;
+    const AckReason refusal = decoded.accepted ? commands_.run(decoded.command) : decoded.reason;
     send_fault_events();  // a CLEAR_FAULT's, before its ack
-    if (refusal != nullptr) ++commands_rejected_;
+    if (refusal != AckReason::none) ++commands_rejected_;
     // A GET_PARAM's or SET_PARAM's known parameter: its value in force (a refused SET's unchanged).
     const int16_t param = decoded.command.param_id;
     const AckParam about =
         param >= 0 ? AckParam{param, commands_.param_value(static_cast<ParamId>(param))} : AckParam{};
     telemetry_.ack(decoded.seq, decoded.kind,
-                   refusal == nullptr ? AAMSG_COMMAND_ACK_T_RESULT_ACCEPTED : AAMSG_COMMAND_ACK_T_RESULT_REJECTED,
-                   refusal == nullptr ? "" : refusal, about);
+                   refusal == AckReason::none ? AAMSG_COMMAND_ACK_T_RESULT_ACCEPTED : AAMSG_COMMAND_ACK_T_RESULT_REJECTED,
+                   refusal, about);
   }
 }
 

@@ -3,28 +3,6 @@
 #include "aa/fw/fixed_point.hpp"
 
 namespace aa::fw {
-namespace {
-
-bool same(const char* a, const char* b) {
-  while (*a != '\0' && *a == *b) {
-    ++a;
-    ++b;
-  }
-  return *a == *b;
-}
-
-}  // namespace
-
-bool find_param(const char* part, const char* field, ParamId& out) {
-  if (part == nullptr || field == nullptr) return false;
-  for (std::size_t i = 0; i < kParamCount; ++i) {
-    if (same(kParams[i].part, part) && same(kParams[i].field, field)) {
-      out = static_cast<ParamId>(i);
-      return true;
-    }
-  }
-  return false;
-}
 
 int32_t param_value(const ParamSources& from, ParamId id) {
   const bool q2 = id == ParamId::q2_kp || id == ParamId::q2_ti || id == ParamId::q2_td;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
 
 #include "aa/fw/lcm_record.hpp"
 #include "aa/hal/channels.hpp"
@@ -32,28 +31,21 @@ void send_record(hal::TelemetryPort& port, hal::Channel channel, const Message& 
 // The records' int32 counters: a saturated uint32 count, capped at INT32_MAX.
 int32_t count32(uint32_t n) { return static_cast<int32_t>(std::min<uint32_t>(n, 0x7FFFFFFF)); }
 
-// The record's text: reason itself when it has fewer than N characters (the
-// record's limit, as before: N - 1 and its NUL), else its first N - 1 copied
-// into buffer. The encoder only reads it (lcm-gen's structs hold a char*).
-template <std::size_t N>
-char* record_text(const char* reason, char (&buffer)[N]) {
-  const std::size_t length = std::strlen(reason);
-  if (length < N) return const_cast<char*>(reason);
-  std::memcpy(buffer, reason, N - 1);
-  buffer[N - 1] = '\0';
-  return buffer;
-}
+// The records' reason text: empty on the wire, the host fills it from the
+// code (aa/fw/reasons.hpp, aa/fw/reason_text.hpp). The encoder only reads it
+// (lcm-gen's structs hold a char*).
+char* no_text() { return const_cast<char*>(""); }
 
 }  // namespace
 
-void TelemetryEncoder::ack(int32_t seq, int8_t kind, int8_t result, const char* reason, const AckParam& param) {
-  char reason_text[96];
+void TelemetryEncoder::ack(int32_t seq, int8_t kind, int8_t result, AckReason reason, const AckParam& param) {
   aamsg_command_ack_t ack{};
   ack.utime = int64_t{clock_.ticks()} * 1000;
   ack.seq = seq;
   ack.kind = kind;
   ack.result = result;
-  ack.reason = record_text(reason, reason_text);
+  ack.reason_code = reason_code(reason);
+  ack.reason = no_text();
   ack.param_id = param.id;
   ack.param_value = param.value;
   send_record(port_, hal::Channel::command_ack, ack);
@@ -61,7 +53,6 @@ void TelemetryEncoder::ack(int32_t seq, int8_t kind, int8_t result, const char* 
 
 void TelemetryEncoder::align_event(const AlignmentSupervisor::Event& event, int32_t rsl_cdbm,
                                    const int32_t (&q_mdeg)[hal::kAxisCount]) {
-  char reason_text[96];
   aamsg_align_event_t e{};
   e.utime = int64_t{clock_.ticks()} * 1000;
   e.from_mode = static_cast<int8_t>(event.from);
@@ -69,12 +60,12 @@ void TelemetryEncoder::align_event(const AlignmentSupervisor::Event& event, int3
   e.rsl_cdbm = rsl_cdbm;
   e.q_mdeg[0] = q_mdeg[0];
   e.q_mdeg[1] = q_mdeg[1];
-  e.reason = record_text(event.reason, reason_text);
+  e.reason_code = reason_code(event.reason);
+  e.reason = no_text();
   send_record(port_, hal::Channel::align_event, e);
 }
 
 void TelemetryEncoder::fault_event(const FaultMonitor::Event& event) {
-  char reason_text[64];
   aamsg_fault_event_t e{};
   e.utime = int64_t{event.tick} * 1000;
   e.kind = static_cast<int8_t>(event.kind);
@@ -82,7 +73,7 @@ void TelemetryEncoder::fault_event(const FaultMonitor::Event& event) {
   e.axis = event.axis;
   e.detail = static_cast<int8_t>(event.detail);
   e.active_mask = static_cast<int32_t>(event.active_mask);
-  e.reason = record_text(fault_name(event.kind), reason_text);
+  e.reason = no_text();  // the host writes fault_name(kind)
   send_record(port_, hal::Channel::fault_event, e);
 }
 

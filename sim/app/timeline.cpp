@@ -4,6 +4,7 @@
 
 #include "aa/fw/alignment.hpp"
 #include "aa/fw/params.hpp"
+#include "aa/fw/reason_text.hpp"
 #include "aa/hal/channels.hpp"
 #include "aamsg/align_event_t.hpp"
 #include "aamsg/command_ack_t.hpp"
@@ -123,7 +124,7 @@ void Timeline::observe_frame(double t_s, const hal_sim::Frame& frame) {
                  ack.reason.empty() ? "" : ": ", ack.reason.c_str());
     if (ack.param_id >= 0 && static_cast<std::size_t>(ack.param_id) < fw::kParamCount) {
       const fw::ParamInfo& p = fw::kParams[static_cast<std::size_t>(ack.param_id)];
-      std::fprintf(out_, "%9.3f s    %s.%s = %d\n", t_s, p.part, p.field, ack.param_value);
+      std::fprintf(out_, "%9.3f s    %s.%s = %d\n", t_s, fw::reason_text(p.part), fw::reason_text(p.field), ack.param_value);
     }
   } else if (frame.channel == static_cast<uint8_t>(hal::Channel::align_event)) {
     aamsg::align_event_t e;

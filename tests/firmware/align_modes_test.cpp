@@ -3,6 +3,7 @@
 // ModeSwitch, on a noiseless parabolic beam (the whole supervisor is
 // alignment_test.cpp's).
 #include "aa/fw/align_modes.hpp"
+#include "aa/fw/reason_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -32,25 +33,30 @@ double ring_pattern_dbm(double off_axis_deg) {
   return std::max(lobe_dbm, kFloorDbm);
 }
 
-// The transitions a mode asked for, as "to(detail): reason".
+// Three verdicts on a peak, for conclude_on_peak (any codes would do).
+constexpr AlignReason kReference = AlignReason::slope_on_peak_reference;
+constexpr AlignReason kFade = AlignReason::slope_fade;
+constexpr AlignReason kBeyond = AlignReason::slope_beyond;
+
+// The transitions a mode asked for, as "to(detail): reason" (the code's text).
 class RecordingSwitch final : public ModeSwitch {
  public:
-  void to_monitor(const char* reason) override { record("monitor", reason); }
-  void to_verify(VerifyFor why, const char* reason) override {
+  void to_monitor(AlignReason reason) override { record("monitor", reason); }
+  void to_verify(VerifyFor why, AlignReason reason) override {
     record(why == VerifyFor::slow_drop ? "verify(slow)" : why == VerifyFor::deep_drop ? "verify(deep)" : "verify(peak_end)",
            reason);
   }
-  void to_peak(const char* reason) override { record("peak", reason); }
-  void to_acquire(bool resume, const char* reason) override { record(resume ? "acquire(resume)" : "acquire", reason); }
-  void to_parked(const char* reason) override { record("parked", reason); }
+  void to_peak(AlignReason reason) override { record("peak", reason); }
+  void to_acquire(bool resume, AlignReason reason) override { record(resume ? "acquire(resume)" : "acquire", reason); }
+  void to_parked(AlignReason reason) override { record("parked", reason); }
 
   std::vector<std::string> to;
   std::vector<std::string> reasons;
 
  private:
-  void record(const char* mode, const char* reason) {
+  void record(const char* mode, AlignReason reason) {
     to.emplace_back(mode);
-    reasons.emplace_back(reason);
+    reasons.emplace_back(reason_text(reason));
   }
 };
 
@@ -141,7 +147,7 @@ class ConcludingMode final : public SupervisorMode {
   using SupervisorMode::SupervisorMode;
   AlignMode id() const override { return AlignMode::peak; }
   void update() override {}
-  void conclude(int32_t level_cdbm, bool probed) { conclude_on_peak(level_cdbm, probed, "reference", "fade", "beyond"); }
+  void conclude(int32_t level_cdbm, bool probed) { conclude_on_peak(level_cdbm, probed, kReference, kFade, kBeyond); }
 };
 
 // ---- Sweep ------------------------------------------------------------------
@@ -369,7 +375,7 @@ TEST(ConcludeOnPeak, CommissioningTakesAProbedLevelWithinThePlanTolerance) {
   ConcludingMode mode(rig.ctx, rig.next);
   const int32_t level = rig.ctx.plan_cdbm - rig.config.plan_tolerance_cdb + 50;  // far below plan, within tolerance
   mode.conclude(level, /*probed=*/true);
-  EXPECT_EQ(rig.next.reasons.back(), "reference");
+  EXPECT_EQ(rig.next.reasons.back(), reason_text(kReference));
   EXPECT_TRUE(rig.ctx.reference_measured);
   EXPECT_EQ(rig.rsl.config().expected_rsl_cdbm, level);
   EXPECT_EQ(rig.ctx.futile_tries, 0u);
@@ -384,7 +390,7 @@ TEST(ConcludeOnPeak, AnUnprobedLevelBelowTheMarginIsAFadeAndBacksOff) {
   rig.ctx.futile_tries = 1;
   mode.conclude(rig.ctx.plan_cdbm - 500, /*probed=*/false);
   EXPECT_EQ(rig.next.to.back(), "monitor");
-  EXPECT_EQ(rig.next.reasons.back(), "fade");
+  EXPECT_EQ(rig.next.reasons.back(), reason_text(kFade));
   EXPECT_TRUE(rig.ctx.fade);
   EXPECT_FALSE(rig.ctx.beyond_mount);
   EXPECT_EQ(rig.ctx.futile_tries, 2u);
@@ -398,11 +404,11 @@ TEST(ConcludeOnPeak, ASuddenDropNothingRecoveredLiesBeyondTheMount) {
   rig.ctx.sudden_start = true;
   rig.ctx.trigger_level_cdbm = rig.ctx.plan_cdbm - 800;
   mode.conclude(rig.ctx.trigger_level_cdbm + 100, false);  // gained less than the margin
-  EXPECT_EQ(rig.next.reasons.back(), "beyond");
+  EXPECT_EQ(rig.next.reasons.back(), reason_text(kBeyond));
   EXPECT_TRUE(rig.ctx.beyond_mount);
 
   mode.conclude(rig.ctx.trigger_level_cdbm + 400, false);  // a slip it corrected, a fade on top
-  EXPECT_EQ(rig.next.reasons.back(), "fade");
+  EXPECT_EQ(rig.next.reasons.back(), reason_text(kFade));
   EXPECT_FALSE(rig.ctx.beyond_mount);
 }
 

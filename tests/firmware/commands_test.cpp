@@ -16,6 +16,7 @@
 
 #include "aa/fw/config.hpp"
 #include "aa/fw/params.hpp"
+#include "aa/fw/reason_text.hpp"
 #include "aamsg_command_t.h"
 #include "aamsg_command_ack_t.h"
 
@@ -46,14 +47,14 @@ DecodedCommand decode(const aamsg_command_t& m) { return decode(encode(m)); }
 
 void expect_rejected(const DecodedCommand& d, const char* reason, int32_t seq, int8_t kind) {
   EXPECT_FALSE(d.accepted);
-  EXPECT_STREQ(d.reason, reason);
+  EXPECT_STREQ(reason_text(d.reason), reason);
   EXPECT_EQ(d.seq, seq);
   EXPECT_EQ(d.kind, kind);
 }
 
 void expect_accepted(const DecodedCommand& d, int32_t seq, int8_t kind) {
-  EXPECT_TRUE(d.accepted) << d.reason;
-  EXPECT_STREQ(d.reason, "");
+  EXPECT_TRUE(d.accepted) << reason_text(d.reason);
+  EXPECT_STREQ(reason_text(d.reason), "");
   EXPECT_EQ(d.seq, seq);
   EXPECT_EQ(d.kind, kind);
   EXPECT_EQ(d.command.seq, seq);
@@ -343,7 +344,7 @@ bool in_range(const DecodedCommand& d) {
       return c.param_id >= 0 && c.param_id < static_cast<int16_t>(kParamCount);
     case CommandKind::set_param:
       return c.param_id >= 0 && c.param_id < static_cast<int16_t>(kParamCount) &&
-             param_range_refusal(static_cast<ParamId>(c.param_id), c.param_value) == nullptr;
+             param_range_refusal(static_cast<ParamId>(c.param_id), c.param_value) == AckReason::none;
     case CommandKind::start_align:
     case CommandKind::abort:
     case CommandKind::hold:
@@ -397,17 +398,17 @@ TEST(Commands, RandomFramesNeverCrashAndEveryResultIsConsistent) {
       }
     }
     const DecodedCommand d = decode_command(frame.data(), frame.size(), kLimits);
-    ASSERT_NE(d.reason, nullptr);
+    ASSERT_EQ(d.accepted, d.reason == AckReason::none) << n;
     if (d.accepted) {
       ++accepted;
-      ASSERT_STREQ(d.reason, "") << n;
+      ASSERT_STREQ(reason_text(d.reason), "") << n;
       ASSERT_TRUE(in_range(d)) << n;
       ASSERT_EQ(d.seq, d.command.seq);
       ASSERT_EQ(d.kind, static_cast<int8_t>(d.command.kind));
     } else {
-      ASSERT_GT(std::strlen(d.reason), 0u) << n;
+      ASSERT_GT(std::strlen(reason_text(d.reason)), 0u) << n;
     }
-    if (d.seq == -1 && d.kind == -1 && std::strcmp(d.reason, kNotACommand) == 0) {
+    if (d.seq == -1 && d.kind == -1 && std::strcmp(reason_text(d.reason), kNotACommand) == 0) {
       ++not_decoded;
       ASSERT_FALSE(d.accepted);
       ASSERT_TRUE(len < 72 || std::memcmp(frame.data(), valid.data(), 8) != 0) << n;

@@ -2,6 +2,7 @@
 // the RSL task would see, once with the fault (detected within its bound) and
 // once with the nearest normal operation (never detected).
 #include "aa/fw/fault_monitor.hpp"
+#include "aa/fw/reason_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -147,10 +148,10 @@ TEST(FaultMonitor, FailedEncoderReadsAreAFaultAfterTheToleratedRun) {
   rig.tick();
   ASSERT_TRUE(rig.monitor.is_active(FaultKind::encoder));
   EXPECT_EQ(rig.monitor.record(FaultKind::encoder).detail, FaultDetail::encoder_read);
-  EXPECT_STREQ(rig.monitor.clear(hal::RelayContact::horizontal, rig.now), "encoder reads still failing");
+  EXPECT_STREQ(reason_text(rig.monitor.clear(hal::RelayContact::horizontal, rig.now)), "encoder reads still failing");
   rig.sense.axis[0].counts_ok = true;
   rig.tick();
-  EXPECT_EQ(rig.monitor.clear(hal::RelayContact::horizontal, rig.now), nullptr);
+  EXPECT_EQ(rig.monitor.clear(hal::RelayContact::horizontal, rig.now), AckReason::none);
   EXPECT_EQ(rig.monitor.active(), 0u);
 }
 
@@ -166,7 +167,7 @@ TEST(FaultMonitor, LimitSwitchAllowsOnlyMotionAwayAndClearsAfterTheHold) {
   EXPECT_TRUE(rig.monitor.allows_drive(Axis::q1, -1));
   EXPECT_TRUE(rig.monitor.allows_drive(Axis::q2, 1));
   EXPECT_FALSE(rig.monitor.blocks_motion());
-  EXPECT_STREQ(rig.monitor.clear(hal::RelayContact::horizontal, rig.now),
+  EXPECT_STREQ(reason_text(rig.monitor.clear(hal::RelayContact::horizontal, rig.now)),
                "no latched fault to clear (transient faults clear themselves)");
   rig.sense.limits_pressed = 0;
   for (int i = 0; i < 999; ++i) rig.tick();
@@ -202,9 +203,9 @@ TEST(FaultMonitor, RelayFaultIsLatchedAndClearsOnlyWithTheContactAtRest) {
   rig.sense.relay_fault = RelaySwitch::Fault::none;
   for (int i = 0; i < 5000; ++i) rig.tick();
   EXPECT_TRUE(rig.monitor.is_active(FaultKind::relay));  // latched
-  EXPECT_STREQ(rig.monitor.clear(hal::RelayContact::vertical, rig.now), "relay contact still disagrees with the coil");
-  EXPECT_STREQ(rig.monitor.clear(hal::RelayContact::open, rig.now), "relay contact still disagrees with the coil");
-  EXPECT_EQ(rig.monitor.clear(hal::RelayContact::horizontal, rig.now), nullptr);
+  EXPECT_STREQ(reason_text(rig.monitor.clear(hal::RelayContact::vertical, rig.now)), "relay contact still disagrees with the coil");
+  EXPECT_STREQ(reason_text(rig.monitor.clear(hal::RelayContact::open, rig.now)), "relay contact still disagrees with the coil");
+  EXPECT_EQ(rig.monitor.clear(hal::RelayContact::horizontal, rig.now), AckReason::none);
   EXPECT_EQ(rig.monitor.active(), 0u);
   EXPECT_EQ(rig.monitor.record(FaultKind::relay).raised, 1u);
 }

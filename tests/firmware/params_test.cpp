@@ -2,6 +2,7 @@
 // defaults lie inside the ranges, and a configuration with a parameter out
 // of its range is refused naming that parameter's key.
 #include "aa/fw/params.hpp"
+#include "aa/fw/reason_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,14 +15,14 @@
 namespace aa::fw {
 namespace {
 
-std::string key(const ParamInfo& p) { return std::string(p.part) + "." + p.field; }
+std::string key(const ParamInfo& p) { return std::string(reason_text(p.part)) + "." + reason_text(p.field); }
 
 TEST(ParamTable, KeysAreUniqueAndFoundByPartAndField) {
   std::set<std::string> keys;
   for (std::size_t i = 0; i < kParamCount; ++i) {
     EXPECT_TRUE(keys.insert(key(kParams[i])).second) << key(kParams[i]);
     ParamId found{};
-    ASSERT_TRUE(find_param(kParams[i].part, kParams[i].field, found));
+    ASSERT_TRUE(find_param(reason_text(kParams[i].part), reason_text(kParams[i].field), found));
     EXPECT_EQ(index(found), i);
     EXPECT_LE(kParams[i].min, kParams[i].max);
   }
@@ -35,7 +36,7 @@ TEST(ParamTable, TheDefaultsAreInsideTheRanges) {
   const FirmwareConfig c = default_firmware_config();
   for (std::size_t i = 0; i < kParamCount; ++i) {
     const auto id = static_cast<ParamId>(i);
-    EXPECT_EQ(param_range_refusal(id, param_value({c.servo[0].pid, c.servo[1].pid, c.rsl}, id)), nullptr) << key(kParams[i]);
+    EXPECT_EQ(param_range_refusal(id, param_value({c.servo[0].pid, c.servo[1].pid, c.rsl}, id)), AckReason::none) << key(kParams[i]);
   }
 }
 
@@ -74,8 +75,8 @@ TEST(ParamTable, AConfigurationOutOfAParametersRangeIsRefusedNamingItsKey) {
       }
       const ConfigError e = Firmware::check_config(c);
       ASSERT_FALSE(e.ok()) << key(kParams[i]) << (above ? " above" : " below");
-      ASSERT_NE(e.part, nullptr);
-      EXPECT_EQ(std::string(e.part) + "." + e.field, key(kParams[i])) << (above ? " above" : " below");
+      ASSERT_NE(e.part, ConfigPart::none);
+      EXPECT_EQ(config_key(e), key(kParams[i])) << (above ? " above" : " below");
     }
   }
 }

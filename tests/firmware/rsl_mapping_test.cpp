@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "aa/fw/rsl_monitor.hpp"
+#include "aa/fw/reason_text.hpp"
 
 namespace {
 
@@ -180,7 +181,7 @@ TEST(RslMapping, AMappingTheFirmwareCannotServeNamesItsField) {
     RslMonitor::Config c;
     change(c);
     const aa::fw::ConfigError e = RslMonitor::check_config(c);
-    return std::string(e.ok() ? "ok" : e.field);
+    return std::string(e.ok() ? "ok" : aa::fw::reason_text(e.field));
   };
   EXPECT_EQ(refusal([](RslMonitor::Config&) {}), "ok");
   EXPECT_EQ(refusal([](RslMonitor::Config& c) { c.adc.slope_uv_per_db = -999; }), "adc.slope_uv_per_db");

@@ -8,6 +8,7 @@
 // -40 dBm, margin 3 dB, hysteresis 1 dB, hold 2 s = 200 ticks, window 16,
 // stale 100 ms).
 #include "aa/fw/rsl_monitor.hpp"
+#include "aa/fw/reason_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -494,14 +495,14 @@ TEST(RslMonitorRange, AReadingAtTheDetectorsFloorIsABoundNotALevel) {
 TEST(RslMonitorRange, ARangeThatHidesTheAlarmOrThePlanIsRefused) {
   Config c;
   c.floor_cdbm = c.expected_rsl_cdbm - c.alarm_margin_cdb;  // the alarm could never be raised
-  EXPECT_EQ(std::string(RslMonitor::check_config(c).field), "floor_cdbm");
+  EXPECT_EQ(std::string(aa::fw::reason_text(RslMonitor::check_config(c).field)), "floor_cdbm");
   c = Config{};
   c.floor_cdbm = RslMonitor::range_low_cdbm(c.adc) - 500;  // beyond what the ADC maps: its rail is the floor
   EXPECT_TRUE(RslMonitor::check_config(c).ok());
   EXPECT_EQ(RslMonitor::floor_of(c), RslMonitor::range_low_cdbm(c.adc));
   c = Config{};
   c.ceiling_cdbm = c.expected_rsl_cdbm;  // the plan always reads as the top
-  EXPECT_EQ(std::string(RslMonitor::check_config(c).field), "ceiling_cdbm");
+  EXPECT_EQ(std::string(aa::fw::reason_text(RslMonitor::check_config(c).field)), "ceiling_cdbm");
   EXPECT_TRUE(RslMonitor::check_config(Config{}).ok());
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "aa/fw/config.hpp"
+#include "aa/fw/reason_text.hpp"
 #include "aa/fw/firmware.hpp"
 #include "aa/fw/params.hpp"
 #include "aa/hal_testing/fakes.hpp"
@@ -111,7 +112,7 @@ TEST_F(Params, GetOfEachKeyAnswersItsValueInForce) {
     const Ack ack = get(id);
     EXPECT_EQ(ack.result, AAMSG_COMMAND_ACK_T_RESULT_ACCEPTED) << i;
     EXPECT_EQ(ack.param_id, static_cast<int16_t>(i));
-    EXPECT_EQ(ack.param_value, default_of(id)) << fw::kParams[i].part << "." << fw::kParams[i].field;
+    EXPECT_EQ(ack.param_value, default_of(id)) << fw::param_key(static_cast<fw::ParamId>(i));
   }
   // the defaults of the paper's positioner, as docs/parameters.md lists them
   EXPECT_EQ(get(ParamId::alarm_margin).param_value, 80);
@@ -254,8 +255,8 @@ TEST(ParamStorePlace, AStoreOverlappingThePositionOrBeyondTheStorageIsRefused) {
     config.nv_params_offset = offset;
     const fw::ConfigError e = firmware.init(config);
     ASSERT_FALSE(e.ok()) << offset;
-    EXPECT_STREQ(e.part, "firmware");
-    EXPECT_STREQ(e.field, "nv_params_offset");
+    EXPECT_STREQ(fw::reason_text(e.part), "firmware");
+    EXPECT_STREQ(fw::reason_text(e.field), "nv_params_offset");
   }
   FakeBoard fake;
   fw::Firmware firmware{fake.board};

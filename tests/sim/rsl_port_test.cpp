@@ -98,10 +98,12 @@ TEST(RslPort, ARefusalNamesTheScenarioKeysAndTheReason) {
   };
   EXPECT_EQ(refusal({}), "ok");
   // Either axis' servo field names that axis' keys.
-  const fw::ConfigError teeth = fw::in_part("servo[1]", fw::check_range("encoder.gear_load_teeth", 20000, 1, 10000));
+  const fw::ConfigError teeth = fw::in_part(fw::ConfigPart::servo1, fw::check_range(fw::ConfigField::encoder_gear_load_teeth, 20000, 1, 10000));
   EXPECT_EQ(scenario_refusal(teeth), "motors.v.gear_load_teeth: load gear 20000 teeth is above the firmware's maximum 10000 teeth");
-  const fw::ConfigError model = fw::in_part("servo[0]", fw::check(true, "trajectory", "is refused by the trajectory generator"));
-  EXPECT_EQ(scenario_refusal(model), "motors.h.* (the identified model): axis model is refused by the trajectory generator");
+  const fw::ConfigError model =
+      fw::in_part(fw::ConfigPart::servo0, fw::check(true, fw::ConfigField::trajectory, fw::ConfigWhy::refused_by_trajectory));
+  EXPECT_EQ(scenario_refusal(model),
+            "motors.h.* (the identified model): axis model is refused by the trajectory generator (model, voltage or rate)");
   EXPECT_EQ(refusal({"antenna.diameter_m=1.8", "link.frequency_ghz=86", "link.distance_km=30"}),
             "antenna.diameter_m, link.frequency_ghz, antenna.taper_p: beamwidth 0.141 deg is below the firmware's minimum 0.2 deg");
   // SIAE's 117 mV/dB with 0 V at -60 dBm on the 2.5 V ADC spans -60 .. -38.6 dBm: the -33.5 dBm plan is above it.

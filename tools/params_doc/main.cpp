@@ -14,6 +14,7 @@
 #include "aa/fw/config.hpp"
 #include "aa/fw/params.hpp"
 #include "aa/fw/param_store.hpp"
+#include "aa/fw/reason_text.hpp"
 
 namespace {
 
@@ -47,8 +48,8 @@ std::string page() {
          "|---:|---|---|---:|---:|---:|---|\n";
   for (std::size_t i = 0; i < aa::fw::kParamCount; ++i) {
     const aa::fw::ParamInfo& p = aa::fw::kParams[i];
-    out << "| " << i << " | `" << p.part << "." << p.field << "` | " << kRows[i].unit << " | " << p.min << " | " << p.max
-        << " | " << aa::fw::param_value(defaults, static_cast<aa::fw::ParamId>(i)) << " | " << kRows[i].meaning << " |\n";
+    out << "| " << i << " | `" << aa::fw::param_key(static_cast<aa::fw::ParamId>(i)) << "` | " << kRows[i].unit << " | "
+        << p.min << " | " << p.max << " | " << aa::fw::param_value(defaults, static_cast<aa::fw::ParamId>(i)) << " | " << kRows[i].meaning << " |\n";
   }
   out << "\n## Commands\n\n"
          "* `KIND_GET_PARAM` (`command_t.param_id`): accepted, and the ack's `param_id` and\n"

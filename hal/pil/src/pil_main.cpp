@@ -40,16 +40,15 @@ void refuse(PilBoard& board, uint16_t seq, RefusalReason reason) {
 }
 
 // Appends the ConfigError of a reset's init(): ok, numeric, value, limit,
-// then the part, field and reason as NUL-terminated text.
+// then the part, field and reason codes (aa/fw/reasons.hpp, one byte each).
 void put_init_result(aa::hal_pil::Writer& w, const aa::fw::ConfigError& e) {
   w.u8(e.ok() ? 1 : 0);
   w.u8(e.numeric ? 1 : 0);
   w.i32(e.value);
   w.i32(e.limit);
-  for (const char* text : {e.part, e.field, e.reason}) {
-    if (text != nullptr) w.bytes(reinterpret_cast<const uint8_t*>(text), std::strlen(text));
-    w.u8(0);
-  }
+  w.u8(static_cast<uint8_t>(e.part));
+  w.u8(static_cast<uint8_t>(e.field));
+  w.u8(static_cast<uint8_t>(e.reason));
 }
 
 // The request's outputs, the firmware's state and, per task that ran in

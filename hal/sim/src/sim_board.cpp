@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "aa/fw/reason_text.hpp"
 #include "aa/hal/channels.hpp"
 
 namespace aa::hal_sim {
@@ -91,6 +92,7 @@ hal::Status SimTelemetryPort::send(uint8_t channel, const uint8_t* data, std::si
     return hal::Status::io_error;
   }
   frames_.push_back({channel, std::vector<uint8_t>(data, data + len)});
+  fw::fill_reason_text(channel, frames_.back().bytes);  // the codes' texts, as the ground shows them
   return hal::Status::ok;
 }
 

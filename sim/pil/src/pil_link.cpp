@@ -23,16 +23,6 @@ constexpr int kAfterErrorMs = 300;
 // taking bytes as they come.
 constexpr int kLowWaterMs = 50;
 
-std::string text_at(hal_pil::Reader& r) {
-  std::string s;
-  while (r.remaining() > 0) {
-    const uint8_t c = r.u8();
-    if (c == 0) break;
-    s.push_back(static_cast<char>(c));
-  }
-  return s;
-}
-
 }  // namespace
 
 PilLink::PilLink(const QemuOptions& qemu, const fw::FirmwareConfig& config, uint32_t corrupt_every)
@@ -76,7 +66,7 @@ fw::ConfigError PilLink::reset(hal_sim::SimBoard& board) {
   std::vector<uint8_t> tail;
   if (!request(MessageType::reset, &board, a, &tail)) {
     need_full_ = true;
-    return {"pil", "reset", "was lost on the link", 0, 0, false};
+    return {fw::ConfigPart::pil, fw::ConfigField::reset, fw::ConfigWhy::lost_on_link, false, 0, 0};
   }
   apply(a, board);
   hal_pil::Reader r(tail.data(), tail.size());
@@ -85,13 +75,10 @@ fw::ConfigError PilLink::reset(hal_sim::SimBoard& board) {
   e.numeric = r.u8() != 0;
   e.value = r.i32();
   e.limit = r.i32();
-  init_part_ = text_at(r);
-  init_field_ = text_at(r);
-  init_reason_ = text_at(r);
+  e.part = static_cast<fw::ConfigPart>(r.u8());
+  e.field = static_cast<fw::ConfigField>(r.u8());
+  e.reason = static_cast<fw::ConfigWhy>(r.u8());
   if (ok) return {};
-  e.part = init_part_.c_str();
-  e.field = init_field_.c_str();
-  e.reason = init_reason_.c_str();
   return e;
 }
 

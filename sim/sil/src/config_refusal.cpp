@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <string_view>
 
+#include "aa/fw/reason_text.hpp"
+
 namespace aa::sil {
 namespace {
 
@@ -71,11 +73,11 @@ std::string shown(int64_t value, double per_unit, const char* unit) {
 }  // namespace
 
 std::string scenario_refusal(const fw::ConfigError& error) {
-  const std::string part = error.part != nullptr ? error.part : "?";
-  const std::string field = part + "." + error.field;
+  const std::string part = fw::reason_text(error.part);
+  const std::string field = fw::config_key(error);
   // servo[0] is the horizontal axis (keys .h), servo[1] the vertical one (.v).
-  const bool servo = part == "servo[0]" || part == "servo[1]";
-  const std::string lookup = servo ? std::string("servo[*].") + error.field : field;
+  const bool servo = error.part == fw::ConfigPart::servo0 || error.part == fw::ConfigPart::servo1;
+  const std::string lookup = servo ? std::string("servo[*].") + fw::reason_text(error.field) : field;
   FieldSource source{field, "the firmware configuration derived from the scenario", nullptr, 1, ""};
   for (const FieldSource& s : kSources) {
     if (s.field == lookup) source = s;
@@ -84,7 +86,7 @@ std::string scenario_refusal(const fw::ConfigError& error) {
   if (const auto at = keys.find("{axis}"); at != std::string::npos) keys.replace(at, 6, part == "servo[0]" ? "h" : "v");
   std::string text = keys + ": " + (source.name != nullptr ? source.name : field.c_str());
   if (error.numeric) text += " " + shown(error.value, source.per_unit, source.unit);
-  text += std::string(" ") + error.reason;
+  text += std::string(" ") + fw::reason_text(error.reason);
   if (error.numeric) text += " " + shown(error.limit, source.per_unit, source.unit);
   return text;
 }

@@ -11,6 +11,7 @@
 #include "aa/fw/align_profile.hpp"
 #include "aa/fw/align_sweep.hpp"
 #include "aa/fw/align_types.hpp"
+#include "aa/fw/reasons.hpp"
 #include "aa/fw/step_detector.hpp"
 
 namespace aa::fw {
@@ -19,12 +20,12 @@ namespace aa::fw {
 // test may, to see what a mode asks).
 class ModeSwitch {
  public:
-  virtual void to_monitor(const char* reason) = 0;
-  virtual void to_verify(VerifyFor why, const char* reason) = 0;
-  virtual void to_peak(const char* reason) = 0;
+  virtual void to_monitor(AlignReason reason) = 0;
+  virtual void to_verify(VerifyFor why, AlignReason reason) = 0;
+  virtual void to_peak(AlignReason reason) = 0;
   // resume: the rows, the pass, the budget and the best of the search go on.
-  virtual void to_acquire(bool resume, const char* reason) = 0;
-  virtual void to_parked(const char* reason) = 0;
+  virtual void to_acquire(bool resume, AlignReason reason) = 0;
+  virtual void to_parked(AlignReason reason) = 0;
 
  protected:
   ~ModeSwitch() = default;  // never deleted through this interface (no operator delete in the image)
@@ -41,14 +42,14 @@ class SupervisorMode {
  protected:
   ~SupervisorMode() = default;
   // The alignment ended on the main beam: the position is stored, back to monitor.
-  void finish_alignment(const char* reason);
+  void finish_alignment(AlignReason reason);
   // The mount is on its own peak with the level measured there: a new
   // reference (commissioning, or the link back at it), or a loss that lies
   // beyond this mount (a fade; after a sudden drop, the far end).
   // probed: a probe showed the mount on its peak (only then may commissioning
   // take a level below the plan).
-  void conclude_on_peak(int32_t level_cdbm, bool probed, const char* at_reference, const char* fade,
-                        const char* beyond_reason);
+  void conclude_on_peak(int32_t level_cdbm, bool probed, AlignReason at_reference, AlignReason fade,
+                        AlignReason beyond_reason);
 
   AlignContext& ctx_;
   ModeSwitch& next_;
@@ -254,7 +255,7 @@ class AcquireMode final : public SupervisorMode {
   int32_t sidelobe_reach_mdeg() const;
   // Gives up: parks where the best reading was, if it beat where the search
   // began by more than the noise of a best-of-many, else where it began.
-  void park(const char* reason);
+  void park(AlignReason reason);
   // A search that began with the link up first looks where it stays up.
   bool guarded() const { return link_up_search_ && !unguarded_; }
 

@@ -73,11 +73,11 @@ class AlignmentSupervisor final : private ModeSwitch {
     uint32_t search_legs;
   };
 
-  // An event, for the firmware to publish: from, to, a static reason string.
+  // An event, for the firmware to publish: from, to, a reason code.
   struct Event {
     AlignMode from;
     AlignMode to;
-    const char* reason;
+    AlignReason reason;
   };
 
   AlignmentSupervisor(MotionPort& motion, RslMonitor& rsl, NvPosition& nv) : ctx_(motion, rsl, nv) {}
@@ -100,8 +100,8 @@ class AlignmentSupervisor final : private ModeSwitch {
   // A first installation (COMMISSION): a search centred on the installer's
   // rough bearing (q1, q2), within radius_mdeg per axis, then peak and a
   // reference measured there. The bearing stands for every search until the
-  // mount is aligned (a last good position stored). Why not (nullptr: started).
-  const char* commission(const int32_t (&bearing_mdeg)[2], int32_t radius_mdeg);
+  // mount is aligned (a last good position stored). Why not (none: started).
+  AckReason commission(const int32_t (&bearing_mdeg)[2], int32_t radius_mdeg);
   void hold();          // freeze: no automatic alignment
   void abort();         // stop motion and hold
   // The operator's reference (SET_EXPECTED_RSL): it stands as if measured.
@@ -116,13 +116,13 @@ class AlignmentSupervisor final : private ModeSwitch {
 
  private:
   // ModeSwitch.
-  void to_monitor(const char* reason) override;
-  void to_verify(VerifyFor why, const char* reason) override;
-  void to_peak(const char* reason) override;
-  void to_acquire(bool resume, const char* reason) override;
-  void to_parked(const char* reason) override;
+  void to_monitor(AlignReason reason) override;
+  void to_verify(VerifyFor why, AlignReason reason) override;
+  void to_peak(AlignReason reason) override;
+  void to_acquire(bool resume, AlignReason reason) override;
+  void to_parked(AlignReason reason) override;
 
-  void switch_to(SupervisorMode& mode, const char* reason);
+  void switch_to(SupervisorMode& mode, AlignReason reason);
 
   AlignContext ctx_;
   MonitorMode monitor_{ctx_, *this};
@@ -136,7 +136,7 @@ class AlignmentSupervisor final : private ModeSwitch {
   SupervisorMode* mode_ = &monitor_;
   bool configured_ = false;
   // The first transition of the tick gives the event's "from", the last its reason.
-  const char* pending_reason_ = nullptr;
+  AlignReason pending_reason_ = AlignReason::none;  // none: no transition this tick
   AlignMode pending_from_ = AlignMode::monitor;
 };
 

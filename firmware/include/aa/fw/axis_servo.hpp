@@ -114,7 +114,7 @@ class AxisServo {
   // characteristic polynomial s^3 + (a + b K Td) s^2 + b K s + b K / Ti,
   // stable iff (a + b K Td) Ti > 1 (Routh-Hurwitz); with integral action the
   // servo asks for twice that, a margin of 2 on the integral gain.
-  const char* gains_refusal(const PidConfig& pid) const;
+  AckReason gains_refusal(const PidConfig& pid) const;
 
   ServoState state() const { return state_; }
   bool in_position() const { return state_ == ServoState::in_position; }

@@ -44,7 +44,7 @@ class CommandHandler {
   // Runs a command the decoder accepted. nullptr: it ran; otherwise why it
   // did not (a static string, the ack's reason). A CLEAR_FAULT leaves its
   // fault events in the fault monitor for the caller to send.
-  const char* run(const Command& command);
+  AckReason run(const Command& command);
 
   // A parameter's value in force now.
   int32_t param_value(ParamId id) const;
@@ -52,11 +52,11 @@ class CommandHandler {
   ParamStoreState param_store() const { return store_state_; }
 
  private:
-  const char* fault_refusal(const Command& command) const;
-  const char* clear_fault();
+  AckReason fault_refusal(const Command& command) const;
+  AckReason clear_fault();
   void values_in_force(int32_t (&values)[kParamCount]) const;
-  const char* apply_group(std::size_t group, const int32_t (&values)[kParamCount]);
-  const char* set_params(const int32_t (&values)[kParamCount], uint32_t changed);
+  AckReason apply_group(std::size_t group, const int32_t (&values)[kParamCount]);
+  AckReason set_params(const int32_t (&values)[kParamCount], uint32_t changed);
 
   Parts p_;
   CommandLimits limits_{};

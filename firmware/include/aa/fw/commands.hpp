@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "aa/fw/fixed_point.hpp"
+#include "aa/fw/reasons.hpp"
 #include "aa/hal/status.hpp"
 
 namespace aa::fw {
@@ -50,7 +51,7 @@ struct DecodedCommand {
   bool accepted = false;
   int32_t seq = -1;             // -1 when the frame did not decode
   int8_t kind = -1;             // -1 when the frame did not decode
-  const char* reason = "";      // why not accepted (a static string)
+  AckReason reason = AckReason::none;  // why not accepted
   Command command{};
 };
 

@@ -1,22 +1,25 @@
 #pragma once
 // Why a configuration was refused: which field, why, its value and the bound
-// it broke. Static strings only (no heap); the host that built the config
-// knows where each field came from and says so in its own terms.
+// it broke. Codes only (aa/fw/reasons.hpp): the texts live on the host
+// (aa/fw/reason_text.hpp), which knows where each field came from and says
+// so in its own terms.
 #include <cstdint>
 #include <initializer_list>
 #include <type_traits>
 
+#include "aa/fw/reasons.hpp"
+
 namespace aa::fw {
 
 struct ConfigError {
-  const char* part = nullptr;    // the FirmwareConfig member ("align", "rsl"); set by Firmware::init
-  const char* field = nullptr;   // the refused field of that part ("beamwidth_mdeg"); nullptr: accepted
-  const char* reason = nullptr;  // reads after the value: "is below the firmware's minimum"
-  int32_t value = 0;             // the field's value, in the field's unit (saturated to int32)
-  int32_t limit = 0;             // the bound it broke, in the same unit (saturated to int32)
-  bool numeric = true;           // value and limit mean something (else the reason stands alone)
+  ConfigPart part = ConfigPart::none;     // the FirmwareConfig member (align, rsl); set by Firmware::init
+  ConfigField field = ConfigField::none;  // the refused field of that part (beamwidth_mdeg); none: accepted
+  ConfigWhy reason = ConfigWhy::none;     // reads after the value: "is below the firmware's minimum"
+  bool numeric = true;                    // value and limit mean something (else the reason stands alone)
+  int32_t value = 0;                      // the field's value, in the field's unit (saturated to int32)
+  int32_t limit = 0;                      // the bound it broke, in the same unit (saturated to int32)
 
-  constexpr bool ok() const { return field == nullptr; }
+  constexpr bool ok() const { return field == ConfigField::none; }
 };
 
 // A value or bound as reported, saturated to int32. Everything here stays in
@@ -34,21 +37,21 @@ constexpr int32_t reported(T x) {
 
 // lo <= value <= hi (compared in the field's type), or the error naming the bound.
 template <typename T>
-constexpr ConfigError check_range(const char* field, T value, std::type_identity_t<T> lo, std::type_identity_t<T> hi) {
-  if (value < lo) return {nullptr, field, "is below the firmware's minimum", reported(value), reported(lo)};
-  if (value > hi) return {nullptr, field, "is above the firmware's maximum", reported(value), reported(hi)};
+constexpr ConfigError check_range(ConfigField field, T value, std::type_identity_t<T> lo, std::type_identity_t<T> hi) {
+  if (value < lo) return {ConfigPart::none, field, ConfigWhy::below_minimum, true, reported(value), reported(lo)};
+  if (value > hi) return {ConfigPart::none, field, ConfigWhy::above_maximum, true, reported(value), reported(hi)};
   return {};
 }
 
 // The error when refused (reason and limit as given), else none.
 template <typename V, typename L>
-constexpr ConfigError check(bool refused, const char* field, const char* reason, V value, L limit) {
-  return refused ? ConfigError{nullptr, field, reason, reported(value), reported(limit)} : ConfigError{};
+constexpr ConfigError check(bool refused, ConfigField field, ConfigWhy reason, V value, L limit) {
+  return refused ? ConfigError{ConfigPart::none, field, reason, true, reported(value), reported(limit)} : ConfigError{};
 }
 
 // Refused for a reason that names no bound.
-constexpr ConfigError check(bool refused, const char* field, const char* reason) {
-  return refused ? ConfigError{nullptr, field, reason, 0, 0, false} : ConfigError{};
+constexpr ConfigError check(bool refused, ConfigField field, ConfigWhy reason) {
+  return refused ? ConfigError{ConfigPart::none, field, reason, false, 0, 0} : ConfigError{};
 }
 
 // The first failed check, in order (all are evaluated: configurations are small).
@@ -60,7 +63,7 @@ constexpr ConfigError first_error(std::initializer_list<ConfigError> checks) {
 }
 
 // The same error, attributed to a part of the firmware's configuration.
-constexpr ConfigError in_part(const char* part, ConfigError e) {
+constexpr ConfigError in_part(ConfigPart part, ConfigError e) {
   e.part = part;
   return e;
 }

@@ -161,7 +161,7 @@ class FaultMonitor {
   // CLEAR_FAULT: clears the latched faults. nullptr when done, else why not
   // (nothing latched, or a cause that can be seen at rest persists:
   // contact feedback not at the coil's rest contact, encoder reads failing).
-  const char* clear(hal::RelayContact contact_now, uint32_t now_ticks);
+  AckReason clear(hal::RelayContact contact_now, uint32_t now_ticks);
 
   uint32_t active() const { return active_; }
   bool is_active(FaultKind kind) const { return (active_ & fault_bit(kind)) != 0; }

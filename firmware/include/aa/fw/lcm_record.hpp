@@ -60,8 +60,8 @@ struct LcmRecord<aamsg_command_ack_t> {
   static constexpr LcmField kFields[] = {
       AA_LCM_FIELD(aamsg_command_ack_t, utime),    AA_LCM_FIELD(aamsg_command_ack_t, seq),
       AA_LCM_FIELD(aamsg_command_ack_t, kind),     AA_LCM_FIELD(aamsg_command_ack_t, result),
-      AA_LCM_FIELD(aamsg_command_ack_t, reason),   AA_LCM_FIELD(aamsg_command_ack_t, param_id),
-      AA_LCM_FIELD(aamsg_command_ack_t, param_value)};
+      AA_LCM_FIELD(aamsg_command_ack_t, reason_code), AA_LCM_FIELD(aamsg_command_ack_t, reason),
+      AA_LCM_FIELD(aamsg_command_ack_t, param_id),    AA_LCM_FIELD(aamsg_command_ack_t, param_value)};
 };
 
 template <>
@@ -70,7 +70,8 @@ struct LcmRecord<aamsg_align_event_t> {
   static constexpr LcmField kFields[] = {
       AA_LCM_FIELD(aamsg_align_event_t, utime),    AA_LCM_FIELD(aamsg_align_event_t, from_mode),
       AA_LCM_FIELD(aamsg_align_event_t, to_mode),  AA_LCM_FIELD(aamsg_align_event_t, rsl_cdbm),
-      AA_LCM_FIELD(aamsg_align_event_t, q_mdeg),   AA_LCM_FIELD(aamsg_align_event_t, reason)};
+      AA_LCM_FIELD(aamsg_align_event_t, q_mdeg),   AA_LCM_FIELD(aamsg_align_event_t, reason_code),
+      AA_LCM_FIELD(aamsg_align_event_t, reason)};
 };
 
 template <>

@@ -25,21 +25,21 @@
 
 // X(id, part, field, unit, min, max, meaning)
 #define AA_FW_PARAMS(X)                                                                                              \
-  X(q1_kp, "servo[0]", "kp_mv_per_deg", "mV/deg", 1, 32768000,                                                    \
+  X(q1_kp, servo0, kp_mv_per_deg, "mV/deg", 1, 32768000,                                                    \
     "q1 (horizontal) servo: proportional gain K (up to the Q16.16 gain's 32768 V/deg)")                             \
-  X(q1_ti, "servo[0]", "ti_ms", "ms", 0, 60000, "q1 servo: integral time Ti; 0: no integral action")               \
-  X(q1_td, "servo[0]", "td_ms", "ms", 0, 10000, "q1 servo: derivative time Td (filtered at Td / 20); 0: none")     \
-  X(q2_kp, "servo[1]", "kp_mv_per_deg", "mV/deg", 1, 32768000,                                                    \
+  X(q1_ti, servo0, ti_ms, "ms", 0, 60000, "q1 servo: integral time Ti; 0: no integral action")               \
+  X(q1_td, servo0, td_ms, "ms", 0, 10000, "q1 servo: derivative time Td (filtered at Td / 20); 0: none")     \
+  X(q2_kp, servo1, kp_mv_per_deg, "mV/deg", 1, 32768000,                                                    \
     "q2 (vertical) servo: proportional gain K (up to the Q16.16 gain's 32768 V/deg)")                               \
-  X(q2_ti, "servo[1]", "ti_ms", "ms", 0, 60000, "q2 servo: integral time Ti; 0: no integral action")               \
-  X(q2_td, "servo[1]", "td_ms", "ms", 0, 10000, "q2 servo: derivative time Td (filtered at Td / 20); 0: none")     \
-  X(expected_rsl, "rsl", "expected_rsl_cdbm", "cdBm", -20000, 5000,                                               \
+  X(q2_ti, servo1, ti_ms, "ms", 0, 60000, "q2 servo: integral time Ti; 0: no integral action")               \
+  X(q2_td, servo1, td_ms, "ms", 0, 10000, "q2 servo: derivative time Td (filtered at Td / 20); 0: none")     \
+  X(expected_rsl, rsl, expected_rsl_cdbm, "cdBm", -20000, 5000,                                               \
     "the RSL calculated for the path, the alarm's reference; its threshold and clear level must lie inside the "   \
     "RSL ADC's range (the supervisor raises it to a level it measures)")                                           \
-  X(alarm_margin, "rsl", "alarm_margin_cdb", "cdB", 1, 10000, "alarm when the filtered RSL is below expected - margin") \
-  X(hysteresis, "rsl", "hysteresis_cdb", "cdB", 0, 10000,                                                          \
+  X(alarm_margin, rsl, alarm_margin_cdb, "cdB", 1, 10000, "alarm when the filtered RSL is below expected - margin") \
+  X(hysteresis, rsl, hysteresis_cdb, "cdB", 0, 10000,                                                          \
     "the alarm clears above expected - margin + hysteresis; at most the alarm margin")                             \
-  X(hold, "rsl", "hold_ms", "ms", 0, 600000, "a drop must last this long to raise the alarm")
+  X(hold, rsl, hold_ms, "ms", 0, 600000, "a drop must last this long to raise the alarm")
 
 namespace aa::fw {
 
@@ -50,14 +50,14 @@ enum class ParamId : uint8_t {
 };
 
 struct ParamInfo {
-  const char* part;   // FirmwareConfig member ("servo[0]", "rsl")
-  const char* field;  // its field in the parameter's unit ("kp_mv_per_deg")
+  ConfigPart part;    // FirmwareConfig member (servo[0], rsl)
+  ConfigField field;  // its field in the parameter's unit (kp_mv_per_deg); texts: aa/fw/reason_text.hpp
   int32_t min;
   int32_t max;
 };
 
 inline constexpr ParamInfo kParams[] = {
-#define AA_FW_PARAM_INFO(id, part, field, unit, min, max, meaning) {part, field, min, max},
+#define AA_FW_PARAM_INFO(id, part, field, unit, min, max, meaning) {ConfigPart::part, ConfigField::field, min, max},
     AA_FW_PARAMS(AA_FW_PARAM_INFO)
 #undef AA_FW_PARAM_INFO
 };
@@ -78,14 +78,11 @@ constexpr ParamId kGainParams[2][3] = {{ParamId::q1_kp, ParamId::q1_ti, ParamId:
 constexpr ParamId kThresholdParams[3] = {ParamId::alarm_margin, ParamId::hysteresis, ParamId::hold};
 
 // Why value is not a value of the parameter (nullptr: within its range).
-constexpr const char* param_range_refusal(ParamId id, int32_t value) {
-  if (value < param_info(id).min) return "value below the parameter's minimum";
-  if (value > param_info(id).max) return "value above the parameter's maximum";
-  return nullptr;
+constexpr AckReason param_range_refusal(ParamId id, int32_t value) {
+  if (value < param_info(id).min) return AckReason::param_below_min;
+  if (value > param_info(id).max) return AckReason::param_above_max;
+  return AckReason::none;
 }
-
-// The parameter whose key is part.field; false when none is.
-bool find_param(const char* part, const char* field, ParamId& out);
 
 // The values of every parameter, as the parts have them: the two servos'
 // PID settings and the RSL monitor's configuration.

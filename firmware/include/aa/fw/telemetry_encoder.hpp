@@ -45,8 +45,10 @@ class TelemetryEncoder {
 
   TelemetryEncoder(hal::TelemetryPort& port, const hal::TickClock& clock) : port_(port), clock_(clock) {}
 
-  // command_ack_t; result is one of its RESULT_* codes, reason "" when accepted.
-  void ack(int32_t seq, int8_t kind, int8_t result, const char* reason, const AckParam& param = {});
+  // command_ack_t; result is one of its RESULT_* codes, reason none when
+  // accepted. The records' texts are left empty: the host fills them from
+  // the codes (aa/fw/reason_text.hpp).
+  void ack(int32_t seq, int8_t kind, int8_t result, AckReason reason, const AckParam& param = {});
   // align_event_t: a mode change, with the level and the angles it happened at.
   void align_event(const AlignmentSupervisor::Event& event, int32_t rsl_cdbm, const int32_t (&q_mdeg)[hal::kAxisCount]);
   // fault_event_t: a fault raised or cleared (time stamped at its detection).

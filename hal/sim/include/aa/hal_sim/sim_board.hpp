@@ -153,7 +153,9 @@ class SimNvStorage final : public hal::NvStorage {
   uint64_t writes_ = 0;
 };
 
-// Frames the firmware sends, queued until the host drains them to LCM.
+// Frames the firmware sends, queued until the host drains them to LCM. The
+// board fills the records' reason texts from their codes on the way in
+// (aa/fw/reason_text.hpp): the firmware sends only the codes.
 class SimTelemetryPort final : public hal::TelemetryPort {
  public:
   // The frames' vector is sized once: a step that sends more frames than any

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "aa/hal/board.hpp"
+#include "aa/fw/reason_text.hpp"
 #include "aa/hal/channels.hpp"
 
 namespace aa::hal_testing {
@@ -149,7 +150,8 @@ class FakeNvStorage final : public hal::NvStorage {
   const hal::TickClock& clock_;
 };
 
-// Frames sent, up to capacity_frames held (room_frames() counts down; the
+// Frames sent, as a host board has them (the records' reason texts filled
+// from their codes, aa/fw/reason_text.hpp), up to capacity_frames held (room_frames() counts down; the
 // test clears frames to make room, as a link that has sent them would); a
 // frame beyond that is dropped and counted, as the interface says.
 class FakeTelemetryPort final : public hal::TelemetryPort {
@@ -167,6 +169,7 @@ class FakeTelemetryPort final : public hal::TelemetryPort {
       return hal::Status::io_error;
     }
     frames.push_back({clock_.ticks(), {channel, std::vector<uint8_t>(data, data + len)}});
+    fw::fill_reason_text(channel, frames.back().value.bytes);
     return hal::Status::ok;
   }
   std::size_t room_frames() const override { return capacity_frames - std::min(capacity_frames, frames.size()); }

@@ -76,8 +76,6 @@ class PilLink {
   LinkStats stats_;
   std::vector<uint8_t> out_;
   std::vector<uint8_t> payload_;
-  // The init() verdict's text lives here (ConfigError points into it).
-  std::string init_part_, init_field_, init_reason_;
 
   hal_pil::Sensors sample(hal_sim::SimBoard& board) const;
   // Sends one message and waits for its reply; false if it was lost.
