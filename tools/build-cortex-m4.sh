@@ -16,6 +16,8 @@
 #        _Unwind_*, typeinfo; no .ARM.extab and only [cantunwind] index entries;
 #      - has no floating point: no VFP instruction in the firmware's own objects
 #        (firmware/src), the boards' (hal/), or anywhere in the linked image;
+#      - holds none of the reasons' texts (firmware/include/aa/fw/reasons.hpp):
+#        the image sends codes, the host has the texts (docs/reasons.md);
 #   4. boots fw-selftest.elf (fw.elf with selftest.cpp's main) on QEMU's
 #      mps2-an386 Cortex-M4: init, 1000 SysTick-paced ticks, a go_to and a
 #      stop through the command mailbox, their acks, telemetry, stack use.
@@ -170,6 +172,18 @@ if [[ -z $vfp_fw && -z $vfp_boards && -z $vfp_image ]]; then
   check no-fpu 0 "0 VFP instructions in the $fw_funcs functions of firmware/src ($fw_objs objects), in the boards' objects (hal/), and in fw.elf"
 else
   check no-fpu 1 "VFP instructions in firmware/src: [${vfp_fw//$'\n'/; }] boards: [${vfp_boards//$'\n'/; }] image: [${vfp_image//$'\n'/; }]"
+fi
+
+# (4) No reason texts: the image sends the codes of reasons.hpp, the host the
+# texts. Every text of 8 characters or more must be absent from its flash.
+texts=$(grep -o 'X([a-z0-9_]*, *"[^"]\{8,\}")' "$root/firmware/include/aa/fw/reasons.hpp" | sed 's/^X([a-z0-9_]*, *"//; s/")$//' | sort -u)
+text_count=$(grep -c . <<<"$texts" || true)
+image_strings=$(arm-none-eabi-objcopy -O binary -j .text "$elf" /dev/stdout | strings -n 8)
+found=$(grep -Fxf <(printf '%s\n' "$texts") <<<"$image_strings" | head -3 | tr '\n' ';' || true)
+if [[ $text_count -gt 100 && -z $found ]]; then
+  check no-reason-texts 0 "none of the $text_count reason texts of reasons.hpp in fw.elf's flash (the host has them)"
+else
+  check no-reason-texts 1 "reason texts in the image: ${found:-none} (of $text_count found in reasons.hpp)"
 fi
 
 # ---- 4. Boot test on an emulated Cortex-M4 -------------------------------------------
