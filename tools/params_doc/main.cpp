@@ -4,10 +4,6 @@
 //
 //   aa-params-doc [-o FILE]      write the page (stdout without -o)
 //   aa-params-doc --check FILE   exit 1 if FILE is not what it would write
-#include <CLI/CLI.hpp>
-#include <cstdio>
-#include <fstream>
-#include <iostream>
 #include <sstream>
 #include <string>
 
@@ -15,6 +11,7 @@
 #include "aa/fw/params.hpp"
 #include "aa/fw/param_store.hpp"
 #include "aa/fw/reason_text.hpp"
+#include "doc_page.hpp"
 
 namespace {
 
@@ -94,31 +91,6 @@ std::string page() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"docs/parameters.md from the firmware's parameter table"};
-  std::string output;
-  std::string check;
-  app.add_option("-o,--output", output, "write the page to this file");
-  app.add_option("--check", check, "compare with this file; exit 1 if it differs")->excludes("--output");
-  CLI11_PARSE(app, argc, argv);
-  const std::string text = page();
-  if (!check.empty()) {
-    std::ifstream in(check, std::ios::binary);
-    std::ostringstream have;
-    have << in.rdbuf();
-    if (in && have.str() == text) return 0;
-    std::fprintf(stderr, "aa-params-doc: %s is not the table's page: run build/bin/aa-params-doc -o %s\n", check.c_str(),
-                 check.c_str());
-    return 1;
-  }
-  if (output.empty()) {
-    std::cout << text;
-    return 0;
-  }
-  std::ofstream out(output, std::ios::binary);
-  out << text;
-  if (!out) {
-    std::fprintf(stderr, "aa-params-doc: cannot write %s\n", output.c_str());
-    return 1;
-  }
-  return 0;
+  return aa::tools::doc_page_main(argc, argv, "aa-params-doc", "docs/parameters.md from the firmware's parameter table",
+                                  "the table's page", page);
 }

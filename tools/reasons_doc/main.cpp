@@ -5,15 +5,12 @@
 //
 //   aa-reasons-doc [-o FILE]      write the page (stdout without -o)
 //   aa-reasons-doc --check FILE   exit 1 if FILE is not what it would write
-#include <CLI/CLI.hpp>
-#include <cstdio>
-#include <fstream>
-#include <iostream>
 #include <sstream>
 #include <string>
 
 #include "aa/fw/fault_monitor.hpp"
 #include "aa/fw/reasons.hpp"
+#include "doc_page.hpp"
 
 namespace {
 
@@ -80,31 +77,6 @@ std::string page() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"docs/reasons.md from the firmware's reason codes"};
-  std::string output;
-  std::string check;
-  app.add_option("-o,--output", output, "write the page to this file");
-  app.add_option("--check", check, "compare with this file; exit 1 if it differs")->excludes("--output");
-  CLI11_PARSE(app, argc, argv);
-  const std::string text = page();
-  if (!check.empty()) {
-    std::ifstream in(check, std::ios::binary);
-    std::ostringstream have;
-    have << in.rdbuf();
-    if (in && have.str() == text) return 0;
-    std::fprintf(stderr, "aa-reasons-doc: %s is not the codes' page: run build/bin/aa-reasons-doc -o %s\n", check.c_str(),
-                 check.c_str());
-    return 1;
-  }
-  if (output.empty()) {
-    std::cout << text;
-    return 0;
-  }
-  std::ofstream out(output, std::ios::binary);
-  out << text;
-  if (!out) {
-    std::fprintf(stderr, "aa-reasons-doc: cannot write %s\n", output.c_str());
-    return 1;
-  }
-  return 0;
+  return aa::tools::doc_page_main(argc, argv, "aa-reasons-doc", "docs/reasons.md from the firmware's reason codes",
+                                  "the codes' page", page);
 }

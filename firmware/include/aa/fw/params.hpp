@@ -5,16 +5,17 @@
 // in the manner of ArduPilot's var_info and PX4's *_params.yaml.
 //
 // Per parameter: its id (the enum, in list order: the id on the wire), the
-// part and field of FirmwareConfig it is (the key is "part.field", the
-// same names a ConfigError gives), its unit, its range (int32, inclusive)
+// part and field of FirmwareConfig it is (ConfigPart and ConfigField of
+// reasons.hpp: the key is "part.field", the same codes a ConfigError gives,
+// their names on the host, aa/fw/reason_text.hpp), its unit, its range (int32, inclusive)
 // and its meaning. The default is the value in the configuration the
 // firmware is given (default_firmware_config() for the paper's positioner);
 // a value an operator set is kept in NV storage (param_store.hpp) and is in
 // force again after a restart. docs/parameters.md is generated from this
 // list (aa-params-doc; ctest params.doc_current checks it).
 //
-// The image keeps part, field and range only: the unit and the meaning are
-// for the host's tools and the documentation.
+// The image keeps part and field (as codes) and range only: the key's text,
+// the unit and the meaning are for the host's tools and the documentation.
 #include <cstddef>
 #include <cstdint>
 
@@ -24,21 +25,21 @@
 #include "aa/fw/rsl_monitor.hpp"
 
 // X(id, part, field, unit, min, max, meaning)
-#define AA_FW_PARAMS(X)                                                                                              \
-  X(q1_kp, servo0, kp_mv_per_deg, "mV/deg", 1, 32768000,                                                    \
+#define AA_FW_PARAMS(X)                                                                                             \
+  X(q1_kp, servo0, kp_mv_per_deg, "mV/deg", 1, 32768000,                                                            \
     "q1 (horizontal) servo: proportional gain K (up to the Q16.16 gain's 32768 V/deg)")                             \
-  X(q1_ti, servo0, ti_ms, "ms", 0, 60000, "q1 servo: integral time Ti; 0: no integral action")               \
-  X(q1_td, servo0, td_ms, "ms", 0, 10000, "q1 servo: derivative time Td (filtered at Td / 20); 0: none")     \
-  X(q2_kp, servo1, kp_mv_per_deg, "mV/deg", 1, 32768000,                                                    \
+  X(q1_ti, servo0, ti_ms, "ms", 0, 60000, "q1 servo: integral time Ti; 0: no integral action")                      \
+  X(q1_td, servo0, td_ms, "ms", 0, 10000, "q1 servo: derivative time Td (filtered at Td / 20); 0: none")            \
+  X(q2_kp, servo1, kp_mv_per_deg, "mV/deg", 1, 32768000,                                                            \
     "q2 (vertical) servo: proportional gain K (up to the Q16.16 gain's 32768 V/deg)")                               \
-  X(q2_ti, servo1, ti_ms, "ms", 0, 60000, "q2 servo: integral time Ti; 0: no integral action")               \
-  X(q2_td, servo1, td_ms, "ms", 0, 10000, "q2 servo: derivative time Td (filtered at Td / 20); 0: none")     \
-  X(expected_rsl, rsl, expected_rsl_cdbm, "cdBm", -20000, 5000,                                               \
-    "the RSL calculated for the path, the alarm's reference; its threshold and clear level must lie inside the "   \
-    "RSL ADC's range (the supervisor raises it to a level it measures)")                                           \
+  X(q2_ti, servo1, ti_ms, "ms", 0, 60000, "q2 servo: integral time Ti; 0: no integral action")                      \
+  X(q2_td, servo1, td_ms, "ms", 0, 10000, "q2 servo: derivative time Td (filtered at Td / 20); 0: none")            \
+  X(expected_rsl, rsl, expected_rsl_cdbm, "cdBm", -20000, 5000,                                                     \
+    "the RSL calculated for the path, the alarm's reference; its threshold and clear level must lie inside the "    \
+    "RSL ADC's range (the supervisor raises it to a level it measures)")                                            \
   X(alarm_margin, rsl, alarm_margin_cdb, "cdB", 1, 10000, "alarm when the filtered RSL is below expected - margin") \
-  X(hysteresis, rsl, hysteresis_cdb, "cdB", 0, 10000,                                                          \
-    "the alarm clears above expected - margin + hysteresis; at most the alarm margin")                             \
+  X(hysteresis, rsl, hysteresis_cdb, "cdB", 0, 10000,                                                               \
+    "the alarm clears above expected - margin + hysteresis; at most the alarm margin")                              \
   X(hold, rsl, hold_ms, "ms", 0, 600000, "a drop must last this long to raise the alarm")
 
 namespace aa::fw {
