@@ -317,7 +317,12 @@ void AcquireMode::end_line(const LineProfile::Chord& chord) {
   // towards the other: then the highest crest stands for the closest approach.
   const bool closed = chord.closed_low && chord.closed_high;
   const int32_t middle = closed ? chord.mid_mdeg() : profile_.highest_mdeg(chord.mid_mdeg());
-  if (climbing_ && closed && last_line_closed_ && abs32(middle - line_at_mdeg_[a]) < c.beamwidth_mdeg / 2) {
+  // In the guarded row through a doubted peak the guard cuts the slow
+  // axis's legs short of a chord's end: a climb from a closed chord's middle
+  // runs through the beam, and its crest (the main lobe, the highest point
+  // on it) stands for its middle.
+  const bool climb_closed = closed || local_row_ == LocalRow::running;
+  if (climbing_ && climb_closed && last_line_closed_ && abs32(middle - line_at_mdeg_[a]) < c.beamwidth_mdeg / 2) {
     // This climb began where the line before it ran, and its chord's middle
     // lies there too: both lines' closest approaches are one point, the
     // beam's, though no reading there reached the detection level (a fade

@@ -290,10 +290,12 @@ def test_a_peak_two_searches_meet_on_in_a_fade_under_wind_ends_the_search(aa_sim
     why = f"\n{figures(s, 'outcome', 'final_loss_db', 'searches', 'self_inflicted_outage_s')}\n{timeline(events)}"
     met_again = [e for e in events if "met again" in e[3]]
     assert met_again, why
-    # The resumed search's guarded row through the doubted peak (measured
-    # 24.3 s); the peak after it ends the alignment, a fade on the beam.
+    # The resumed search's guarded row through the doubted peak and one climb
+    # ending on its crest (measured 11.5 s; 24.3 s when a climb had to close
+    # both ends, 77 s for the unguarded rows); the peak after it ends the
+    # alignment, a fade on the beam.
     doubted = [e for e in events if e[1] == "verify" and e[2] == "acquire" and "sidelobe" in e[3]]
-    assert doubted and met_again[0][0] - doubted[0][0] < 60.0, why
+    assert doubted and met_again[0][0] - doubted[0][0] < 30.0, why
     after = [e for e in events if e[0] > met_again[0][0]]
     assert after and after[0][1] == "peak" and after[0][2] == "monitor" and "two searches met on" in after[0][3], why
     # Before: search, doubt, search again until the run's end, the link
