@@ -404,6 +404,22 @@ void StepDetector::evaluate() {
       gap_sy += leaves - joins;  // 0 without a gap
       before_sy += newest_before[-n_before] - leaves;
     }
+#if AA_FW_HOST_ARITHMETIC
+    // On the host, the splits that fail the drop test below (nearly all on
+    // a steady link) are slid past in a loop of their own that holds only
+    // the sums it slides: the same sums and verdicts, fewer instructions a
+    // split. The image keeps the one loop (its worst tick, issue 13).
+    while (before_sy * static_cast<int32_t>(m) - after_sy * n_before <= drop_bound_[m]) {
+      if (++m > last_m) break;
+      --oldest_after;
+      const int32_t joins = *oldest_after;
+      after_sy += joins;
+      const int32_t leaves = oldest_after[-static_cast<std::ptrdiff_t>(gap)];
+      gap_sy += leaves - joins;
+      before_sy += oldest_after[-static_cast<std::ptrdiff_t>(gap) - n_before] - leaves;
+    }
+    if (m > last_m) break;
+#endif
     // The drop test first, bounded without a division (most splits fail
     // it): r_q8 = trunc(A / N) - trunc(B / m) < A / N - B / m + 2 (A, B the
     // sums of "before" and "after", x 256), so where 256 (A m - B N) + 2 N m

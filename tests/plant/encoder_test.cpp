@@ -62,6 +62,10 @@ TEST(QuadratureEncoderModel, WrapsLikeA32BitCounterThrough2To31) {
   constexpr double kMax = std::numeric_limits<int32_t>::max();
   EXPECT_EQ(enc.counts(mid_count_rad(enc, kMax)), std::numeric_limits<int32_t>::max());
   EXPECT_EQ(enc.counts(mid_count_rad(enc, kMax + 1.0)), std::numeric_limits<int32_t>::min());
+  // The ends of int32 itself (read without the reduction) and one past them.
+  EXPECT_EQ(enc.counts(mid_count_rad(enc, -kMax)), -std::numeric_limits<int32_t>::max());
+  EXPECT_EQ(enc.counts(mid_count_rad(enc, -kMax - 1.0)), std::numeric_limits<int32_t>::min());
+  EXPECT_EQ(enc.counts(mid_count_rad(enc, -kMax - 2.0)), std::numeric_limits<int32_t>::max());
   EXPECT_EQ(enc.counts(mid_count_rad(enc, 4294967296.0 + 5.0)), 5);
   EXPECT_EQ(enc.counts(mid_count_rad(enc, -4294967296.0 - 5.0)), -5);
   // Differences across the wrap, taken as the HAL says, stay right.

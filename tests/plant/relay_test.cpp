@@ -220,6 +220,28 @@ TEST(RelayModel, ARequestWithdrawnUnderAWeldCostsNoTransfer) {
   EXPECT_EQ(b.relay.coil_changes(), 2);
 }
 
+// contact() is kept from the last change (the world reads it several times a
+// step): an open-contact fault reads open at once, before any step, and its
+// end reads the resting contact again; a coil change alone moves nothing
+// until the next step.
+TEST(RelayModel, ContactReadsAFaultAtOnceAndACoilChangeAtTheNextStep) {
+  Bench b;
+  b.relay.set_fault(RelayModel::ContactFault::open);
+  EXPECT_EQ(b.relay.contact(), RelayContact::open);
+  b.relay.set_fault(RelayModel::ContactFault::none);
+  EXPECT_EQ(b.relay.contact(), RelayContact::horizontal);
+  b.relay.set_coil(true);
+  EXPECT_EQ(b.relay.contact(), RelayContact::horizontal);
+  b.run_until(Bench::kDtS);
+  EXPECT_EQ(b.relay.contact(), RelayContact::open);  // in transit
+  b.run_until(0.05);
+  EXPECT_EQ(b.relay.contact(), RelayContact::vertical);
+  b.relay.set_fault(RelayModel::ContactFault::open);
+  EXPECT_EQ(b.relay.contact(), RelayContact::open);
+  b.relay.set_fault(RelayModel::ContactFault::none);
+  EXPECT_EQ(b.relay.contact(), RelayContact::vertical);
+}
+
 TEST(RelayModel, RejectsBadParameters) {
   RelayParams p;
   p.operate_s = -0.001;

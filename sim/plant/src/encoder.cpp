@@ -20,6 +20,9 @@ int32_t QuadratureEncoderModel::counts(double motor_angle_rad) const {
 
 int32_t QuadratureEncoderModel::counts_uncached(double motor_angle_rad) const {
   const double whole = std::floor(motor_angle_rad / (2.0 * std::numbers::pi) * params_.counts_per_rev);
+  // Within int32 (every angle short of 2^31 counts from zero) the register
+  // value is the count itself: what the reduction below gives, without fmod.
+  if (whole > -2147483648.0 && whole < 2147483648.0) return static_cast<int32_t>(whole);
   // Reduce to [0, 2^32) in double (exact for integer values), then let the
   // unsigned -> signed conversion (modular since C++20) give the register value.
   double wrapped = std::fmod(whole, kTwoPow32);

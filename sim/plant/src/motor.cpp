@@ -124,42 +124,7 @@ const GearedMotorAxis::Discretization& GearedMotorAxis::discretization(double dt
   return d;
 }
 
-void GearedMotorAxis::step(double dt_s, Terminal terminal, double volts) {
-  require(dt_s > 0.0, "GearedMotorAxis::step: dt_s must be > 0");
-  const double v = terminal == Terminal::driven ? std::clamp(volts, -supply_v_, supply_v_) : 0.0;
-  const Discretization& d = discretization(dt_s, terminal);
-  const Eigen::Vector2d before = x_;
-  x_ = d.phi * x_ + d.gamma * v;
-  if (brake_engaged_) brake_engaged_for_s_ += dt_s;
-  if (jammed_) {
-    x_ << before(0), 0.0;
-  } else if (brake_acting()) {
-    // Coulomb friction: slows the shaft by at most T/Jm dt and holds it at
-    // rest; the angle follows the mean rate over the step.
-    const double dw = params_.brake_torque_nm / constants_.jm_kgm2 * dt_s;
-    const double w = x_(1);
-    x_(1) = std::abs(w) <= dw ? 0.0 : w - std::copysign(dw, w);
-    x_(0) = before(0) + 0.5 * (before(1) + x_(1)) * dt_s;
-  }
-  last_terminal_ = terminal;
-  last_volts_ = v;
-  apply_hard_stops();
-}
-
-void GearedMotorAxis::apply_hard_stops() {
-  Stop now = Stop::none;
-  if (x_(0) >= hard_stop_motor_rad_) {
-    x_(0) = hard_stop_motor_rad_;
-    x_(1) = std::min(x_(1), 0.0);  // the stop absorbs outward motion only
-    now = Stop::high;
-  } else if (x_(0) <= -hard_stop_motor_rad_) {
-    x_(0) = -hard_stop_motor_rad_;
-    x_(1) = std::max(x_(1), 0.0);
-    now = Stop::low;
-  }
-  if (now != Stop::none && now != stop_) ++hard_stop_contacts_;
-  stop_ = now;
-}
+void GearedMotorAxis::bad_step() { throw std::invalid_argument("GearedMotorAxis::step: dt_s must be > 0"); }
 
 void GearedMotorAxis::set_brake(bool engaged) {
   if (engaged && !brake_engaged_) brake_engaged_for_s_ = 0.0;

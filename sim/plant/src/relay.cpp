@@ -24,7 +24,7 @@ bool RelayModel::contact_closed() const {
   return !in_transit_ && (!bouncing_ || bounce_phase(bounce_elapsed_s_) % 2 == 0);
 }
 
-hal::RelayContact RelayModel::contact() const {
+hal::RelayContact RelayModel::contact_now() const {
   if (!contact_closed() || fault_ == ContactFault::open) return hal::RelayContact::open;
   return armature_ == 0.0 ? hal::RelayContact::horizontal : hal::RelayContact::vertical;
 }
@@ -84,6 +84,7 @@ void RelayModel::step(double dt_s, double common_current_a, bool driver_active) 
     transfer_hot_ = true;
     ++hot_switches_;
   }
+  contact_ = contact_now();
 }
 
 }  // namespace aa::plant

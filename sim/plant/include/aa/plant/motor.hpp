@@ -4,7 +4,9 @@
 //   theta_m / E_a = (Kt/(Ra*Jm)) / ( s * (s + (Dm + Kt*Kb/Ra)/Jm) )
 //   Jm = Ja + JL*(N1/N2)^2,  Dm = Da + DL*(N1/N2)^2,  theta_load = theta_m*(N1/N2)
 // The load inertia and damping are referred to the motor shaft through the gear.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -105,7 +107,8 @@ class GearedMotorAxis {
                            const TravelLimits& limits = {});
 
   // Advances by dt_s (> 0) with the terminals as given; volts (driven only) is
-  // clamped to +/- supply and held over the step.
+  // clamped to +/- supply and held over the step. Defined inline below: the
+  // world steps both axes every 1 ms.
   void step(double dt_s, Terminal terminal, double volts);
 
   // Holding brake (MotorParams::brake_*): engaged acts brake_engage_s later
@@ -154,6 +157,7 @@ class GearedMotorAxis {
 
   const Discretization& discretization(double dt_s, Terminal terminal);
   void apply_hard_stops();
+  [[noreturn]] static void bad_step();  // throws std::invalid_argument
 
   MotorParams params_;
   MotorConstants constants_;
@@ -171,5 +175,51 @@ class GearedMotorAxis {
   // One cache entry per terminal mode; the step size rarely changes.
   std::array<Discretization, 2> cache_;
 };
+
+[[gnu::always_inline]] inline void GearedMotorAxis::step(double dt_s, Terminal terminal, double volts) {
+  if (!(dt_s > 0.0)) [[unlikely]] bad_step();
+  const double v = terminal == Terminal::driven ? std::clamp(volts, -supply_v_, supply_v_) : 0.0;
+  const Discretization& cached = cache_[terminal == Terminal::driven ? 0 : 1];
+  const Discretization& d = cached.dt_s == dt_s ? cached : discretization(dt_s, terminal);
+  const Eigen::Vector2d before = x_;
+  // x = phi x + gamma v, written out: each row's product, then its input
+  // term, the sums Eigen's (phi * x) + (gamma * v) forms, in that order
+  // (the same doubles; the expression built a temporary every step).
+  const double x0 = x_(0);
+  const double x1 = x_(1);
+  const double p0 = d.phi(0, 0) * x0 + d.phi(0, 1) * x1;
+  const double p1 = d.phi(1, 0) * x0 + d.phi(1, 1) * x1;
+  x_(0) = p0 + d.gamma(0) * v;
+  x_(1) = p1 + d.gamma(1) * v;
+  if (brake_engaged_) brake_engaged_for_s_ += dt_s;
+  if (jammed_) {
+    x_ << before(0), 0.0;
+  } else if (brake_acting()) {
+    // Coulomb friction: slows the shaft by at most T/Jm dt and holds it at
+    // rest; the angle follows the mean rate over the step.
+    const double dw = params_.brake_torque_nm / constants_.jm_kgm2 * dt_s;
+    const double w = x_(1);
+    x_(1) = std::abs(w) <= dw ? 0.0 : w - std::copysign(dw, w);
+    x_(0) = before(0) + 0.5 * (before(1) + x_(1)) * dt_s;
+  }
+  last_terminal_ = terminal;
+  last_volts_ = v;
+  apply_hard_stops();
+}
+
+[[gnu::always_inline]] inline void GearedMotorAxis::apply_hard_stops() {
+  Stop now = Stop::none;
+  if (x_(0) >= hard_stop_motor_rad_) {
+    x_(0) = hard_stop_motor_rad_;
+    x_(1) = std::min(x_(1), 0.0);  // the stop absorbs outward motion only
+    now = Stop::high;
+  } else if (x_(0) <= -hard_stop_motor_rad_) {
+    x_(0) = -hard_stop_motor_rad_;
+    x_(1) = std::max(x_(1), 0.0);
+    now = Stop::low;
+  }
+  if (now != Stop::none && now != stop_) ++hard_stop_contacts_;
+  stop_ = now;
+}
 
 }  // namespace aa::plant

@@ -47,15 +47,18 @@ class RelayModel {
   // whatever the coil does) or open (the common never makes: reads and
   // conducts as open).
   enum class ContactFault : uint8_t { none, welded, open };
-  void set_fault(ContactFault fault) { fault_ = fault; }
+  void set_fault(ContactFault fault) {
+    fault_ = fault;
+    contact_ = contact_now();
+  }
 
   // Advances by dt_s (> 0). common_current_a: current through the common
   // contact during the step; driver_active: the bridge drives its output
   // (forward, reverse or brake), as opposed to coasting.
   void step(double dt_s, double common_current_a, bool driver_active);
 
-  // Contact state at the end of the last step.
-  hal::RelayContact contact() const;
+  // Contact state at the end of the last step (kept: read several times a step).
+  hal::RelayContact contact() const { return contact_; }
   bool coil() const { return coil_; }
   int transfers() const { return transfers_; }
   // Coil requests a weld held the armature against (each counted once), and
@@ -74,6 +77,7 @@ class RelayModel {
   // Bounce phase: even = closed, odd = open gap; 2*bounce_count = settled.
   int bounce_phase(double elapsed_s) const;
   bool contact_closed() const;
+  hal::RelayContact contact_now() const;
 
   RelayParams params_;
   bool coil_ = false;
@@ -89,6 +93,7 @@ class RelayModel {
   int hot_switches_ = 0;
   int coil_changes_ = 0;
   bool transfer_hot_ = false;
+  hal::RelayContact contact_ = hal::RelayContact::horizontal;  // contact_now() after the last change
 };
 
 }  // namespace aa::plant
