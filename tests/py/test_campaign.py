@@ -275,3 +275,42 @@ def test_an_aa_sim_dies_with_its_worker(tmp_path):
         stop(worker)
         if sim_pid is not None and running_sleep(sim_pid):
             os.kill(sim_pid, signal.SIGKILL)
+
+
+def test_an_interrupt_just_after_a_runs_insert_leaves_no_phantom_in_the_count(tmp_path):
+    """Ctrl-C landing between a run's INSERT and its commit: the run is not stored, and the
+    count the interrupted campaign prints (done_ids) does not include it (it said 6 where 5
+    were stored)."""
+    from aa_tools.campaign.store import Store
+
+    c = spec.load(write_spec(tmp_path / "s.toml", SMALL))
+    store = Store(str(tmp_path / "s.sqlite"), c)
+
+    class InterruptAfterExecute:
+        def __init__(self, db):
+            self.db = db
+
+        def execute(self, *args):
+            cur = self.db.execute(*args)
+            if args[0].startswith("INSERT OR IGNORE INTO runs"):
+                raise KeyboardInterrupt
+            return cur
+
+        def __getattr__(self, name):
+            return getattr(self.db, name)
+
+        def __enter__(self):
+            return self.db.__enter__()
+
+        def __exit__(self, *exc):
+            return self.db.__exit__(*exc)
+
+    real = store.db
+    store.db = InterruptAfterExecute(real)
+    run = c.runs()[0]
+    with pytest.raises(KeyboardInterrupt):
+        store.add(run, {"status": "ok", "metrics": {}}, 1, None, "aa-sim ...")
+    store.db = real
+    assert store.done_ids() == set()
+    store.close()
+    assert rows(str(tmp_path / "s.sqlite")) == []

@@ -64,8 +64,10 @@ class Store:
                "command": command}
         names = ", ".join(_q(k) for k in row)
         marks = ", ".join("?" for _ in row)
-        cur = self.db.execute(f"INSERT OR IGNORE INTO runs ({names}) VALUES ({marks})", list(row.values()))
-        self.db.commit()
+        # One transaction: committed, or rolled back when Ctrl-C lands before its
+        # commit, so the count of stored runs never includes an uncommitted one.
+        with self.db:
+            cur = self.db.execute(f"INSERT OR IGNORE INTO runs ({names}) VALUES ({marks})", list(row.values()))
         return cur.rowcount == 1
 
     def rows(self) -> list:
