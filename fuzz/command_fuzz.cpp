@@ -2,7 +2,7 @@
 //
 // Input: a mount start byte, then records [delay][len lo][len hi][len bytes]
 // (the last record takes what is left). Each record's bytes are one frame:
-//   (a) decode_command() on it: a rejection has a reason, an acceptance has
+//   (a) decode_command() on it: a rejection has a reason code, an acceptance has
 //       its values inside the CommandLimits;
 //   (b) the frames, `delay` ticks apart, on the command port of the real
 //       firmware running against sim::World: every frame gets exactly one
@@ -66,13 +66,12 @@ bool within(int32_t value, int32_t lo, int32_t hi) { return value >= lo && value
 // Level (a): the decoder's own contract.
 aa::fw::DecodedCommand check_decode(const std::vector<uint8_t>& bytes, const aa::fw::CommandLimits& limits) {
   const aa::fw::DecodedCommand d = aa::fw::decode_command(bytes.data(), bytes.size(), limits);
-  require(d.reason != nullptr);
   if (!d.accepted) {
-    require(d.reason[0] != '\0');
+    require(d.reason != aa::fw::AckReason::none);
     return d;
   }
   const aa::fw::Command& c = d.command;
-  require(d.reason[0] == '\0' && d.seq == c.seq && d.kind == static_cast<int8_t>(c.kind));
+  require(d.reason == aa::fw::AckReason::none && d.seq == c.seq && d.kind == static_cast<int8_t>(c.kind));
   require(within(d.kind, 0, static_cast<int32_t>(aa::fw::CommandKind::commission)));
   const int64_t limit_raw = int64_t{limits.soft_limit_mdeg} * 65536 / 1000;  // Q16.16 degrees, rounded down
   switch (c.kind) {
@@ -90,7 +89,7 @@ aa::fw::DecodedCommand check_decode(const std::vector<uint8_t>& bytes, const aa:
     case aa::fw::CommandKind::set_param:
       require(within(c.param_id, 0, static_cast<int32_t>(aa::fw::kParamCount) - 1));
       require(c.kind == aa::fw::CommandKind::get_param ||
-              aa::fw::param_range_refusal(static_cast<aa::fw::ParamId>(c.param_id), c.param_value) == nullptr);
+              aa::fw::param_range_refusal(static_cast<aa::fw::ParamId>(c.param_id), c.param_value) == aa::fw::AckReason::none);
       break;
     case aa::fw::CommandKind::commission:
       for (const int32_t q : c.bearing_mdeg) require(within(q, -limits.soft_limit_mdeg, limits.soft_limit_mdeg));
@@ -169,7 +168,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
       require(ack.seq == e.seq && ack.kind == e.kind);
       require(ack.result == aamsg::command_ack_t::RESULT_ACCEPTED || ack.result == aamsg::command_ack_t::RESULT_REJECTED);
       const bool accepted = ack.result == aamsg::command_ack_t::RESULT_ACCEPTED;
-      require(accepted ? ack.reason.empty() : !ack.reason.empty());
+      // The code on the wire, the text the host fills in from it.
+      require(accepted ? ack.reason_code == 0 && ack.reason.empty() : ack.reason_code != 0 && !ack.reason.empty());
       require(!accepted || e.decoder_accepted);  // the firmware never accepts what the decoder refused
     }
     const aa::sim::PlantTruth& truth = world.truth();
