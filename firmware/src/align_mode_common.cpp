@@ -74,7 +74,12 @@ void FaultMode::update() {
   // began, so its verdict "not here" searches again (afresh: the fault's
   // time is not the search's); so does a fall during the fault.
   ctx_.started_far_below = ctx_.started_far_below || ctx_.searching || fell_deep;
-  if (fell_deep) ctx_.sudden_start = ctx_.sudden_deep = true;
+  if (fell_deep) {
+    // The step's level is where it left the mount: an alignment that gains on
+    // it corrected our own slip (not a loss beyond this mount).
+    ctx_.sudden_start = ctx_.sudden_deep = true;
+    ctx_.trigger_level_cdbm = ctx_.rsl.filtered_cdbm();
+  }
   ctx_.has_fade_level = false;
   ctx_.searching = false;
   ++ctx_.alignments;

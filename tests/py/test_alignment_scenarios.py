@@ -298,6 +298,9 @@ def test_a_peak_two_searches_meet_on_in_a_fade_under_wind_ends_the_search(aa_sim
     assert doubted and met_again[0][0] - doubted[0][0] < 30.0, why
     after = [e for e in events if e[0] > met_again[0][0]]
     assert after and after[0][1] == "peak" and after[0][2] == "monitor" and "two searches met on" in after[0][3], why
+    # Our own slip, 46 dB gained on the level the fault left: a fade, not a
+    # loss beyond this mount (the trigger level was the one before the fault).
+    assert "a fade" in after[0][3], why
     # Before: search, doubt, search again until the run's end, the link
     # down in every search (66.7 s of it the controller's doing).
     assert s["outcome"] == "realigned" and s["final_loss_db"] < 1.0, why
