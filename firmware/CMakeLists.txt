@@ -36,11 +36,3 @@ aa_firmware_flags(aa_firmware)
 aa_lto_objects(aa_firmware)
 target_include_directories(aa_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aa_firmware PUBLIC aa_hal aa_lcmtypes_c)
-
-# The reasons' texts (aa/fw/reason_text.hpp): host builds only, never in the
-# image, which sends the codes (aa/fw/reasons.hpp).
-if(AA_HOST)
-  add_library(aa_fw_text STATIC host/reason_text.cpp)
-  target_link_libraries(aa_fw_text PUBLIC aa_firmware aa_lcmtypes_cpp)
-  aa_strict_warnings(aa_fw_text)
-endif()

@@ -14,7 +14,7 @@ configure_file(world/src/default_scenario.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/def
 file(GLOB aa_world_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/world/src/*.cpp)
 add_library(aa_world STATIC ${aa_world_sources} ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp)
 target_include_directories(aa_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/world/include)
-target_link_libraries(aa_world PUBLIC aa_plant PRIVATE aa_firmware aa_fw_text tomlplusplus::tomlplusplus)  # the parameter keys of [[command]]
+target_link_libraries(aa_world PUBLIC aa_plant PRIVATE aa_firmware aa_ground_text tomlplusplus::tomlplusplus)  # the parameter keys of [[command]]
 aa_strict_warnings(aa_world)
 aa_lto_objects(aa_world)
 
@@ -28,7 +28,7 @@ aa_lto_objects(aa_cli)
 # The aa-sim program: CLI, outputs (LCM live and log, CSV, JSON summary).
 file(GLOB aa_sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(aa-sim ${aa_sim_sources})
-target_link_libraries(aa-sim PRIVATE aa_cli aa_sil aa_fw_text aa_world aa_lcmtypes_cpp lcm CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(aa-sim PRIVATE aa_cli aa_sil aa_ground_text aa_world aa_lcmtypes_cpp lcm CLI11::CLI11 nlohmann_json::nlohmann_json)
 aa_strict_warnings(aa-sim)
 aa_lto_program(aa-sim)
 
@@ -53,6 +53,6 @@ aa_lto_objects(aa_pil)
 file(GLOB aa_sil_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sil/src/*.cpp)
 add_library(aa_sil STATIC ${aa_sil_sources})
 target_include_directories(aa_sil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sil/include)
-target_link_libraries(aa_sil PUBLIC aa_firmware aa_fw_text aa_hal_sim aa_pil aa_world aa_lcmtypes_cpp)
+target_link_libraries(aa_sil PUBLIC aa_firmware aa_ground_text aa_hal_sim aa_pil aa_world aa_lcmtypes_cpp)
 aa_strict_warnings(aa_sil)
 aa_lto_objects(aa_sil)

@@ -32,7 +32,7 @@ void send_record(hal::TelemetryPort& port, hal::Channel channel, const Message& 
 int32_t count32(uint32_t n) { return static_cast<int32_t>(std::min<uint32_t>(n, 0x7FFFFFFF)); }
 
 // The records' reason text: empty on the wire, the host fills it from the
-// code (aa/fw/reasons.hpp, aa/fw/reason_text.hpp). The encoder only reads it
+// code (aa/fw/reasons.hpp, aa/ground/reason_text.hpp). The encoder only reads it
 // (lcm-gen's structs hold a char*).
 char* no_text() { return const_cast<char*>(""); }
 

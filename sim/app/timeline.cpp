@@ -4,7 +4,7 @@
 
 #include "aa/fw/alignment.hpp"
 #include "aa/fw/params.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "aa/hal/channels.hpp"
 #include "aamsg/align_event_t.hpp"
 #include "aamsg/command_ack_t.hpp"

@@ -3,7 +3,7 @@
 // ModeSwitch, on a noiseless parabolic beam (the whole supervisor is
 // alignment_test.cpp's).
 #include "aa/fw/align_modes.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 
 #include <gtest/gtest.h>
 

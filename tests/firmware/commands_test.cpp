@@ -16,7 +16,7 @@
 
 #include "aa/fw/config.hpp"
 #include "aa/fw/params.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "aamsg_command_t.h"
 #include "aamsg_command_ack_t.h"
 

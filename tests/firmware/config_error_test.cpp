@@ -5,7 +5,7 @@
 #include <string>
 
 #include "aa/fw/alignment.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "aa/fw/config.hpp"
 #include "aa/fw/firmware.hpp"
 

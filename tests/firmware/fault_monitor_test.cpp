@@ -2,7 +2,7 @@
 // the RSL task would see, once with the fault (detected within its bound) and
 // once with the nearest normal operation (never detected).
 #include "aa/fw/fault_monitor.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 
 #include <gtest/gtest.h>
 

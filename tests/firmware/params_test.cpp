@@ -2,7 +2,7 @@
 // defaults lie inside the ranges, and a configuration with a parameter out
 // of its range is refused naming that parameter's key.
 #include "aa/fw/params.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "aa/fw/telemetry_encoder.hpp"
 #include "aa/hal/channels.hpp"
 #include "aa/hal_testing/fakes.hpp"

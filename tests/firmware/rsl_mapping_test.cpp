@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "aa/fw/rsl_monitor.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 
 namespace {
 

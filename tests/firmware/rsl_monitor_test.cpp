@@ -8,7 +8,7 @@
 // -40 dBm, margin 3 dB, hysteresis 1 dB, hold 2 s = 200 ticks, window 16,
 // stale 100 ms).
 #include "aa/fw/rsl_monitor.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 
 #include <gtest/gtest.h>
 

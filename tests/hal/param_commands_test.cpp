@@ -10,7 +10,7 @@
 #include <string>
 
 #include "aa/fw/config.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "aa/fw/firmware.hpp"
 #include "aa/fw/params.hpp"
 #include "aa/hal_testing/fakes.hpp"

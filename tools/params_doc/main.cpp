@@ -10,7 +10,7 @@
 #include "aa/fw/config.hpp"
 #include "aa/fw/params.hpp"
 #include "aa/fw/param_store.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "doc_page.hpp"
 
 namespace {

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "aa/hal/channels.hpp"
 
 namespace aa::hal_sim {

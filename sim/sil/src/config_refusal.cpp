@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <string_view>
 
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 
 namespace aa::sil {
 namespace {

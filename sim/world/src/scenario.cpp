@@ -13,7 +13,7 @@
 #include <toml++/toml.h>
 
 #include "aa/fw/params.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "aa/sim/keys.hpp"
 #include "aa/sim/printable.hpp"
 

@@ -1,7 +1,7 @@
 #pragma once
 // Why a configuration was refused: which field, why, its value and the bound
 // it broke. Codes only (aa/fw/reasons.hpp): the texts live on the host
-// (aa/fw/reason_text.hpp), which knows where each field came from and says
+// (aa/ground/reason_text.hpp), which knows where each field came from and says
 // so in its own terms.
 #include <cstdint>
 #include <initializer_list>

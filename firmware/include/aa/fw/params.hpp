@@ -7,7 +7,7 @@
 // Per parameter: its id (the enum, in list order: the id on the wire), the
 // part and field of FirmwareConfig it is (ConfigPart and ConfigField of
 // reasons.hpp: the key is "part.field", the same codes a ConfigError gives,
-// their names on the host, aa/fw/reason_text.hpp), its unit, its range (int32, inclusive)
+// their names on the host, aa/ground/reason_text.hpp), its unit, its range (int32, inclusive)
 // and its meaning. The default is the value in the configuration the
 // firmware is given (default_firmware_config() for the paper's positioner);
 // a value an operator set is kept in NV storage (param_store.hpp) and is in
@@ -52,7 +52,7 @@ enum class ParamId : uint8_t {
 
 struct ParamInfo {
   ConfigPart part;    // FirmwareConfig member (servo[0], rsl)
-  ConfigField field;  // its field in the parameter's unit (kp_mv_per_deg); texts: aa/fw/reason_text.hpp
+  ConfigField field;  // its field in the parameter's unit (kp_mv_per_deg); texts: aa/ground/reason_text.hpp
   int32_t min;
   int32_t max;
 };

@@ -4,7 +4,7 @@
 // on the ground. Each list below is the one definition of its codes and
 // their texts: the firmware uses only the enums (the texts stay in these
 // macros, and no firmware object expands them), the host expands the texts
-// (aa/fw/reason_text.hpp, host builds only) and fills the records' `string
+// (aa/ground/reason_text.hpp, host builds only) and fills the records' `string
 // reason` from the codes before anyone sees them, so lcm-spy, logs and the
 // tools read the same words as before.
 //

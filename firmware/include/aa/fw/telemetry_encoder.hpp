@@ -47,7 +47,7 @@ class TelemetryEncoder {
 
   // command_ack_t; result is one of its RESULT_* codes, reason none when
   // accepted. The records' texts are left empty: the host fills them from
-  // the codes (aa/fw/reason_text.hpp).
+  // the codes (aa/ground/reason_text.hpp).
   void ack(int32_t seq, int8_t kind, int8_t result, AckReason reason, const AckParam& param = {});
   // align_event_t: a mode change, with the level and the angles it happened at.
   void align_event(const AlignmentSupervisor::Event& event, int32_t rsl_cdbm, const int32_t (&q_mdeg)[hal::kAxisCount]);

@@ -155,7 +155,7 @@ class SimNvStorage final : public hal::NvStorage {
 
 // Frames the firmware sends, queued until the host drains them to LCM. The
 // board fills the records' reason texts from their codes on the way in
-// (aa/fw/reason_text.hpp): the firmware sends only the codes.
+// (aa/ground/reason_text.hpp): the firmware sends only the codes.
 class SimTelemetryPort final : public hal::TelemetryPort {
  public:
   // The frames' vector is sized once: a step that sends more frames than any

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "aa/hal/board.hpp"
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 #include "aa/hal/channels.hpp"
 
 namespace aa::hal_testing {
@@ -151,7 +151,7 @@ class FakeNvStorage final : public hal::NvStorage {
 };
 
 // Frames sent, as a host board has them (the records' reason texts filled
-// from their codes, aa/fw/reason_text.hpp), up to capacity_frames held (room_frames() counts down; the
+// from their codes, aa/ground/reason_text.hpp), up to capacity_frames held (room_frames() counts down; the
 // test clears frames to make room, as a link that has sent them would); a
 // frame beyond that is dropped and counted, as the interface says.
 class FakeTelemetryPort final : public hal::TelemetryPort {

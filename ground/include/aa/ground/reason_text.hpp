@@ -1,6 +1,6 @@
 #pragma once
 // Host side of the reason codes (aa/fw/reasons.hpp): their texts, and the
-// records' `string reason` filled from them. Host builds only (aa_fw_text):
+// records' `string reason` filled from them. Host builds only (aa_ground_text):
 // the texts never reach the image, which sends the codes and leaves the
 // strings empty (issue 13, flash). The host boards (hal/sim's telemetry port,
 // which the PIL link delivers into too, and the test fakes) fill every record
@@ -14,6 +14,9 @@
 #include "aa/fw/params.hpp"
 #include "aa/fw/reasons.hpp"
 
+// In aa::fw beside the types they describe (found by argument-dependent
+// lookup as the firmware's own functions would be), but outside firmware/:
+// std::string and std::vector have no place in an image's sources.
 namespace aa::fw {
 
 // The text of a code; "" for a code beyond its list (a newer image).

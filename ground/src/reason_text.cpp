@@ -1,4 +1,4 @@
-#include "aa/fw/reason_text.hpp"
+#include "aa/ground/reason_text.hpp"
 
 #include <cstring>
 #include <iterator>
