@@ -7,6 +7,7 @@ namespace aa::fw {
 void SupervisorMode::finish_alignment(AlignReason reason) {
   ctx_.searching = false;
   ctx_.futile_tries = 0;
+  ctx_.spoiled_probes = 0;
   ctx_.save_last_good();
   // Still below the alarm level (rain): only a further drop starts again.
   ctx_.fade = ctx_.rsl.alarm();

@@ -57,13 +57,15 @@ void MonitorMode::update() {
   if (!rsl.alarm()) {
     ctx_.beyond_mount = false;
     ctx_.futile_tries = 0;  // the link is back: the next drop is news
+    ctx_.spoiled_probes = 0;
   }
   if (ctx_.relook_pending && !sudden) {
     if (!rsl.alarm()) {
       ctx_.relook_pending = false;  // the level came back: nothing to look at
     } else {
-      // The re-look stands for any other trigger until the level settles.
-      if (ctx_.motion.moving() || at_floor || !level_settled()) return;
+      // The re-look stands for any other trigger until the level settles,
+      // and after probes spoiled in a row, backed off (relook_after_level_moved()).
+      if (ctx_.motion.moving() || at_floor || !level_settled() || ctx_.mode_ticks < ctx_.relook_wait_ticks) return;
       ctx_.relook_pending = false;
       ++ctx_.alignments;
       next_.to_verify(ctx_.relook_for, AlignReason::level_settled);
@@ -123,6 +125,7 @@ bool MonitorMode::level_settled() const {
 
 void MonitorMode::note_trigger(bool sudden, bool far_below, int32_t before_cdbm) {
   ctx_.relook_pending = false;  // a new trigger replaces a spoiled probe's
+  ctx_.spoiled_probes = 0;
   ctx_.fell_deep_mid_probe = false;
   ctx_.sudden_start = sudden;
   ctx_.sudden_deep = sudden && before_cdbm - ctx_.rsl.filtered_cdbm() > ctx_.config.in_lobe_drop_cdb;  // the step's own fall

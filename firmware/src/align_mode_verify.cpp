@@ -18,6 +18,56 @@ void VerifyMode::enter(VerifyFor why) {
   has_last_dwell_ = false;
   inner_judged_ = false;
   cross_checked_ = false;
+  cut_ = Cut::none;
+  down_ticks_ = 0;
+  // The receiver threshold in the reading's terms (the reference less the
+  // plan's clear-sky margin: an offset of the reading cancels). The link is
+  // up at the centre 3 dB above it (the reading's accuracy, as the search's
+  // guard has it); a side reads it down below the threshold itself.
+  threshold_cdbm_ = ctx_.rsl.config().expected_rsl_cdbm - ctx_.config.fade_margin_cdb;
+  up_cdbm_ = threshold_cdbm_ + AlignContext::kLinkUpGuardCdb;
+}
+
+bool VerifyMode::side_took_link_down(int32_t centre_cdbm, Cut cut, int32_t sign) {
+  // Do no harm: the link up at the centre, a dwell away from it whose raw
+  // readings have shown the link down for longer than a null takes to cross
+  // (kLinkDownCutMs, as the search's guard) ends at once. What it cost is
+  // the reading's lag and one update period, not the dwell (seconds to
+  // minutes at a slow, noisy reading), and what it tells is judged
+  // (judge_cut()): the drop there exceeded the margin the centre had.
+  // A candidate of a search under way is probed as before: the search has
+  // its own guard, and the probe decides whether to search on.
+  if (ctx_.config.fade_margin_cdb <= 0 || centre_cdbm < up_cdbm_ || ctx_.searching) return false;
+  down_ticks_ = ctx_.rsl.latest_cdbm() < threshold_cdbm_ ? sat_inc(down_ticks_) : 0;
+  if (uint64_t{down_ticks_} * 1000 <= uint64_t{kLinkDownCutMs} * ctx_.config.tick_hz) return false;
+  cut_ = cut;
+  cut_sign_ = sign;
+  // A move just begun would go on otherwise: the motion layer drops a new
+  // target within its window of where the axis is, however far the old one.
+  ctx_.motion.stop_motion();
+  return true;
+}
+
+int32_t VerifyMode::cut_drop_shown_cdb(int32_t centre_cdbm) const {
+  // The readings that showed the link down lay below the threshold; one raw
+  // reading's noise (3 sigma) may have put them there, so the side's level
+  // lay at least (centre - threshold - 3 sigma) below the centre.
+  return sat_i32(int64_t{centre_cdbm} - threshold_cdbm_ - 3 * int64_t{ctx_.reading_sigma_cdb()});
+}
+
+void VerifyMode::conclude_link_at_risk() {
+  // The margin left is within what the main beam drops beside the mount: no
+  // probe here tells the beam without taking the link down, and a blind
+  // search would take it down for longer. It stays where it is, up; no
+  // position is stored (not known to be the beam); looked at again as a
+  // loss this end cannot fix, backed off (the fade's re-check).
+  const uint32_t tries = ctx_.futile_tries;
+  ctx_.searching = false;
+  ctx_.relook_pending = false;
+  ctx_.fade = true;
+  ctx_.beyond_mount = false;
+  ctx_.futile_tries = sat_inc(tries);
+  next_.to_monitor(AlignReason::probe_link_at_risk);
 }
 
 void VerifyMode::note_dwell(int32_t average_cdbm) {
@@ -50,7 +100,18 @@ void VerifyMode::relook_after_level_moved() {
   const bool fell_deep = start_level_cdbm_ - ctx_.rsl.filtered_cdbm() > ctx_.config.in_lobe_drop_cdb;
   if (fell_deep) ctx_.fell_deep_mid_probe = true;
   if (!fell_suddenly_) ctx_.relook_for = fell_deep ? VerifyFor::deep_drop : why_;
-  next_.to_monitor(AlignReason::level_moved_during_probe);
+  // The first spoiled probe is looked at again once the level settles (a
+  // slip in building rain is still news). Spoiled again: a level that moves
+  // on the time scale of the probe T (this one's duration), as a noisy slow
+  // reading on a sidelobe's flank does all day, is waited out: the n-th
+  // re-look in a row waits T 2^(n - 2) (at most a day), so a day holds
+  // about log2(1 day / T) such probes, not one every T.
+  ctx_.spoiled_probes = sat_inc(ctx_.spoiled_probes);
+  const uint32_t n = ctx_.spoiled_probes;
+  const uint32_t doublings = std::min<uint32_t>(n - 1, 24);  // T < 2^32 ticks: no overflow of 64 bits
+  const uint64_t wait = n > 1 ? (uint64_t{ctx_.mode_ticks} << doublings) / 2 : 0;
+  ctx_.relook_wait_ticks = static_cast<uint32_t>(std::min<uint64_t>(wait, uint64_t{86400} * ctx_.config.tick_hz));
+  next_.to_monitor(n > 1 ? AlignReason::level_moved_again : AlignReason::level_moved_during_probe);
 }
 
 void VerifyMode::note_slip_during_probe() {
@@ -62,6 +123,7 @@ void VerifyMode::note_slip_during_probe() {
 void VerifyMode::move_axis(int32_t q_mdeg) {
   ctx_.go_axis(axis_, q_mdeg);
   dwell_.after_move();
+  down_ticks_ = 0;
 }
 
 void VerifyMode::update() {
@@ -86,6 +148,7 @@ void VerifyMode::update_slope_probe() {
       stage_ = Stage::plus;
       break;
     case Stage::plus:
+      if (side_took_link_down(start_level_cdbm_, Cut::slope, 1)) break;
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
       bounded_ = bounded_ || dwell_.bounded();
       note_dwell(average);
@@ -94,6 +157,7 @@ void VerifyMode::update_slope_probe() {
       stage_ = Stage::minus;
       break;
     case Stage::minus:
+      if (side_took_link_down(start_level_cdbm_, Cut::slope, -1)) break;
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
       bounded_ = bounded_ || dwell_.bounded();
       note_dwell(average);
@@ -102,6 +166,7 @@ void VerifyMode::update_slope_probe() {
       stage_ = Stage::plus_again;
       break;
     case Stage::plus_again: {
+      if (side_took_link_down(start_level_cdbm_, Cut::slope, 1)) break;
       if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
       bounded_ = bounded_ || dwell_.bounded();
       note_dwell(average);
@@ -138,8 +203,49 @@ void VerifyMode::update_slope_probe() {
       }
       break;
     }
+    case Stage::back: {
+      // Cut short where the link went down: the centre once more.
+      if (!dwell_.update(ctx_.motion, ctx_.rsl, settle_ticks, samples, average)) return;
+      bounded_ = bounded_ || dwell_.bounded();
+      if (!has_last_dwell_) {  // cut in the first dwell: the level where the probe began, at its start
+        has_last_dwell_ = true;
+        highest_faded_cdbm_ = start_level_cdbm_;
+      }
+      note_dwell(average);  // a slip mid-probe takes the link down at the centre too
+      if (fell_suddenly_) note_slip_during_probe();
+      // As the probe's judge: a fall onto the floor is looked at again once
+      // it reads (a rain step falls as fast as a slip), a floor alone is a
+      // bound (no blind search).
+      const bool moved = abs32(average - start_level_cdbm_) > 2 * ctx_.level_band_cdb() || average < up_cdbm_;
+      if (moved || (bounded_ && fell_suddenly_)) {
+        relook_after_level_moved();  // the level itself moved (or fell) meanwhile: not the side's doing
+        return;
+      }
+      if (bounded_) {
+        conclude_below_range();
+        return;
+      }
+      // The side dropped at least the margin shown (cut_drop_shown_cdb()); of
+      // that the main beam's curvature explains k d^2, the rest is a slope
+      // of at least (shown - k d^2) / d. Worth peaking if that is beyond the
+      // slope needed; else the margin is too small to tell anything here.
+      const int64_t d = probe;
+      const int64_t curvature_drop = int64_t{ctx_.curvature_cdb_per_deg2()} * d * d / 1000000;
+      const int64_t slope_shown = (cut_drop_shown_cdb(start_level_cdbm_) - curvature_drop) * 1000 / d;
+      if (slope_shown >= ctx_.derived.slope_needed_cdb_per_deg) {
+        ctx_.sweep_direction[hal::index(axis_)] = -cut_sign_;  // away from the side that went down
+        next_.to_peak(AlignReason::slope_mispointing);
+      } else {
+        conclude_link_at_risk();
+      }
+      return;
+    }
     default:
-      break;
+      return;
+  }
+  if (cut_ != Cut::none && stage_ != Stage::judge) {  // a side took the link down: back to the centre
+    move_axis(origin_mdeg_);
+    stage_ = Stage::back;
   }
 }
 
@@ -164,6 +270,7 @@ void VerifyMode::update_shape_probe() {
   if (stage_ == Stage::start) {
     axis_ = second_pass_ ? other_axis(axis_) : ctx_.motion.connected_axis();
     origin_mdeg_ = ctx_.motion.angle_mdeg(axis_);
+    cut_ = Cut::none;
     if (!second_pass_) {
       start_level_cdbm_ = ctx_.rsl.filtered_cdbm();
       centre_q_mdeg_[0] = ctx_.motion.angle_mdeg(hal::Axis::q1);
@@ -174,6 +281,17 @@ void VerifyMode::update_shape_probe() {
     return;
   }
   if (stage_ != Stage::judge) {
+    const bool far = stage_ == Stage::plus_far || stage_ == Stage::minus_far;
+    const bool side = far || stage_ == Stage::plus || stage_ == Stage::minus;
+    const int32_t sign = stage_ == Stage::plus || stage_ == Stage::plus_far ? 1 : -1;
+    if (side && side_took_link_down(levels_cdbm_[0], far ? Cut::outer : Cut::inner, sign)) {
+      // Back to the centre for its level once more; the pass is judged on
+      // what the cut told (judge_cut()).
+      move_axis(origin_mdeg_);
+      stage_ = Stage::back;
+      inner_only_ = true;
+      return;
+    }
     if (!dwell_.update(ctx_.motion, ctx_.rsl, ctx_.ms_to_ticks(ctx_.derived.settle_ms), samples, average)) return;
     const std::size_t i = stage_ == Stage::centre      ? 0
                           : stage_ == Stage::plus      ? 1
@@ -209,6 +327,7 @@ void VerifyMode::update_shape_probe() {
   // suspicion, and a far sidelobe or a scatter ripple can pass the inner
   // pair's test: only the outer pair tells it from the main beam.
   const Shape shape = bounded_                                    ? Shape::below_range
+                      : cut_ != Cut::none                         ? judge_cut()
                       : inner_only_ && why_ == VerifyFor::peak_end ? Shape::not_main_beam
                       : inner_only_                               ? judge_inner_pair()
                                                                   : judge_shape();
@@ -217,7 +336,8 @@ void VerifyMode::update_shape_probe() {
   // the inner one's if the probe stopped there.
   const bool outer = !inner_only_;
   ctx_.sweep_direction[hal::index(axis_)] =
-      (outer ? levels_cdbm_[3] >= levels_cdbm_[4] : levels_cdbm_[1] >= levels_cdbm_[2]) ? 1 : -1;
+      cut_ == Cut::inner ? -cut_sign_  // away from the side that went down (the other one was not read)
+      : (outer ? levels_cdbm_[3] >= levels_cdbm_[4] : levels_cdbm_[1] >= levels_cdbm_[2]) ? 1 : -1;
   pass_near_drop_cdb_[second_pass_ ? 1 : 0] = near_drop_cdb();
   inner_judged_ = inner_judged_ || inner_only_;
   inner_only_ = false;
@@ -237,6 +357,9 @@ void VerifyMode::act_on(Shape shape) {
       break;
     case Shape::level_moved:
       relook_after_level_moved();
+      break;
+    case Shape::link_at_risk:
+      conclude_link_at_risk();
       break;
     case Shape::not_main_beam: {
       const bool shallow_step = ctx_.sudden_start && !ctx_.sudden_deep && !ctx_.started_far_below && !ctx_.searching;
@@ -323,11 +446,18 @@ void VerifyMode::begin_cross_probe() {
   const int32_t a = cross_offset_mdeg();
   ctx_.go(centre_q_mdeg_[0] + a, centre_q_mdeg_[1] + a);
   dwell_.after_move();
+  down_ticks_ = 0;
   stage_ = Stage::cross_plus;
 }
 
 void VerifyMode::update_cross_probe() {
   int32_t average = 0;
+  if (stage_ != Stage::cross_back && side_took_link_down(levels_cdbm_[5], Cut::cross, 1)) {
+    ctx_.go(centre_q_mdeg_[0], centre_q_mdeg_[1]);  // the centre again, judged in judge_cross()
+    dwell_.after_move();
+    stage_ = Stage::cross_back;
+    return;
+  }
   if (!dwell_.update(ctx_.motion, ctx_.rsl, ctx_.ms_to_ticks(ctx_.derived.settle_ms), cross_samples(), average)) {
     return;
   }
@@ -338,6 +468,7 @@ void VerifyMode::update_cross_probe() {
       cross_cdbm_[0] = average;
       ctx_.go(centre_q_mdeg_[0] - cross_offset_mdeg(), centre_q_mdeg_[1] - cross_offset_mdeg());
       dwell_.after_move();
+      down_ticks_ = 0;
       stage_ = Stage::cross_minus;
       return;
     case Stage::cross_minus:
@@ -368,8 +499,16 @@ VerifyMode::Shape VerifyMode::judge_cross() const {
   const int64_t after = cross_cdbm_[2];
   const int64_t expected = ctx_.derived.shape_drop_cdb;
   if (2 * (after - before) > expected || 2 * (before - after) > expected) return Shape::on_peak;
-  const int64_t drop = (before + after - cross_cdbm_[0] - cross_cdbm_[1]) / 2;
   const int64_t axes_mean = (int64_t{pass_near_drop_cdb_[0]} + pass_near_drop_cdb_[1]) / 2;
+  if (cut_ == Cut::cross) {
+    // A diagonal dwell took the link down: it dropped at least the margin
+    // shown. The main beam's diagonal drops m / 2, within m / 5 of it (the
+    // band below): beyond m / 2 + m / 5 it is a ring; within, the passes'
+    // verdict stands.
+    const int64_t shown = cut_drop_shown_cdb(static_cast<int32_t>(std::min(before, after)));
+    return shown > axes_mean / 2 + axes_mean / 5 ? Shape::not_main_beam : Shape::on_peak;
+  }
+  const int64_t drop = (before + after - cross_cdbm_[0] - cross_cdbm_[1]) / 2;
   // A ring is off m / 2 by 0.4 m or more (|sin 2 phi| >= 0.8); the drop's
   // rms is about m / 12 (four means of 1.5 times the shape probe's readings;
   // a mean of the shape probe's count has m / 10): m / 5 lies 2.4 rms from
@@ -439,6 +578,26 @@ VerifyMode::Shape VerifyMode::judge_shape() const {
                         (10 * int64_t{ctx_.derived.shape_probe_mdeg});
   const int64_t needed = ctx_.derived.slope_needed_cdb_per_deg;
   return slope >= needed || slope <= -needed ? Shape::mispointed : Shape::on_peak;
+}
+
+VerifyMode::Shape VerifyMode::judge_cut() const {
+  // A side dwell read the link down and was cut short; the centre was read
+  // again after it. A level that moved by more than the drop being measured
+  // between the two centre readings, or a link down at the centre too, is
+  // the level's own change (a fade, a slip mid-probe), not the side's.
+  const int32_t* r = levels_cdbm_;
+  const int64_t expected = ctx_.derived.shape_drop_cdb;
+  const int64_t drift = int64_t{r[5]} - r[0];
+  if (drift > expected || drift < -expected || r[5] < up_cdbm_) return Shape::level_moved;
+  // The side dropped at least the margin shown. The main beam drops at most
+  // 2 shape_drop at +-d and 6 shape_drop at +-2d (the bands of
+  // judge_inner_pair() and judge_shape()): beyond that, not the main beam.
+  // Within it, the outer pair's cut leaves the inner pair to judge alone (as
+  // outer_pair_risks_link()); an inner one leaves no verdict that keeps the
+  // link up but "too near its threshold to tell".
+  const int64_t shown = cut_drop_shown_cdb(std::min(r[0], r[5]));
+  if (cut_ == Cut::outer) return shown > 6 * expected ? Shape::not_main_beam : judge_inner_pair();
+  return shown > 2 * expected ? Shape::not_main_beam : Shape::link_at_risk;
 }
 
 VerifyMode::Shape VerifyMode::judge_inner_pair() const {

@@ -864,5 +864,155 @@ TEST(VerifyMode, ASlipDuringASlopeProbeIsSeenByTheProbeAndItsShapeProbedOnceItSe
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
 }
 
+// ---- Do no harm in a probe ----------------------------------------------------
+
+// Time the true level spent below threshold_dbm while the mode ran, and the
+// transitions it asked for, over at most seconds.
+struct ProbeRun {
+  bool moved_on = false;
+  double below_threshold_s = 0.0;
+  double lowest_q1_mdeg = 0.0;
+  double highest_q1_mdeg = 0.0;
+};
+
+ProbeRun run_probe(ModeRig& rig, SupervisorMode& mode, double threshold_dbm, double seconds) {
+  ProbeRun r;
+  r.lowest_q1_mdeg = r.highest_q1_mdeg = rig.motion.q[0];
+  for (int i = 0; i < static_cast<int>(seconds * 100) && !r.moved_on; ++i) {
+    r.moved_on = rig.run_until_transition(mode, 0.01);
+    if (rig.rsl_dbm() < threshold_dbm) r.below_threshold_s += 0.01;
+    r.lowest_q1_mdeg = std::min(r.lowest_q1_mdeg, rig.motion.q[0]);
+    r.highest_q1_mdeg = std::max(r.highest_q1_mdeg, rig.motion.q[0]);
+  }
+  return r;
+}
+
+TEST(VerifyMode, ASideDwellThatTakesTheLinkDownEndsAtOnceAndTellsASidelobe) {
+  // After a slip the mount sits on the crest of a sidelobe ring (1.8 HPBW
+  // off the beam, 26.8 dB down) with the link up: -60.3 dBm, the threshold
+  // at -66 dBm. The shape probe's +d dwell falls 7.6 dB, into the null
+  // beside the crest: the link goes down there. The dwell ends at once and
+  // the mount comes back; the drop it showed, at least the 5.7 dB the centre
+  // had above the threshold, is beyond the main beam's 2 dB at d: not the
+  // main beam, searched, without a visit to the -d side.
+  // (Before: both sides dwelt, the link down at each.)
+  ModeRig rig;
+  rig.rings = true;
+  rig.config.fade_margin_cdb = 3250;  // threshold -66 dBm
+  rig.ctx.configure(rig.config);
+  rig.peak_mdeg[0] = -1.8 * kHpbwDeg * 1000;
+  rig.idle_s(7.0);
+  const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
+  ASSERT_GT(rig.rsl_dbm(), threshold_dbm + 5.0);
+  rig.ctx.sudden_start = rig.ctx.sudden_deep = true;
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  const ProbeRun r = run_probe(rig, verify, threshold_dbm, 120.0);
+  ASSERT_TRUE(r.moved_on);
+  EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
+  EXPECT_LT(r.below_threshold_s, 0.3) << "the probe kept the link down";
+  EXPECT_GT(r.lowest_q1_mdeg, -50.0) << "the -d side was probed after +d took the link down";
+  EXPECT_LT(rig.pointing_error_mdeg() - 1.8 * kHpbwDeg * 1000, 5.0);  // back at the centre
+}
+
+TEST(VerifyMode, ASideDwellThatTakesTheLinkDownWithLittleMarginLeavesTheMountUp) {
+  // As above, with a coarse reading (1 dB steps: the shape probe's drop is
+  // 2 dB, d = 0.41 HPBW, into the nulls either side of the crest) and the
+  // link 4 dB above its threshold at the crest. The cut tells a drop of at
+  // least 4 dB less the noise (3 x 0.28 dB): no more than the main beam's
+  // 4 dB at d. Nothing here tells the beam without taking the link down: no
+  // blind search, the mount stays where the link is up, and says why.
+  ModeRig rig;
+  rig.rings = true;
+  rig.config.resolution_cdb = 100;
+  rig.config.fade_margin_cdb = 3080;  // threshold -64.3 dBm
+  rig.ctx.configure(rig.config);
+  rig.peak_mdeg[0] = -1.8 * kHpbwDeg * 1000;
+  rig.idle_s(7.0);
+  const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
+  rig.ctx.sudden_start = rig.ctx.sudden_deep = true;
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  const ProbeRun r = run_probe(rig, verify, threshold_dbm, 120.0);
+  ASSERT_TRUE(r.moved_on);
+  EXPECT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
+  EXPECT_NE(rig.next.reasons.back().find("too near it to tell the beam"), std::string::npos) << rig.next.reasons.back();
+  EXPECT_TRUE(rig.ctx.fade);  // looked at again backed off, as a loss this end cannot fix
+  EXPECT_LT(r.below_threshold_s, 0.3);
+  EXPECT_GT(r.lowest_q1_mdeg, -50.0);
+  EXPECT_LT(rig.pointing_error_mdeg() - 1.8 * kHpbwDeg * 1000, 5.0);
+}
+
+TEST(VerifyMode, ASlopeProbeSideThatTakesTheLinkDownShowsMispointing) {
+  // A slow drop onto the main beam's far flank, 1.27 HPBW off: -52.9 dBm,
+  // the threshold 3.5 dB below. A reading with 0.6 dB steps widens the slope
+  // probe to 2 x HPBW / 15 = 252 mdeg, where the flank falls 4.3 dB: the +d
+  // side (away from the beam) reads the link down. The dwell ends, and the
+  // drop it showed over d (3.5 dB less 3 x 0.6 dB of noise and the
+  // curvature's share) is a slope of 5.9 dB/deg, beyond the 2 dB/deg worth
+  // peaking: peaked, sweeping towards -q1 first.
+  ModeRig rig;
+  rig.config.resolution_cdb = 210;
+  rig.config.fade_margin_cdb = 2290;
+  rig.ctx.configure(rig.config);
+  rig.peak_mdeg[0] = -2400;
+  rig.idle_s(7.0);
+  const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
+  ASSERT_GT(rig.rsl_dbm(), threshold_dbm + 3.0);
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::slow_drop);
+  const ProbeRun r = run_probe(rig, verify, threshold_dbm, 60.0);
+  ASSERT_TRUE(r.moved_on);
+  EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
+  EXPECT_EQ(rig.ctx.sweep_direction[0], -1);
+  EXPECT_LT(r.below_threshold_s, 0.3);
+  EXPECT_GT(r.lowest_q1_mdeg, -50.0) << "the -d side was probed after +d read the link down";
+}
+
+TEST(MonitorMode, ProbesTheLevelKeepsSpoilingAreBackedOff) {
+  // A level that moves whenever the mount probes (a noisy slow reading on a
+  // sidelobe's flank does so all day): each probe ends "the level moved",
+  // and the level settles again a few seconds later. The first re-look
+  // comes once it settles; those after it wait twice as long each time,
+  // not one probe every few seconds all day.
+  ModeRig rig;
+  rig.fade_db = 6.0;
+  rig.idle_s(7.0);
+  MonitorMode monitor(rig.ctx, rig.next);
+  ASSERT_TRUE(monitor.configure());
+  VerifyMode verify(rig.ctx, rig.next);
+  SupervisorMode* mode = &verify;
+  verify.enter(VerifyFor::slow_drop);
+  int probes = 1;
+  std::string probe_times;  // s
+  double extra_db = 0.0;
+  for (int i = 0; i < 60000; ++i) {  // 600 s
+    extra_db = rig.motion.moving() ? extra_db + 0.1 : std::max(0.0, extra_db - 0.005);
+    rig.fade_db = 6.0 + extra_db;
+    const std::size_t before = rig.next.to.size();
+    rig.tick(*mode);
+    if (rig.next.to.size() == before) continue;
+    rig.ctx.mode_ticks = 0;  // as the supervisor's switch_to()
+    rig.ctx.derived = rig.ctx.derive();
+    if (rig.next.to.back() == "monitor") {
+      mode = &monitor;
+      monitor.enter();
+    } else {
+      ASSERT_EQ(rig.next.to.back(), "verify(slow)") << rig.next.reasons.back();
+      mode = &verify;
+      verify.enter(VerifyFor::slow_drop);
+      ++probes;
+      probe_times += " " + std::to_string(i / 100);
+    }
+  }
+  ASSERT_GE(rig.next.reasons.size(), 2u);
+  EXPECT_EQ(rig.next.reasons[0], std::string("the level moved during the probe: looking again once it settles"));
+  EXPECT_GE(probes, 4);  // still looked at
+  EXPECT_LE(probes, 12) << "a spoiled probe repeated every few seconds, at" << probe_times;
+  EXPECT_NE(std::find(rig.next.reasons.begin(), rig.next.reasons.end(),
+                      std::string("the level moved during the probe again: looking again later, backed off")),
+            rig.next.reasons.end());
+}
+
 }  // namespace
 }  // namespace aa::fw

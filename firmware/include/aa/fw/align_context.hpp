@@ -187,6 +187,10 @@ class AlignContext {
   // even in a fade judged before it).
   bool relook_pending = false;
   VerifyFor relook_for = VerifyFor::deep_drop;
+  // Probes in a row that the level's own change spoiled, and how long the
+  // monitor waits before the next re-look (VerifyMode::relook_after_level_moved()).
+  uint32_t spoiled_probes = 0;
+  uint32_t relook_wait_ticks = 0;
   bool searching = false;           // an acquisition is under way (peak may hand back to it)
   // Whether a search can find what a probe here did not: the beam may have
   // left (a sudden deep drop, a start far below, a search under way). Else

@@ -123,7 +123,11 @@ class VerifyMode final : public SupervisorMode {
     cross_plus, cross_minus, cross_back,  // the diagonal pair (cross_probe())
   };
   // What a shape probe found on one axis.
-  enum class Shape : uint8_t { on_peak, mispointed, not_main_beam, level_moved, below_range };
+  // link_at_risk: a dwell beside the mount took the link down, by no more
+  // than the main beam could have (judge_cut()): no verdict that keeps it up.
+  enum class Shape : uint8_t { on_peak, mispointed, not_main_beam, level_moved, below_range, link_at_risk };
+  // Which dwell away from the centre read the link down (guard_side()).
+  enum class Cut : uint8_t { none, inner, outer, cross, slope };
 
   void update_slope_probe();
   void update_shape_probe();
@@ -142,6 +146,17 @@ class VerifyMode final : public SupervisorMode {
   void note_dwell(int32_t average_cdbm);  // each dwell's mean, in order
   void relook_after_level_moved();  // the level's own change spoiled the probe: once more when it settles
   void note_slip_during_probe();  // a fall no fade explains came mid-probe: the beam may have left
+  // With the link up at the centre (centre_cdbm), a dwell away from it whose
+  // readings show the link down ends at once: true, the cut noted.
+  bool side_took_link_down(int32_t centre_cdbm, Cut cut, int32_t sign);
+  // How far the centre's level (cdBm) lay above the threshold, less one
+  // reading's noise: the least the cut side dropped.
+  int32_t cut_drop_shown_cdb(int32_t centre_cdbm) const;
+  Shape judge_cut() const;  // a shape probe's pass cut short at +-d or +-2d
+  void conclude_link_at_risk();
+
+  // A null is crossed in less (AcquireMode's guard); a dwell stays longer.
+  static constexpr uint32_t kLinkDownCutMs = 100;
 
   VerifyFor why_ = VerifyFor::slow_drop;
   Stage stage_ = Stage::start;
@@ -164,6 +179,11 @@ class VerifyMode final : public SupervisorMode {
   int32_t centre_q_mdeg_[2] = {0, 0};   // both joints where the probe began
   int32_t pass_near_drop_cdb_[2] = {0, 0};  // each pass's drop at +-d
   int32_t cross_cdbm_[3] = {};          // the diagonal pair: (+a, +a), (-a, -a), the centre again
+  Cut cut_ = Cut::none;                 // this pass (or the diagonal pair) was cut short where the link went down
+  int32_t cut_sign_ = 1;                // on the side of the offset's sign
+  int32_t threshold_cdbm_ = 0;          // the receiver threshold in the reading's terms
+  int32_t up_cdbm_ = 0;                 // up at the centre: the threshold + the guard
+  uint32_t down_ticks_ = 0;             // ticks in a row a side has read below the threshold
   void conclude_below_range();
 };
 

@@ -75,7 +75,10 @@
   X(climbs_met_again, "the climbs met again where the doubted peak was: the main beam, peaking there")             \
   X(met_twice_far_below_fade, "on the beam two searches met on, far below the reference: a fade")                  \
   X(met_twice_far_below_beyond,                                                                                      \
-    "on the beam two searches met on after a sudden drop, far below the reference: the loss lies beyond this mount")
+    "on the beam two searches met on after a sudden drop, far below the reference: the loss lies beyond this mount") \
+  X(probe_link_at_risk,                                                                                              \
+    "probe: the link fell to its threshold beside the mount, too near it to tell the beam: left here, looked at again later") \
+  X(level_moved_again, "the level moved during the probe again: looking again later, backed off")
 
 // X(name, text); none (0): accepted.
 #define AA_FW_ACK_REASONS(X)                                                                                         \
