@@ -74,6 +74,7 @@ hal::Status AxisServo::configure(const ServoConfig& config) {
   count_deg_ = counts_to_deg(1, config.encoder) - counts_to_deg(0, config.encoder);
   config_ = config;
   deg_stale_ = true;
+  forget_prediction();
   pid_ = pid;
   kd_v_per_dps_ = config.pid.gain * Q16_16::from_ratio(config.pid.derivative_time_us, 1000000);
   const int64_t wo = config.observer_bandwidth_rad_s;
@@ -115,12 +116,33 @@ void AxisServo::sense(int32_t encoder_counts) {
 void AxisServo::applied(Q16_16 volts) {
   const AxisModel& m = config_.trajectory.model;
   const uint32_t hz = config_.trajectory.tick_hz;
+#if AA_FW_HOST_ARITHMETIC
+  // Host only (issue 14): the two steps below are a function of the voltage
+  // and the rate alone (the model and the tick rate change only in
+  // configure() and set_pid(), which forget them). At rest they repeat tick
+  // after tick: a disconnected axis gets 0 V, and its rate, too small to
+  // move the angle or itself by a rounded step, stays. The same arithmetic
+  // as the image's, which computes them every tick (ctest
+  // firmware.AxisServo.TheHostsKeptPredictionIsTheImagesArithmetic).
+  if (!prediction_kept_ || volts != kept_volts_ || rate_w_ != kept_rate_w_) {
+    kept_angle_step_w_ = per_tick(rate_w_, hz);
+    kept_rate_step_w_ = per_tick(sat_sub64(int64_t{volts.raw()} * m.gain_dps2_per_v.raw(),
+                                           sat_mul_wide<16>(rate_w_, m.pole_a_per_s.raw())),
+                                 hz);
+    kept_volts_ = volts;
+    kept_rate_w_ = rate_w_;
+    prediction_kept_ = true;
+  }
+  angle_w_ = sat_add64(angle_w_, kept_angle_step_w_);
+  rate_w_ = sat_add64(rate_w_, kept_rate_step_w_);
+#else
   // sat_mul_wide<16>(to_wide(volts), b) is exactly volts.raw() b: to_wide()
   // shifts by the 16 bits the product drops, and |.| <= 2^62 saturates nothing.
   const int64_t accel_w = sat_sub64(int64_t{volts.raw()} * m.gain_dps2_per_v.raw(),
                                     sat_mul_wide<16>(rate_w_, m.pole_a_per_s.raw()));
   angle_w_ = sat_add64(angle_w_, per_tick(rate_w_, hz));
   rate_w_ = sat_add64(rate_w_, per_tick(accel_w, hz));
+#endif
 }
 
 hal::Status AxisServo::move_to(Q16_16 target_deg, Q16_16 rate_limit_dps) {
@@ -171,6 +193,7 @@ hal::Status AxisServo::set_pid(const PidConfig& pid) {
   }
   guard_curve_.configure(guard_config.model, guard_config.u_max_v, guard_config.tick_hz);
   config_ = next;
+  forget_prediction();
   kd_v_per_dps_ = pid.gain * Q16_16::from_ratio(pid.derivative_time_us, 1000000);
   return hal::Status::ok;
 }

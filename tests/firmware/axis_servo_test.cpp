@@ -603,6 +603,77 @@ TEST(AxisServoCounter, LargestJumpsAreWrapSafe) {
   EXPECT_EQ(servo.encoder_angle_deg(), Q16_16::max());
 }
 
+// The observer's prediction as the Cortex-M4 image computes it every tick:
+// the portable helpers (no 128-bit type, compares for the saturation).
+struct WideState {
+  int64_t angle_w;
+  int64_t rate_w;
+};
+int64_t image_add64(int64_t a, int64_t b) {
+  if (b > 0 && a > kInt64Max - b) return kInt64Max;
+  if (b < 0 && a < kInt64Min - b) return kInt64Min;
+  return a + b;
+}
+int64_t image_sub64(int64_t a, int64_t b) {
+  if (b < 0 && a > kInt64Max + b) return kInt64Max;
+  if (b > 0 && a < kInt64Min + b) return kInt64Min;
+  return a - b;
+}
+WideState image_prediction(const ServoConfig& config, WideState s, Q16_16 volts) {
+  const AxisModel& m = config.trajectory.model;
+  const auto hz = static_cast<int64_t>(config.trajectory.tick_hz);
+  const int64_t accel_w = image_sub64(int64_t{volts.raw()} * m.gain_dps2_per_v.raw(),
+                                      sat_mul_wide_portable<16>(s.rate_w, m.pole_a_per_s.raw()));
+  return {image_add64(s.angle_w, sat_div_shifted(s.rate_w, hz, 0)), image_add64(s.rate_w, sat_div_shifted(accel_w, hz, 0))};
+}
+
+// The host keeps applied()'s last prediction while its voltage and rate
+// repeat (issue 14; AA_FW_HOST_ARITHMETIC): tick for tick the same observer
+// state as the image's arithmetic, through rest, drive, readings that move
+// the rate, a new model with the same inputs (configure(), which must forget
+// the kept steps) and new gains.
+TEST(AxisServo, TheHostsKeptPredictionIsTheImagesArithmetic) {
+  ServoConfig config = config_of(kVertical);
+  AxisServo servo;
+  ASSERT_EQ(servo.configure(config), hal::Status::ok);
+  servo.sense(1000);
+  int repeated = 0;
+  Q16_16 last_volts{};
+  int64_t last_rate = -1;
+  int32_t counts = 1000;
+  for (int k = 0; k < 60000; ++k) {
+    if (k == 40000) {
+      // Driven at 2 V for 30 s: the rate has settled where its step rounds
+      // to 0, the same inputs as the last tick; the other axis's model
+      // takes it elsewhere.
+      config = config_of(kHorizontal);
+      ASSERT_EQ(servo.configure(config), hal::Status::ok);
+    }
+    if (k == 50000) {
+      PidConfig pid = config.pid;
+      pid.gain = pid.gain + fx(0.5);
+      ASSERT_EQ(servo.set_pid(pid), hal::Status::ok);
+      config.pid = pid;
+    }
+    if (k >= 5000 && k < 6000 && k % 7 == 0) servo.sense(counts += 3);  // readings move the state
+    const Q16_16 volts = k < 1000 ? Q16_16{} : k < 2000 ? fx(-7.2) : k < 5000 ? Q16_16{} : k < 10000 ? fx(0.3)
+                         : k < 45000 ? fx(2.0) : Q16_16{};
+    const WideState before{servo.observed_angle_w(), servo.observed_rate_w()};
+    if (volts == last_volts && before.rate_w == last_rate) ++repeated;
+    last_volts = volts;
+    last_rate = before.rate_w;
+    const WideState expected = image_prediction(config, before, volts);
+    servo.applied(volts);
+    ASSERT_EQ(servo.observed_angle_w(), expected.angle_w) << k;
+    ASSERT_EQ(servo.observed_rate_w(), expected.rate_w) << k;
+    if (k == 39999) {
+      EXPECT_EQ(expected.rate_w, before.rate_w);    // settled
+      EXPECT_NE(expected.angle_w, before.angle_w);  // and moving
+    }
+  }
+  EXPECT_GT(repeated, 5000);  // the kept steps were used, not only computed
+}
+
 INSTANTIATE_TEST_SUITE_P(Axes, ServoAxis, ::testing::Values(kHorizontal, kVertical),
                          [](const ::testing::TestParamInfo<AxisData>& info) { return std::string(info.param.name); });
 

@@ -125,9 +125,17 @@ class AxisServo {
   Q16_16 target_deg() const { return target_deg_; }
   const ServoTerms& terms() const { return terms_; }
   const ServoConfig& config() const { return config_; }
+  // The observer's state in its own format (Q31.32 deg, deg/s), for tests.
+  int64_t observed_angle_w() const { return angle_w_; }
+  int64_t observed_rate_w() const { return rate_w_; }
 
  private:
   void engage();
+#if AA_FW_HOST_ARITHMETIC
+  void forget_prediction() { prediction_kept_ = false; }
+#else
+  void forget_prediction() {}
+#endif
   Q16_16 guard_limits(Q16_16 angle, Q16_16 output) const;
   // The guard's braking curve: the axis model at the PID's output bound.
   static TrajectoryConfig guard_curve_config(const ServoConfig& config);
@@ -154,6 +162,14 @@ class AxisServo {
   Q16_16 window_start_deg_{};     // angle when the window was entered
   bool was_engaged_ = false;
   ServoTerms terms_{};
+#if AA_FW_HOST_ARITHMETIC
+  // Host only: applied()'s last prediction and its inputs (see there).
+  bool prediction_kept_ = false;
+  Q16_16 kept_volts_{};
+  int64_t kept_rate_w_ = 0;
+  int64_t kept_angle_step_w_ = 0;
+  int64_t kept_rate_step_w_ = 0;
+#endif
 };
 
 }  // namespace aa::fw
