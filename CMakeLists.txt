@@ -57,6 +57,10 @@ if(AA_HOST)
   find_package(tomlplusplus 3 REQUIRED)
 endif()
 
+if(AA_HOST AND AA_LTO_ACTIVE AND AA_SIM_PGO AND NOT AA_PGO_GENERATE_DIR)
+  include(SimPgo)
+endif()
+
 enable_testing()
 
 add_subdirectory(lcmtypes)
