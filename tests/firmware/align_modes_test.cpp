@@ -887,6 +887,23 @@ ProbeRun run_probe(ModeRig& rig, SupervisorMode& mode, double threshold_dbm, dou
   return r;
 }
 
+// After a sudden deep drop the mount sits on the crest of a sidelobe ring,
+// 1.8 HPBW off the beam, the receiver threshold fade_margin below the
+// reference: the shape probe from there, and the level it began at.
+ProbeRun probe_on_a_sidelobe_crest(ModeRig& rig, int32_t fade_margin_cdb, double& threshold_dbm, double& start_dbm) {
+  rig.rings = true;
+  rig.config.fade_margin_cdb = fade_margin_cdb;
+  rig.ctx.configure(rig.config);
+  rig.peak_mdeg[0] = -1.8 * kHpbwDeg * 1000;
+  rig.idle_s(7.0);
+  threshold_dbm = kExpectedDbm - fade_margin_cdb / 100.0;
+  start_dbm = rig.rsl_dbm();
+  rig.ctx.sudden_start = rig.ctx.sudden_deep = true;
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  return run_probe(rig, verify, threshold_dbm, 120.0);
+}
+
 TEST(VerifyMode, ASideDwellThatTakesTheLinkDownEndsAtOnceAndTellsASidelobe) {
   // After a slip the mount sits on the crest of a sidelobe ring (1.8 HPBW
   // off the beam, 26.8 dB down) with the link up: -60.3 dBm, the threshold
@@ -897,17 +914,10 @@ TEST(VerifyMode, ASideDwellThatTakesTheLinkDownEndsAtOnceAndTellsASidelobe) {
   // main beam, searched, without a visit to the -d side.
   // (Before: both sides dwelt, the link down at each.)
   ModeRig rig;
-  rig.rings = true;
-  rig.config.fade_margin_cdb = 3250;  // threshold -66 dBm
-  rig.ctx.configure(rig.config);
-  rig.peak_mdeg[0] = -1.8 * kHpbwDeg * 1000;
-  rig.idle_s(7.0);
-  const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
-  ASSERT_GT(rig.rsl_dbm(), threshold_dbm + 5.0);
-  rig.ctx.sudden_start = rig.ctx.sudden_deep = true;
-  VerifyMode verify(rig.ctx, rig.next);
-  verify.enter(VerifyFor::deep_drop);
-  const ProbeRun r = run_probe(rig, verify, threshold_dbm, 120.0);
+  double threshold_dbm = 0.0;
+  double start_dbm = 0.0;
+  const ProbeRun r = probe_on_a_sidelobe_crest(rig, 3250, threshold_dbm, start_dbm);  // threshold -66 dBm
+  ASSERT_GT(start_dbm, threshold_dbm + 5.0);
   ASSERT_TRUE(r.moved_on);
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
   EXPECT_LT(r.below_threshold_s, 0.3) << "the probe kept the link down";
@@ -923,17 +933,10 @@ TEST(VerifyMode, ASideDwellThatTakesTheLinkDownWithLittleMarginLeavesTheMountUp)
   // 4 dB at d. Nothing here tells the beam without taking the link down: no
   // blind search, the mount stays where the link is up, and says why.
   ModeRig rig;
-  rig.rings = true;
   rig.config.resolution_cdb = 100;
-  rig.config.fade_margin_cdb = 3080;  // threshold -64.3 dBm
-  rig.ctx.configure(rig.config);
-  rig.peak_mdeg[0] = -1.8 * kHpbwDeg * 1000;
-  rig.idle_s(7.0);
-  const double threshold_dbm = kExpectedDbm - rig.config.fade_margin_cdb / 100.0;
-  rig.ctx.sudden_start = rig.ctx.sudden_deep = true;
-  VerifyMode verify(rig.ctx, rig.next);
-  verify.enter(VerifyFor::deep_drop);
-  const ProbeRun r = run_probe(rig, verify, threshold_dbm, 120.0);
+  double threshold_dbm = 0.0;
+  double start_dbm = 0.0;
+  const ProbeRun r = probe_on_a_sidelobe_crest(rig, 3080, threshold_dbm, start_dbm);  // threshold -64.3 dBm
   ASSERT_TRUE(r.moved_on);
   EXPECT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
   EXPECT_NE(rig.next.reasons.back().find("too near it to tell the beam"), std::string::npos) << rig.next.reasons.back();
