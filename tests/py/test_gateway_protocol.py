@@ -99,11 +99,12 @@ def test_line_over_1_kib_is_refused_and_the_connection_goes_on(rig):
 def test_64_concurrent_clients_and_the_65th_is_closed(rig):
     clients = [rig.connect() for _ in range(64)]
     try:
-        time.sleep(0.3)
-        extra = rig.connect()
-        extra.settimeout(5)
-        assert extra.recv(16) == b""  # closed at once rather than left hanging
-        extra.close()
+        # All 64 accepted first: on a loaded machine the gateway may not have
+        # taken the last ones yet, and the 65th would then be a 64th.
+        wait_for(lambda: rig.metric("aa_rotctld_clients") == 64, 20, "the gateway to accept 64 clients")
+        with rig.connect() as extra:
+            extra.settimeout(5)
+            assert extra.recv(16) == b""  # closed at once rather than left hanging
         for s in clients:
             s.sendall(b"p\n")
         for s in clients:
