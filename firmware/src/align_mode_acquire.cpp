@@ -33,9 +33,7 @@ void AcquireMode::enter(bool resume) {
   pass_ = 0;
   spacing_mdeg_ = 0;
   search_legs_ = 0;
-  // The receiver threshold in the reading's own terms: the reference less the
-  // plan's clear-sky margin (an offset of the reading cancels).
-  ctx_.link_up_threshold_cdbm = ctx_.rsl.config().expected_rsl_cdbm - ctx_.config.fade_margin_cdb;
+  ctx_.link_up_threshold_cdbm = ctx_.receiver_threshold_cdbm();  // as the search began
   link_up_search_ = link_up_now();
   unguarded_ = false;
   ctx_.link_up_tick = ctx_.ticks;

@@ -20,12 +20,6 @@ void VerifyMode::enter(VerifyFor why) {
   cross_checked_ = false;
   cut_ = Cut::none;
   down_ticks_ = 0;
-  // The receiver threshold in the reading's terms (the reference less the
-  // plan's clear-sky margin: an offset of the reading cancels). The link is
-  // up at the centre 3 dB above it (the reading's accuracy, as the search's
-  // guard has it); a side reads it down below the threshold itself.
-  threshold_cdbm_ = ctx_.rsl.config().expected_rsl_cdbm - ctx_.config.fade_margin_cdb;
-  up_cdbm_ = threshold_cdbm_ + AlignContext::kLinkUpGuardCdb;
 }
 
 bool VerifyMode::side_took_link_down(int32_t centre_cdbm, Cut cut, int32_t sign) {
@@ -36,9 +30,11 @@ bool VerifyMode::side_took_link_down(int32_t centre_cdbm, Cut cut, int32_t sign)
   // minutes at a slow, noisy reading), and what it tells is judged
   // (judge_cut()): the drop there exceeded the margin the centre had.
   // A candidate of a search under way is probed as before: the search has
-  // its own guard, and the probe decides whether to search on.
-  if (ctx_.config.fade_margin_cdb <= 0 || centre_cdbm < up_cdbm_ || ctx_.searching) return false;
-  down_ticks_ = ctx_.rsl.latest_cdbm() < threshold_cdbm_ ? sat_inc(down_ticks_) : 0;
+  // its own guard, and the probe decides whether to search on. The link is
+  // up at the centre with the guard above the threshold (as the search has
+  // it); a side reads it down below the threshold itself.
+  if (ctx_.config.fade_margin_cdb <= 0 || centre_cdbm < ctx_.link_up_cdbm() || ctx_.searching) return false;
+  down_ticks_ = ctx_.rsl.latest_cdbm() < ctx_.receiver_threshold_cdbm() ? sat_inc(down_ticks_) : 0;
   if (uint64_t{down_ticks_} * 1000 <= uint64_t{kLinkDownCutMs} * ctx_.config.tick_hz) return false;
   cut_ = cut;
   cut_sign_ = sign;
@@ -52,7 +48,7 @@ int32_t VerifyMode::cut_drop_shown_cdb(int32_t centre_cdbm) const {
   // The readings that showed the link down lay below the threshold; one raw
   // reading's noise (3 sigma) may have put them there, so the side's level
   // lay at least (centre - threshold - 3 sigma) below the centre.
-  return sat_i32(int64_t{centre_cdbm} - threshold_cdbm_ - 3 * int64_t{ctx_.reading_sigma_cdb()});
+  return sat_i32(int64_t{centre_cdbm} - ctx_.receiver_threshold_cdbm() - 3 * int64_t{ctx_.reading_sigma_cdb()});
 }
 
 void VerifyMode::conclude_link_at_risk() {
@@ -216,7 +212,7 @@ void VerifyMode::update_slope_probe() {
       // As the probe's judge: a fall onto the floor is looked at again once
       // it reads (a rain step falls as fast as a slip), a floor alone is a
       // bound (no blind search).
-      const bool moved = abs32(average - start_level_cdbm_) > 2 * ctx_.level_band_cdb() || average < up_cdbm_;
+      const bool moved = abs32(average - start_level_cdbm_) > 2 * ctx_.level_band_cdb() || average < ctx_.link_up_cdbm();
       if (moved || (bounded_ && fell_suddenly_)) {
         relook_after_level_moved();  // the level itself moved (or fell) meanwhile: not the side's doing
         return;
@@ -444,17 +440,20 @@ void VerifyMode::begin_cross_probe() {
   // the ring's deeper diagonal drops m at most: no deeper than the inner
   // pair already went, so no nearer the receiver threshold.
   const int32_t a = cross_offset_mdeg();
-  ctx_.go(centre_q_mdeg_[0] + a, centre_q_mdeg_[1] + a);
+  move_both(centre_q_mdeg_[0] + a, centre_q_mdeg_[1] + a);
+  stage_ = Stage::cross_plus;
+}
+
+void VerifyMode::move_both(int32_t q1_mdeg, int32_t q2_mdeg) {
+  ctx_.go(q1_mdeg, q2_mdeg);
   dwell_.after_move();
   down_ticks_ = 0;
-  stage_ = Stage::cross_plus;
 }
 
 void VerifyMode::update_cross_probe() {
   int32_t average = 0;
   if (stage_ != Stage::cross_back && side_took_link_down(levels_cdbm_[5], Cut::cross, 1)) {
-    ctx_.go(centre_q_mdeg_[0], centre_q_mdeg_[1]);  // the centre again, judged in judge_cross()
-    dwell_.after_move();
+    move_both(centre_q_mdeg_[0], centre_q_mdeg_[1]);  // the centre again, judged in judge_cross()
     stage_ = Stage::cross_back;
     return;
   }
@@ -466,15 +465,12 @@ void VerifyMode::update_cross_probe() {
   switch (stage_) {
     case Stage::cross_plus:
       cross_cdbm_[0] = average;
-      ctx_.go(centre_q_mdeg_[0] - cross_offset_mdeg(), centre_q_mdeg_[1] - cross_offset_mdeg());
-      dwell_.after_move();
-      down_ticks_ = 0;
+      move_both(centre_q_mdeg_[0] - cross_offset_mdeg(), centre_q_mdeg_[1] - cross_offset_mdeg());
       stage_ = Stage::cross_minus;
       return;
     case Stage::cross_minus:
       cross_cdbm_[1] = average;
-      ctx_.go(centre_q_mdeg_[0], centre_q_mdeg_[1]);
-      dwell_.after_move();
+      move_both(centre_q_mdeg_[0], centre_q_mdeg_[1]);
       stage_ = Stage::cross_back;
       return;
     default:
@@ -546,8 +542,7 @@ bool VerifyMode::outer_pair_risks_link() const {
   // beyond). The probe ends there; its verdict is the cut-short one.
   if (ctx_.config.fade_margin_cdb <= 0) return false;  // the plan's margin unknown: nothing to guard
   const int32_t* r = levels_cdbm_;
-  const int64_t threshold = int64_t{ctx_.rsl.config().expected_rsl_cdbm} - ctx_.config.fade_margin_cdb;
-  const int64_t up = threshold + AlignContext::kLinkUpGuardCdb;
+  const int64_t up = ctx_.link_up_cdbm();
   if (r[0] < up) return false;  // down already: nothing to lose
   const int64_t lowest_inner = r[1] < r[2] ? r[1] : r[2];
   return lowest_inner - 6 * int64_t{ctx_.derived.shape_drop_cdb} < up;
@@ -588,7 +583,7 @@ VerifyMode::Shape VerifyMode::judge_cut() const {
   const int32_t* r = levels_cdbm_;
   const int64_t expected = ctx_.derived.shape_drop_cdb;
   const int64_t drift = int64_t{r[5]} - r[0];
-  if (drift > expected || drift < -expected || r[5] < up_cdbm_) return Shape::level_moved;
+  if (drift > expected || drift < -expected || r[5] < ctx_.link_up_cdbm()) return Shape::level_moved;
   // The side dropped at least the margin shown. The main beam drops at most
   // 2 shape_drop at +-d and 6 shape_drop at +-2d (the bands of
   // judge_inner_pair() and judge_shape()): beyond that, not the main beam.

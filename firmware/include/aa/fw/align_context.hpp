@@ -118,6 +118,11 @@ class AlignContext {
   void save_last_good();
   // How long the raw reading has been below the link-up threshold, ms.
   uint32_t link_down_for_ms() const;
+  // The receiver threshold in the reading's terms: the reference less the
+  // plan's clear-sky margin (an offset of the reading cancels); the link
+  // counts as up kLinkUpGuardCdb above it (the reading's accuracy).
+  int32_t receiver_threshold_cdbm() const { return sat_sub(rsl.config().expected_rsl_cdbm, config.fade_margin_cdb); }
+  int32_t link_up_cdbm() const { return sat_add(receiver_threshold_cdbm(), kLinkUpGuardCdb); }
   static constexpr int32_t kLinkUpGuardCdb = 300;  // "up": 3 dB above the threshold (the reading's accuracy)
   static constexpr int32_t kSettledFallCdb = 50;   // a level falling less than 0.5 dB in 2 s has settled
   // How far two filtered levels of a steady link may differ: 3 rms of their

@@ -143,6 +143,7 @@ class VerifyMode final : public SupervisorMode {
   bool near_drop_rules_out_main_beam() const;
   bool outer_pair_risks_link() const;
   void move_axis(int32_t q_mdeg);  // axis_ to q, then a dwell
+  void move_both(int32_t q1_mdeg, int32_t q2_mdeg);  // both joints (the diagonal pair), then a dwell
   void note_dwell(int32_t average_cdbm);  // each dwell's mean, in order
   void relook_after_level_moved();  // the level's own change spoiled the probe: once more when it settles
   void note_slip_during_probe();  // a fall no fade explains came mid-probe: the beam may have left
@@ -181,8 +182,6 @@ class VerifyMode final : public SupervisorMode {
   int32_t cross_cdbm_[3] = {};          // the diagonal pair: (+a, +a), (-a, -a), the centre again
   Cut cut_ = Cut::none;                 // this pass (or the diagonal pair) was cut short where the link went down
   int32_t cut_sign_ = 1;                // on the side of the offset's sign
-  int32_t threshold_cdbm_ = 0;          // the receiver threshold in the reading's terms
-  int32_t up_cdbm_ = 0;                 // up at the centre: the threshold + the guard
   uint32_t down_ticks_ = 0;             // ticks in a row a side has read below the threshold
   void conclude_below_range();
 };
