@@ -195,7 +195,11 @@ def test_a_rerun_runs_only_what_is_not_stored(tmp_path, aa_sim):
 
 
 def test_ctrl_c_loses_nothing_stored(tmp_path, aa_sim):
-    path = write_spec(tmp_path / "i.toml", SMALL.replace("seeds = [1, 2]", "seeds = {first = 1, count = 20}"))
+    # Enough runs that the campaign cannot finish before the interrupt lands
+    # (the small spec runs at about 25 runs/s: 40 runs were done in 1.6 s).
+    seeds = 200
+    total = 2 * seeds
+    path = write_spec(tmp_path / "i.toml", SMALL.replace("seeds = [1, 2]", f"seeds = {{first = 1, count = {seeds}}}"))
     results = str(tmp_path / "i.sqlite")
     proc = subprocess.Popen([sys.executable, "-m", "aa_tools.campaign", "run", path, "-o", results, "--workers", "1",
                              "--aa-sim", aa_sim, "--no-progress"], stderr=subprocess.PIPE, text=True, env=ENV,
@@ -212,12 +216,12 @@ def test_ctrl_c_loses_nothing_stored(tmp_path, aa_sim):
         stop(proc)
     assert proc.returncode == 130, err
     kept = rows(results)
-    assert 3 <= len(kept) < 40 and f"interrupted; {len(kept)} runs stored" in err
+    assert 3 <= len(kept) < total and f"interrupted; {len(kept)} runs stored" in err
     assert "Traceback" not in err and "Error" not in err, err  # the client alone stops, in order
     r = campaign("run", path, "-o", results, "--aa-sim", aa_sim)
-    assert r.returncode == 0 and f"{40 - len(kept)} runs stored" in r.stderr
+    assert r.returncode == 0 and f"{total - len(kept)} runs stored" in r.stderr
     final = rows(results)
-    assert len(final) == 40 and len({g["run_id"] for g in final}) == 40
+    assert len(final) == total and len({g["run_id"] for g in final}) == total
     assert {g["run_id"]: g["finished_at"] for g in final if g["run_id"] in {k["run_id"] for k in kept}} == \
         {k["run_id"]: k["finished_at"] for k in kept}
 
