@@ -65,10 +65,14 @@ void MonitorMode::update() {
     } else {
       // The re-look stands for any other trigger until the level settles,
       // and after probes spoiled in a row, backed off (relook_after_level_moved()).
-      if (ctx_.motion.moving() || at_floor || !level_settled() || ctx_.mode_ticks < ctx_.relook_wait_ticks) return;
+      // In the floor's band the level does not settle into a probe's use
+      // (relook_at_floor()).
+      if (ctx_.motion.moving() || ctx_.mode_ticks < ctx_.relook_wait_ticks) return;
+      const AlignReason why = at_floor ? relook_at_floor() : level_settled() ? AlignReason::level_settled : AlignReason::none;
+      if (why == AlignReason::none) return;
       ctx_.relook_pending = false;
       ++ctx_.alignments;
-      next_.to_verify(ctx_.relook_for, AlignReason::level_settled);
+      next_.to_verify(ctx_.relook_for, why);
       return;
     }
   }
@@ -121,6 +125,24 @@ bool MonitorMode::level_settled() const {
   const int32_t now = ctx_.rsl.filtered_cdbm();
   const int32_t band = ctx_.level_band_cdb();
   return abs32(ctx_.levels.ago(2000) - now) <= band && abs32(ctx_.levels.ago(4000) - now) <= band;
+}
+
+AlignReason MonitorMode::relook_at_floor() const {
+  // A slow drop's verdict "below the reading's range" (conclude_below_range(),
+  // no probe spoiled) waits for the reading: a fade there is never searched;
+  // so does a probe the level spoiled by a fall a fade can make (rain building
+  // through the probe onto the floor: a search would leave the mount off
+  // the beam when it eases). A probe that saw the level fall faster than any
+  // fade (note_slip_during_probe()), or that a sudden deep drop started (a
+  // start far below, a search under way: beam_may_have_left()), is the
+  // monitor's sudden fall to the floor (fell_to_floor()) seen mid-probe:
+  // the beam may have left, and waiting for the reading to leave the floor
+  // leaves a slip off the beam for good. The far end off the air reads there
+  // just as a slip does, for a radio's restart, kFarEndRestartS (about a
+  // minute): after that, the shape is probed (below range there: searched).
+  if (ctx_.spoiled_probes == 0 || !ctx_.beam_may_have_left()) return AlignReason::none;
+  if (uint64_t{ctx_.mode_ticks} < uint64_t{kFarEndRestartS} * ctx_.config.tick_hz) return AlignReason::none;
+  return AlignReason::relook_at_floor_fell_fast;
 }
 
 void MonitorMode::note_trigger(bool sudden, bool far_below, int32_t before_cdbm) {

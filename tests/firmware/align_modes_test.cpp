@@ -864,6 +864,82 @@ TEST(VerifyMode, ASlipDuringASlopeProbeIsSeenByTheProbeAndItsShapeProbedOnceItSe
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
 }
 
+// A slope probe from the peak, and mid-probe the level goes below the
+// reading's range where the mount points: fall_db_per_s 0 is a slip past the
+// sidelobes onto a background under the detector's floor (the beam gone),
+// else rain building at that rate (its onset, 3 dB, started the probe). Back in monitor with the spoiled probe's
+// re-look pending, the monitor then runs alone.
+void fall_to_the_floor_mid_probe(ModeRig& rig, MonitorMode& monitor, double fall_db_per_s) {
+  rig.detector_floor_dbm = -100.0;
+  if (fall_db_per_s > 0.0) rig.fade_db = 3.0;  // the rain's onset started the probe
+  rig.idle_s(7.0);
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::slow_drop);
+  ASSERT_FALSE(rig.run_until_transition(verify, 0.6));  // the first dwell done
+  if (fall_db_per_s == 0.0) {
+    rig.peak_mdeg[0] = 12000;
+    rig.fade_db = 40.0;  // the background at -115 dBm: read as the floor
+  }
+  bool moved_on = false;
+  for (int i = 0; i < 12000 && !moved_on; ++i) {
+    if (fall_db_per_s > 0.0) rig.fade_db = std::min(90.0, rig.fade_db + fall_db_per_s / 100.0);
+    moved_on = rig.run_until_transition(verify, 0.01);
+  }
+  ASSERT_TRUE(moved_on);
+  ASSERT_EQ(rig.next.to.back(), "monitor") << rig.next.reasons.back();
+  ASSERT_TRUE(rig.ctx.relook_pending);
+  // The fall lay seconds back when the probe ended (it took a dwell or more
+  // after the fall): the levels since then are the floor's.
+  if (fall_db_per_s == 0.0) rig.idle_s(8.0);
+  rig.ctx.mode_ticks = 0;  // as the supervisor's switch_to()
+  ASSERT_TRUE(monitor.configure());
+  monitor.enter();
+  if (fall_db_per_s > 0.0) {  // rain still building: on to the floor
+    for (int i = 0; i < 6000 && rig.fade_db < 90.0; ++i) {
+      rig.fade_db = std::min(90.0, rig.fade_db + fall_db_per_s / 100.0);
+      ASSERT_FALSE(rig.run_until_transition(monitor, 0.01)) << rig.next.reasons.back();
+    }
+  }
+  ASSERT_TRUE(rig.rsl.below_range());
+}
+
+TEST(MonitorMode, RainBuildingMidProbeOntoTheFloorIsWaitedForNotSearched) {
+  // The same probe spoiled by rain at 2 dB/s down to the floor: a fade can
+  // fall so, and a search in it would leave the mount off the beam when it
+  // eases. The re-look waits for the reading, however long.
+  ModeRig rig;
+  MonitorMode monitor(rig.ctx, rig.next);
+  fall_to_the_floor_mid_probe(rig, monitor, 2.0);
+  EXPECT_FALSE(rig.ctx.sudden_deep);
+  EXPECT_FALSE(rig.run_until_transition(monitor, 600.0)) << rig.next.reasons.back();
+  EXPECT_TRUE(rig.ctx.relook_pending);
+  rig.fade_db = 12.0;  // the rain eases: a level again, probed once it settles
+  ASSERT_TRUE(rig.run_until_transition(monitor, 30.0));
+  EXPECT_NE(rig.next.to.back().find("verify"), std::string::npos) << rig.next.reasons.back();
+  EXPECT_LT(rig.pointing_error_mdeg(), 50.0);
+}
+
+TEST(MonitorMode, ASlipMidProbeOntoTheFloorIsProbedAndSearchedAfterTheFarEndsRestartNotLeft) {
+  // The probe saw the level fall faster than any fade: the beam may have
+  // left. At the floor the level never reads again (on the old code the
+  // re-look waited for it for good: the mount stayed off the beam). The far
+  // end off the air reads alike, for about a minute (kFarEndRestartS); after
+  // that the shape is probed, and below range there, searched.
+  ModeRig rig;
+  MonitorMode monitor(rig.ctx, rig.next);
+  fall_to_the_floor_mid_probe(rig, monitor, 0.0);
+  EXPECT_TRUE(rig.ctx.sudden_deep);
+  const double wait_s = MonitorMode::kFarEndRestartS;
+  EXPECT_FALSE(rig.run_until_transition(monitor, wait_s - 1.0)) << "probed before the far end's restart: " << rig.next.reasons.back();
+  ASSERT_TRUE(rig.run_until_transition(monitor, 2.0)) << "the re-look waits at the floor for good";
+  ASSERT_EQ(rig.next.to.back() + ": " + rig.next.reasons.back(),
+            std::string("verify(deep): ") + reason_text(AlignReason::relook_at_floor_fell_fast));
+  VerifyMode relook(rig.ctx, rig.next);
+  relook.enter(VerifyFor::deep_drop);
+  ASSERT_TRUE(rig.run_until_transition(relook, 120.0));
+  EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
+}
+
 // ---- Do no harm in a probe ----------------------------------------------------
 
 // Time the true level spent below threshold_dbm while the mode ran, and the

@@ -68,6 +68,9 @@ class MonitorMode final : public SupervisorMode {
   void enter();
   void on_sample(const AlignSample& sample) override;
   void update() override;
+  // A far-end radio's restart: off the air about a minute, read at the floor
+  // as a slip past the sidelobes is (relook_at_floor()).
+  static constexpr uint32_t kFarEndRestartS = 60;
 
  private:
   bool step_detected(int32_t& before_cdbm) const;
@@ -86,6 +89,9 @@ class MonitorMode final : public SupervisorMode {
   void note_trigger(bool sudden, bool far_below, int32_t before_cdbm);
   bool level_falling() const;  // by more than the level band (AlignContext) over the last 2 s
   bool level_settled() const;  // moved by at most the level band over the last 2 s and 4 s
+  // A spoiled probe's re-look pending with the level in the floor's band:
+  // whether it goes now, and why (AlignReason::none: it waits).
+  AlignReason relook_at_floor() const;
 
   static constexpr uint32_t kCommissionS = 10;
   // A loss under the alarm margin (0.8 dB) that stays: the service goal is

@@ -78,7 +78,9 @@
     "on the beam two searches met on after a sudden drop, far below the reference: the loss lies beyond this mount") \
   X(probe_link_at_risk,                                                                                              \
     "probe: the link fell to its threshold beside the mount, too near it to tell the beam: left here, looked at again later") \
-  X(level_moved_again, "the level moved during the probe again: looking again later, backed off")
+  X(level_moved_again, "the level moved during the probe again: looking again later, backed off")                  \
+  X(relook_at_floor_fell_fast,                                                                                       \
+    "below the reading's range a minute after a fall faster than a fade mid-probe: probing the beam's shape")
 
 // X(name, text); none (0): accepted.
 #define AA_FW_ACK_REASONS(X)                                                                                         \
