@@ -50,7 +50,23 @@ void MonitorMode::update() {
   // fall into a "step": only a fall faster than any fade is one there. (The
   // re-look below waits until the level is out of it.)
   const bool at_floor = filtered <= RslMonitor::floor_band_top_cdbm(rsl.config());
-  const bool fast = at_floor ? fell_to_floor(before_cdbm) : fast_step_detected(before_cdbm);
+  // The floor's rule anywhere (fell_to_floor(): over W, a fall by more
+  // than any fade covers, R W, plus the alarm margin, which is 2.8 rms of
+  // two filtered levels' difference: the filter's length keeps each level's
+  // rms within margin / 4), the mount still over W and the history full
+  // (its first levels are no readings), deeper than the main lobe's skirt
+  // (in_lobe_drop): no fade's ramp, whatever the step rules make of it in
+  // noise. Kept until the level is back where the alarm clears (it is not
+  // raised yet while the fall is judged: the alarm's hold).
+  if (filtered > rsl.clear_cdbm()) ctx_.fell_fast_deep = false;
+  int32_t fell_from_cdbm = filtered;
+  const bool fell_fast = fell_to_floor(fell_from_cdbm);
+  if (fell_fast && ctx_.levels.full() && ctx_.still_levels_over(fast_fall_window_ms()) &&
+      fell_from_cdbm - filtered > ctx_.config.in_lobe_drop_cdb) {
+    ctx_.fell_fast_deep = true;
+  }
+  if (at_floor && fell_fast) before_cdbm = fell_from_cdbm;
+  const bool fast = at_floor ? fell_fast : fast_step_detected(before_cdbm);
   const bool sudden = (!at_floor && step_detected(before_cdbm)) || fast;
   bool touch_up = false;
   ratchet_reference(touch_up);
@@ -199,13 +215,17 @@ bool MonitorMode::fell_to_floor(int32_t& before_cdbm) const {
   // the floor falls R W at most; W beyond the level history (slow readings)
   // judges nothing.
   const RslMonitor& rsl = ctx_.rsl;
-  const uint32_t window_ms = ctx_.config.sudden_drop_ms + 3 * ctx_.config.agc_tau_ms + ctx_.filter_span_ms();
+  const uint32_t window_ms = fast_fall_window_ms();
   if (window_ms >= LevelHistory::kLevels * ctx_.levels.every_ms()) return false;
   const int32_t before = ctx_.levels.ago(window_ms);
   const int64_t fade_fall_cdb = int64_t{ctx_.config.max_fade_rate_cdb_per_s} * window_ms / 1000;
   if (before - rsl.filtered_cdbm() <= fade_fall_cdb + rsl.config().alarm_margin_cdb) return false;
   before_cdbm = before;
   return true;
+}
+
+uint32_t MonitorMode::fast_fall_window_ms() const {
+  return ctx_.config.sudden_drop_ms + 3 * ctx_.config.agc_tau_ms + ctx_.filter_span_ms();
 }
 
 bool MonitorMode::step_detected(int32_t& before_cdbm) const {

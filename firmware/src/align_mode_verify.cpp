@@ -373,7 +373,8 @@ void VerifyMode::act_on(Shape shape) {
         }
         break;
       }
-      if (!ctx_.sudden_start && !ctx_.started_far_below && !ctx_.searching && !ctx_.fell_deep_mid_probe) {
+      const bool slow = !ctx_.sudden_start && !ctx_.started_far_below && !ctx_.searching && !ctx_.fell_deep_mid_probe;
+      if (slow && !ctx_.fell_fast_deep) {
         // A slow drop is a fade or a drift; a drift never left the main beam
         // unnoticed (the alarm is 0.8 dB). No blind search on a slow drop:
         // a rain fade below the threshold looks flat too.
@@ -382,8 +383,14 @@ void VerifyMode::act_on(Shape shape) {
                          AlignReason::probe_slow_drop_fade);
         break;
       }
-      next_.to_acquire(ctx_.searching, why_ == VerifyFor::peak_end ? AlignReason::probe_sidelobe_searching
-                                                                   : AlignReason::probe_not_main_beam);
+      // A drop the step rules called slow in noise, that the monitor saw
+      // fall faster than any fade and past the main lobe's skirt
+      // (ctx_.fell_fast_deep), is the unseen step's: with no main-beam shape
+      // where the peak ended, a sidelobe. A search, as after a sudden deep
+      // drop (with the link up, the guarded row first).
+      next_.to_acquire(ctx_.searching, slow                         ? AlignReason::probe_fast_fall_searching
+                                       : why_ == VerifyFor::peak_end ? AlignReason::probe_sidelobe_searching
+                                                                     : AlignReason::probe_not_main_beam);
       break;
     }
     case Shape::mispointed:

@@ -686,6 +686,43 @@ TEST(MonitorMode, AFallOntoTheDetectorsFloorIsASlipOnlyWhenNoFadeFallsThatFast) 
   }
 }
 
+TEST(VerifyMode, NoMainBeamShapeAfterAFallFasterThanAnyFadeIsSearchedEvenIfTheStepRulesCalledItSlow) {
+  // The mount still on its peak; then either a slip onto a sidelobe ring's
+  // top (27 dB down at once) or rain falling as fast as any fade can (5 dB/s)
+  // by as much. In noise the step rules may call the slip slow: the monitor
+  // saw it fall faster than any fade, past the main lobe's skirt, so a peak
+  // that ends with no main-beam shape is on a sidelobe (a search). The rain
+  // ramp is a fade whatever that probe says: no blind search.
+  for (const bool slip : {true, false}) {
+    ModeRig rig;
+    rig.rings = true;
+    MonitorMode monitor(rig.ctx, rig.next);
+    ASSERT_TRUE(monitor.configure());
+    monitor.enter();
+    ASSERT_FALSE(rig.run_until_transition(monitor, 8.0));
+    const double ring_top_mdeg = 1.8 * kHpbwDeg * 1000.0;  // r = 1.8: the first ring's crest
+    const double fall_db = kExpectedDbm - ring_pattern_dbm(ring_top_mdeg / 1000.0);
+    for (int i = 0; i < 1500; ++i) {  // 15 s: the ramp's 5.4 s and the monitor's hold
+      if (slip) {
+        rig.peak_mdeg[0] = ring_top_mdeg;
+      } else {
+        rig.fade_db = std::min(fall_db, 5.0 * i / 100.0);
+      }
+      rig.tick(monitor);
+    }
+    ASSERT_FALSE(rig.next.to.empty());
+    // As the step rules call either in noise: a slow drop, the mount still on
+    // its own peak as far as the alignment knows.
+    rig.ctx.sudden_start = false;
+    rig.ctx.sudden_deep = false;
+    if (!slip) rig.peak_mdeg[0] = ring_top_mdeg;  // where a shape probe would find no main beam either
+    VerifyMode verify(rig.ctx, rig.next);
+    verify.enter(VerifyFor::peak_end);
+    ASSERT_TRUE(rig.run_until_transition(verify, 120.0));
+    EXPECT_EQ(rig.next.to.back(), slip ? "acquire" : "monitor") << (slip ? "slip: " : "ramp: ") << rig.next.reasons.back();
+  }
+}
+
 // ---- In a fade: the level the beam gives now --------------------------------
 
 TEST(AlignContext, BeamLevelIsTheFadeLevelButNeverBelowTheThreshold) {

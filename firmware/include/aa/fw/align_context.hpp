@@ -180,6 +180,11 @@ class AlignContext {
   // a fast fade. A clean shape probe tells; a reading below range does not.
   bool fell_deep_mid_probe = false;
   bool started_far_below = false;   // or just after a start, far below the reference
+  // The monitor saw the level fall, with the mount still, faster than any
+  // fade and deeper than the main lobe's skirt (MonitorMode::fell_to_floor()'s
+  // rule anywhere), though the step rules called nothing: a slip in noise, or
+  // a rain cell arriving as a step. Kept while the alarm stands.
+  bool fell_fast_deep = false;
   int32_t trigger_level_cdbm = 0;   // the filtered level when it began
   // A sudden drop in a fade the supervisor had judged one (on its peak, below
   // the reference): the level just before the drop. A slip does not change

@@ -78,7 +78,9 @@
     "on the beam two searches met on after a sudden drop, far below the reference: the loss lies beyond this mount") \
   X(probe_link_at_risk,                                                                                              \
     "probe: the link fell to its threshold beside the mount, too near it to tell the beam: left here, looked at again later") \
-  X(level_moved_again, "the level moved during the probe again: looking again later, backed off")
+  X(level_moved_again, "the level moved during the probe again: looking again later, backed off")                  \
+  X(probe_fast_fall_searching,                                                                                       \
+    "probe: no main-beam shape, and the drop, called slow, fell faster than any fade: a sidelobe, searching")
 
 // X(name, text); none (0): accepted.
 #define AA_FW_ACK_REASONS(X)                                                                                         \
