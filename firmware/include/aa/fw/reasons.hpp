@@ -80,7 +80,9 @@
     "probe: the link fell to its threshold beside the mount, too near it to tell the beam: left here, looked at again later") \
   X(level_moved_again, "the level moved during the probe again: looking again later, backed off")                  \
   X(relook_at_floor_fell_fast,                                                                                       \
-    "below the reading's range a minute after a fall faster than a fade mid-probe: probing the beam's shape")
+    "below the reading's range a minute after a fall faster than a fade mid-probe: probing the beam's shape") \
+  X(probe_fast_fall_searching,                                                                                       \
+    "probe: no main-beam shape, and the drop, called slow, fell faster than any fade: a sidelobe, searching")
 
 // X(name, text); none (0): accepted.
 #define AA_FW_ACK_REASONS(X)                                                                                         \
