@@ -58,15 +58,21 @@ void MonitorMode::update() {
   // (in_lobe_drop): no fade's ramp, whatever the step rules make of it in
   // noise. Kept until the level is back where the alarm clears (it is not
   // raised yet while the fall is judged: the alarm's hold).
+  // Such a fall is a step wherever it ends: the step rules, whose windows
+  // assume a settled filter 0.4 s after the slip, miss it behind a long
+  // filter (a noisy reading) and would call it slow.
   if (filtered > rsl.clear_cdbm()) ctx_.fell_fast_deep = false;
   int32_t fell_from_cdbm = filtered;
   const bool fell_fast = fell_to_floor(fell_from_cdbm);
-  if (fell_fast && ctx_.levels.full() && ctx_.still_levels_over(fast_fall_window_ms()) &&
-      fell_from_cdbm - filtered > ctx_.config.in_lobe_drop_cdb) {
-    ctx_.fell_fast_deep = true;
-  }
+  const bool fell_fast_deep = fell_fast && ctx_.levels.full() && ctx_.still_levels_over(fast_fall_window_ms()) &&
+                              fell_from_cdbm - filtered > ctx_.config.in_lobe_drop_cdb;
+  if (fell_fast_deep) ctx_.fell_fast_deep = true;
   if (at_floor && fell_fast) before_cdbm = fell_from_cdbm;
-  const bool fast = at_floor ? fell_fast : fast_step_detected(before_cdbm);
+  bool fast = at_floor ? fell_fast : fast_step_detected(before_cdbm);
+  if (!fast && fell_fast_deep && fall_settled()) {
+    before_cdbm = fell_from_cdbm;
+    fast = true;
+  }
   const bool sudden = (!at_floor && step_detected(before_cdbm)) || fast;
   bool touch_up = false;
   ratchet_reference(touch_up);
@@ -244,6 +250,14 @@ bool MonitorMode::fell_to_floor(int32_t& before_cdbm) const {
   if (before - rsl.filtered_cdbm() <= fade_fall_cdb + rsl.config().alarm_margin_cdb) return false;
   before_cdbm = before;
   return true;
+}
+
+bool MonitorMode::fall_settled() const {
+  // The filter and the AGC have taken the whole fall in: the level then (3
+  // AGC tau, the filter's span and a level period ago) within the alarm
+  // margin of now. The trigger's level is then the one the fall ended at.
+  const uint32_t settle_ms = 3 * ctx_.config.agc_tau_ms + ctx_.filter_span_ms() + ctx_.levels.every_ms();
+  return ctx_.levels.ago(settle_ms) - ctx_.rsl.filtered_cdbm() <= ctx_.rsl.config().alarm_margin_cdb;
 }
 
 uint32_t MonitorMode::fast_fall_window_ms() const {

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -682,6 +683,48 @@ TEST(MonitorMode, AFallOntoTheDetectorsFloorIsASlipOnlyWhenNoFadeFallsThatFast) 
     EXPECT_EQ(rig.ctx.sudden_start, rate_db_per_s == 0.0) << rate_db_per_s << " dB/s: " << rig.next.reasons.back();
     if (rate_db_per_s == 0.0) {
       EXPECT_EQ(rig.next.to.back(), "verify(deep)") << rig.next.reasons.back();
+    }
+  }
+}
+
+TEST(MonitorMode, AFallFasterThanAnyFadeIsASuddenDeepDropBehindALongFilterToo) {
+  // A 1.5 dB reading gets the longest filter (0.64 s) and a narrow margin.
+  // Behind it a deep step comes down over the filter's span, the step rule's
+  // level "after" the slip is still falling, and in noise the rule may call
+  // nothing (two of these ten noise draws before); the level then stops
+  // falling and the drop was judged slow. The
+  // monitor saw the level fall faster than any fade and past the main lobe's
+  // skirt: a sudden deep drop, probed for the beam's shape. Rain falling as
+  // fast as any fade (R = 5 dB/s) by as much stays a slow drop.
+  for (const bool slip : {true, false}) {
+    for (unsigned seed = 1; seed <= 10; ++seed) {
+      ModeRig rig;
+      RslMonitor::Config rc = fake_rsl_config(kExpectedDbm, 80, 40);
+      rc.window_samples = RslMonitor::kMaxWindowSamples;
+      ASSERT_EQ(rig.rsl.configure(rc), hal::Status::ok);
+      MonitorMode monitor(rig.ctx, rig.next);
+      ASSERT_TRUE(monitor.configure());
+      monitor.enter();
+      std::mt19937 rng(seed);
+      std::normal_distribution<double> noise_db(0.0, 1.5);
+      bool raining = false;
+      double rain_db = 0.0;
+      const auto noisy_until_transition = [&](double seconds) {
+        for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
+          if (raining) rain_db = std::min(41.5, rain_db + 0.05);
+          rig.fade_db = rain_db + noise_db(rng);
+          if (rig.run_until_transition(monitor, 0.01)) return true;
+        }
+        return false;
+      };
+      ASSERT_FALSE(noisy_until_transition(8.0));
+      if (slip) rig.peak_mdeg[0] = 20000.0;  // a gross slip: the floor's -75 dBm, 41.5 dB down at once
+      raining = !slip;
+      ASSERT_TRUE(noisy_until_transition(20.0));
+      EXPECT_EQ(rig.ctx.sudden_deep, slip) << (slip ? "slip" : "ramp") << " seed " << seed << ": " << rig.next.reasons.back();
+      if (slip) {
+        EXPECT_EQ(rig.next.to.back(), "verify(deep)") << "seed " << seed << ": " << rig.next.reasons.back();
+      }
     }
   }
 }

@@ -81,6 +81,7 @@ class MonitorMode final : public SupervisorMode {
   // detectors cannot measure (the floor is a bound, they restart on it).
   bool fell_to_floor(int32_t& before_cdbm) const;
   uint32_t fast_fall_window_ms() const;  // fell_to_floor()'s window W
+  bool fall_settled() const;
   // Over the same 5 s windows: true once the level has sat below the
   // reference by the touch-up margin for kTouchUpWindows of them in a row.
   void ratchet_reference(bool& touch_up_due);
