@@ -58,9 +58,10 @@ void MonitorMode::update() {
   // (in_lobe_drop): no fade's ramp, whatever the step rules make of it in
   // noise. Kept until the level is back where the alarm clears (it is not
   // raised yet while the fall is judged: the alarm's hold).
-  // Such a fall is a step wherever it ends: the step rules, whose windows
-  // assume a settled filter 0.4 s after the slip, miss it behind a long
-  // filter (a noisy reading) and would call it slow.
+  // Such a fall is a step off the floor too, once the filter has taken it in
+  // (fall_settled()): the step rules' windows assume a level settled 0.4 s
+  // after the slip, and behind a noisy reading's long filter they may call
+  // nothing, leaving a 45 dB step at once to be judged a slow drop.
   if (filtered > rsl.clear_cdbm()) ctx_.fell_fast_deep = false;
   int32_t fell_from_cdbm = filtered;
   const bool fell_fast = fell_to_floor(fell_from_cdbm);

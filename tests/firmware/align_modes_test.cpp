@@ -692,10 +692,10 @@ TEST(MonitorMode, AFallFasterThanAnyFadeIsASuddenDeepDropBehindALongFilterToo) {
   // Behind it a deep step comes down over the filter's span, the step rule's
   // level "after" the slip is still falling, and in noise the rule may call
   // nothing (two of these ten noise draws before); the level then stops
-  // falling and the drop was judged slow. The
-  // monitor saw the level fall faster than any fade and past the main lobe's
-  // skirt: a sudden deep drop, probed for the beam's shape. Rain falling as
-  // fast as any fade (R = 5 dB/s) by as much stays a slow drop.
+  // falling and the drop was judged slow. The monitor saw the level fall
+  // faster than any fade and past the main lobe's skirt: a sudden deep drop,
+  // probed for the beam's shape. Rain falling as fast as any fade (R = 5
+  // dB/s) by as much stays a slow drop.
   for (const bool slip : {true, false}) {
     for (unsigned seed = 1; seed <= 10; ++seed) {
       ModeRig rig;
