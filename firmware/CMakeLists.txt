@@ -15,6 +15,7 @@ add_library(aa_firmware STATIC
   src/command_handler.cpp
   src/commands.cpp
   src/config.cpp
+  src/config_error.cpp
   src/fault_monitor.cpp
   src/filters.cpp
   src/firmware.cpp

@@ -7,18 +7,22 @@ namespace aa::fw {
 
 ConfigError AlignmentSupervisor::check_config(const Config& c) {
   constexpr std::size_t kHistory = AlignContext::kHistory;
-  return first_error(
-      {check_range(ConfigField::tick_hz, c.tick_hz, 10, 1000), check_range(ConfigField::beamwidth_mdeg, c.beamwidth_mdeg, kMinBeamwidthMdeg, kMaxBeamwidthMdeg),
-       check_range(ConfigField::peak_sweep_mdeg, c.peak_sweep_mdeg, 1, INT32_MAX),
-       check_range(ConfigField::search_step_mdeg, c.search_step_mdeg, 1, c.beamwidth_mdeg / 2 + 1),
-       check_range(ConfigField::soft_limit_mdeg, c.soft_limit_mdeg, 1, INT32_MAX),
-       // The angle history must reach back over the reading's lag: ms_to_ticks(lag) <= kHistory - 1.
-       check(uint64_t{c.rsl_lag_ms} * c.tick_hz > (kHistory - 1) * 1000, ConfigField::rsl_lag_ms,
-             ConfigWhy::longer_than_angle_history, c.rsl_lag_ms,
-             static_cast<uint32_t>((kHistory - 1) * 1000 / std::max<uint32_t>(c.tick_hz, 1))),
-       check_range(ConfigField::max_peak_rounds, c.max_peak_rounds, 1, UINT32_MAX),
-       check_range(ConfigField::rsl_update_hz, c.rsl_update_hz, 1, 1000), check_range(ConfigField::agc_tau_ms, c.agc_tau_ms, 0, 10000),
-       check_range(ConfigField::noise_cdb, c.noise_cdb, 0, 1000), check_range(ConfigField::resolution_cdb, c.resolution_cdb, 0, 500)});
+  return ConfigCheck{}
+      .range(ConfigField::tick_hz, c.tick_hz, 10, 1000)
+      .range(ConfigField::beamwidth_mdeg, c.beamwidth_mdeg, kMinBeamwidthMdeg, kMaxBeamwidthMdeg)
+      .range(ConfigField::peak_sweep_mdeg, c.peak_sweep_mdeg, 1, INT32_MAX)
+      .range(ConfigField::search_step_mdeg, c.search_step_mdeg, 1, c.beamwidth_mdeg / 2 + 1)
+      .range(ConfigField::soft_limit_mdeg, c.soft_limit_mdeg, 1, INT32_MAX)
+      // The angle history must reach back over the reading's lag: ms_to_ticks(lag) <= kHistory - 1.
+      .refuse_if(uint64_t{c.rsl_lag_ms} * c.tick_hz > (kHistory - 1) * 1000, ConfigField::rsl_lag_ms,
+                 ConfigWhy::longer_than_angle_history, c.rsl_lag_ms,
+                 static_cast<uint32_t>((kHistory - 1) * 1000 / std::max<uint32_t>(c.tick_hz, 1)))
+      .range(ConfigField::max_peak_rounds, c.max_peak_rounds, 1, UINT32_MAX)
+      .range(ConfigField::rsl_update_hz, c.rsl_update_hz, 1, 1000)
+      .range(ConfigField::agc_tau_ms, c.agc_tau_ms, 0, 10000)
+      .range(ConfigField::noise_cdb, c.noise_cdb, 0, 1000)
+      .range(ConfigField::resolution_cdb, c.resolution_cdb, 0, 500)
+      .error();
 }
 
 const char* align_mode_name(int8_t mode) {

@@ -43,23 +43,24 @@ ConfigError AxisServo::check_config(const ServoConfig& config) {
   const Q16_16 zero{};
   const auto max_bandwidth = static_cast<int32_t>(config.trajectory.tick_hz / 10);
   // The bounds keep counts_to_deg's 64-bit products in range.
-  const ConfigError own = first_error(
-      {check_range(ConfigField::encoder_counts_per_motor_rev, config.encoder.counts_per_motor_rev, 1, 1 << 24),
-       check_range(ConfigField::encoder_gear_motor_teeth, config.encoder.gear_motor_teeth, 1, 10000),
-       check_range(ConfigField::encoder_gear_load_teeth, config.encoder.gear_load_teeth, 1, 10000),
-       check(config.soft_limit_deg <= zero, ConfigField::soft_limit_deg, ConfigWhy::must_be_positive),
-       check(config.in_position_deg <= zero, ConfigField::in_position_deg, ConfigWhy::must_be_positive),
-       check(config.deadband_deg < config.in_position_deg, ConfigField::deadband_deg, ConfigWhy::deadband_below_in_position),
-       check(config.in_position_rate_dps <= zero, ConfigField::in_position_rate_dps, ConfigWhy::must_be_positive),
-       check_range(ConfigField::observer_bandwidth_rad_s, config.observer_bandwidth_rad_s, 1, max_bandwidth),
-       check(config.pid.derivative_time_us < 0, ConfigField::pid_derivative_time_us, ConfigWhy::must_not_be_negative)});
+  const ConfigError own = ConfigCheck{}
+      .range(ConfigField::encoder_counts_per_motor_rev, config.encoder.counts_per_motor_rev, 1, 1 << 24)
+      .range(ConfigField::encoder_gear_motor_teeth, config.encoder.gear_motor_teeth, 1, 10000)
+      .range(ConfigField::encoder_gear_load_teeth, config.encoder.gear_load_teeth, 1, 10000)
+      .refuse_if(config.soft_limit_deg <= zero, ConfigField::soft_limit_deg, ConfigWhy::must_be_positive)
+      .refuse_if(config.in_position_deg <= zero, ConfigField::in_position_deg, ConfigWhy::must_be_positive)
+      .refuse_if(config.deadband_deg < config.in_position_deg, ConfigField::deadband_deg, ConfigWhy::deadband_below_in_position)
+      .refuse_if(config.in_position_rate_dps <= zero, ConfigField::in_position_rate_dps, ConfigWhy::must_be_positive)
+      .range(ConfigField::observer_bandwidth_rad_s, config.observer_bandwidth_rad_s, 1, max_bandwidth)
+      .refuse_if(config.pid.derivative_time_us < 0, ConfigField::pid_derivative_time_us, ConfigWhy::must_not_be_negative)
+      .error();
   if (!own.ok()) return own;
   // Whether the parts take it, without building them.
-  return first_error({check(!Trajectory::accepts(config.trajectory), ConfigField::trajectory,
-                            ConfigWhy::refused_by_trajectory),
-                      check(!Pid::accepts(pi_of(config.pid)), ConfigField::pid, ConfigWhy::refused_by_pid),
-                      check(!Trajectory::accepts(guard_curve_config(config)), ConfigField::pid_output_min,
-                            ConfigWhy::output_limits_straddle_zero)});
+  return ConfigCheck{}
+      .refuse_if(!Trajectory::accepts(config.trajectory), ConfigField::trajectory, ConfigWhy::refused_by_trajectory)
+      .refuse_if(!Pid::accepts(pi_of(config.pid)), ConfigField::pid, ConfigWhy::refused_by_pid)
+      .refuse_if(!Trajectory::accepts(guard_curve_config(config)), ConfigField::pid_output_min, ConfigWhy::output_limits_straddle_zero)
+      .error();
 }
 
 hal::Status AxisServo::configure(const ServoConfig& config) {

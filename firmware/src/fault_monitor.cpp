@@ -77,24 +77,30 @@ FaultMonitor::AxisLimits fault_limits_for(const ServoConfig& servo, Q16_16 suppl
 }
 
 ConfigError FaultMonitor::check_config(const Config& c, const AxisLimits (&axes)[hal::kAxisCount]) {
-  const ConfigError own = first_error(
-      {check_range(ConfigField::tick_hz, c.tick_hz, 100, 100'000), check_range(ConfigField::stall_drive_mv, c.stall_drive_mv, 1, INT32_MAX),
-       check_range(ConfigField::stall_window_ms, c.stall_window_ms, 1, 60'000),
-       check_range(ConfigField::direction_window_ms, c.direction_window_ms, 2, 60'000),
-       check_range(ConfigField::overtravel_mdeg, c.overtravel_mdeg, 0, INT32_MAX),
-       check_range(ConfigField::rsl_invalid_ms, c.rsl_invalid_ms, 1, 60'000), check_range(ConfigField::rsl_stuck_ms, c.rsl_stuck_ms, 0, kMaxMs),
-       check_range(ConfigField::overrun_ticks, c.overrun_ticks, 1, UINT32_MAX), check_range(ConfigField::clear_hold_ms, c.clear_hold_ms, 0, kMaxMs),
-       check_range(ConfigField::boot_hold_ms, c.boot_hold_ms, 0, kMaxMs)});
+  const ConfigError own = ConfigCheck{}
+      .range(ConfigField::tick_hz, c.tick_hz, 100, 100'000)
+      .range(ConfigField::stall_drive_mv, c.stall_drive_mv, 1, INT32_MAX)
+      .range(ConfigField::stall_window_ms, c.stall_window_ms, 1, 60'000)
+      .range(ConfigField::direction_window_ms, c.direction_window_ms, 2, 60'000)
+      .range(ConfigField::overtravel_mdeg, c.overtravel_mdeg, 0, INT32_MAX)
+      .range(ConfigField::rsl_invalid_ms, c.rsl_invalid_ms, 1, 60'000)
+      .range(ConfigField::rsl_stuck_ms, c.rsl_stuck_ms, 0, kMaxMs)
+      .range(ConfigField::overrun_ticks, c.overrun_ticks, 1, UINT32_MAX)
+      .range(ConfigField::clear_hold_ms, c.clear_hold_ms, 0, kMaxMs)
+      .range(ConfigField::boot_hold_ms, c.boot_hold_ms, 0, kMaxMs)
+      .error();
   if (!own.ok()) return own;
   static constexpr ConfigField kStall[] = {ConfigField::stall_min_counts_0, ConfigField::stall_min_counts_1};
   static constexpr ConfigField kDirection[] = {ConfigField::direction_min_counts_0, ConfigField::direction_min_counts_1};
   static constexpr ConfigField kJump[] = {ConfigField::axes_0_jump_counts_per_tick, ConfigField::axes_1_jump_counts_per_tick};
   static constexpr ConfigField kSoft[] = {ConfigField::axes_0_soft_limit_mdeg, ConfigField::axes_1_soft_limit_mdeg};
   for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
-    const ConfigError axis = first_error({check_range(kStall[i], c.stall_min_counts[i], 1, UINT32_MAX),
-                                          check_range(kDirection[i], c.direction_min_counts[i], 2, UINT32_MAX),
-                                          check_range(kJump[i], axes[i].jump_counts_per_tick, 1, UINT32_MAX),
-                                          check_range(kSoft[i], axes[i].soft_limit_mdeg, 1, INT32_MAX)});
+    const ConfigError axis = ConfigCheck{}
+        .range(kStall[i], c.stall_min_counts[i], 1, UINT32_MAX)
+        .range(kDirection[i], c.direction_min_counts[i], 2, UINT32_MAX)
+        .range(kJump[i], axes[i].jump_counts_per_tick, 1, UINT32_MAX)
+        .range(kSoft[i], axes[i].soft_limit_mdeg, 1, INT32_MAX)
+        .error();
     if (!axis.ok()) return axis;
   }
   return {};

@@ -33,10 +33,12 @@ ConfigError check_nv(const FirmwareConfig& config, std::size_t nv_bytes) {
   const uint64_t position_end = uint64_t{config.nv_position_offset} + 2 * NvPosition::kSlotBytes;
   const bool overlap = config.nv_params_offset < position_end && config.nv_position_offset < params_end;
   const auto saturated = [](uint64_t x) { return static_cast<uint32_t>(x > UINT32_MAX ? UINT32_MAX : x); };
-  return first_error({check(overlap, ConfigField::nv_params_offset, ConfigWhy::overlaps_position_slots, config.nv_params_offset,
-                            saturated(position_end)),
-                      check(params_end > nv_bytes, ConfigField::nv_params_offset, ConfigWhy::store_beyond_nv,
-                            saturated(params_end), saturated(nv_bytes))});
+  return ConfigCheck{}
+      .refuse_if(overlap, ConfigField::nv_params_offset, ConfigWhy::overlaps_position_slots, config.nv_params_offset,
+                 saturated(position_end))
+      .refuse_if(params_end > nv_bytes, ConfigField::nv_params_offset, ConfigWhy::store_beyond_nv, saturated(params_end),
+                 saturated(nv_bytes))
+      .error();
 }
 
 }  // namespace

@@ -51,18 +51,22 @@ constexpr uint32_t count_distance(int32_t a, int32_t b) {
 
 ConfigError RelaySwitch::check_config(const Config& c) {
   const uint64_t stop_threshold_counts = uint64_t{c.stop_rate_counts_per_s} * c.stop_window_ms / 1000u;
-  return first_error(
-      {check_range(ConfigField::tick_hz, c.tick_hz, kMinTickHz, kMaxTickHz), check_range(ConfigField::ramp_ms, c.ramp_ms, 1, kMaxDurationMs),
-       check_range(ConfigField::stop_window_ms, c.stop_window_ms, 1, kMaxDurationMs),
-       check_range(ConfigField::stop_timeout_ms, c.stop_timeout_ms, c.stop_window_ms, kMaxDurationMs),
-       check_range(ConfigField::coast_ms, c.coast_ms, 1, kMaxDurationMs), check_range(ConfigField::operate_ms, c.operate_ms, 1, kMaxDurationMs),
-       check_range(ConfigField::release_ms, c.release_ms, 1, kMaxDurationMs), check_range(ConfigField::bounce_ms, c.bounce_ms, 0, kMaxDurationMs),
-       check_range(ConfigField::settle_margin_ms, c.settle_margin_ms, 0, kMaxDurationMs),
-       check_range(ConfigField::min_dwell_ms, c.min_dwell_ms, 0, kMaxDurationMs),
-       check_range(ConfigField::stop_rate_counts_per_s, c.stop_rate_counts_per_s, 0, kMaxStopRateCountsPerS),
-       check(stop_threshold_counts < 1, ConfigField::stop_rate_counts_per_s, ConfigWhy::stop_rate_below_one_count,
-             c.stop_rate_counts_per_s, (999u + c.stop_window_ms) / std::max<uint32_t>(c.stop_window_ms, 1)),
-       check_range(ConfigField::stable_reads, c.stable_reads, 1, ms_to_ticks(c.settle_margin_ms, c.tick_hz) + 1u)});
+  return ConfigCheck{}
+      .range(ConfigField::tick_hz, c.tick_hz, kMinTickHz, kMaxTickHz)
+      .range(ConfigField::ramp_ms, c.ramp_ms, 1, kMaxDurationMs)
+      .range(ConfigField::stop_window_ms, c.stop_window_ms, 1, kMaxDurationMs)
+      .range(ConfigField::stop_timeout_ms, c.stop_timeout_ms, c.stop_window_ms, kMaxDurationMs)
+      .range(ConfigField::coast_ms, c.coast_ms, 1, kMaxDurationMs)
+      .range(ConfigField::operate_ms, c.operate_ms, 1, kMaxDurationMs)
+      .range(ConfigField::release_ms, c.release_ms, 1, kMaxDurationMs)
+      .range(ConfigField::bounce_ms, c.bounce_ms, 0, kMaxDurationMs)
+      .range(ConfigField::settle_margin_ms, c.settle_margin_ms, 0, kMaxDurationMs)
+      .range(ConfigField::min_dwell_ms, c.min_dwell_ms, 0, kMaxDurationMs)
+      .range(ConfigField::stop_rate_counts_per_s, c.stop_rate_counts_per_s, 0, kMaxStopRateCountsPerS)
+      .refuse_if(stop_threshold_counts < 1, ConfigField::stop_rate_counts_per_s, ConfigWhy::stop_rate_below_one_count,
+                 c.stop_rate_counts_per_s, (999u + c.stop_window_ms) / std::max<uint32_t>(c.stop_window_ms, 1))
+      .range(ConfigField::stable_reads, c.stable_reads, 1, ms_to_ticks(c.settle_margin_ms, c.tick_hz) + 1u)
+      .error();
 }
 
 hal::Status RelaySwitch::init(const Config& config) {

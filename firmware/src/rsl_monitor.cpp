@@ -29,14 +29,17 @@ constexpr int32_t median3(int32_t a, int32_t b, int32_t c) {
 // The mapping's own ranges (aa/hal/rsl_adc.hpp).
 ConfigError check_mapping(const hal::RslAdcMapping& m) {
   const int32_t magnitude = m.slope_uv_per_db < 0 ? -m.slope_uv_per_db : m.slope_uv_per_db;
-  return first_error(
-      {check_range(ConfigField::adc_full_scale_uv, m.full_scale_uv, 100'000, 10'000'000), check_range(ConfigField::adc_bits, m.bits, 8, 16),
-       check_range(ConfigField::adc_slope_uv_per_db, m.slope_uv_per_db, -200'000, 200'000),
-       check(magnitude < 1'000, ConfigField::adc_slope_uv_per_db, ConfigWhy::flatter_than_minimum, m.slope_uv_per_db, 1'000),
-       check_range(ConfigField::adc_zero_cdbm, m.zero_cdbm, -30'000, 30'000), check_range(ConfigField::adc_attenuator_cdb, m.attenuator_cdb, 0, 3'000),
-       check_range(ConfigField::adc_attenuator_on_cdbm, m.attenuator_on_cdbm, kRslLevelMinCdbm, kRslLevelMaxCdbm),
-       check(m.attenuator_cdb > 0 && m.attenuator_off_cdbm >= m.attenuator_on_cdbm, ConfigField::adc_attenuator_off_cdbm,
-             ConfigWhy::not_below_switch_in, m.attenuator_off_cdbm, m.attenuator_on_cdbm)});
+  return ConfigCheck{}
+      .range(ConfigField::adc_full_scale_uv, m.full_scale_uv, 100'000, 10'000'000)
+      .range(ConfigField::adc_bits, m.bits, 8, 16)
+      .range(ConfigField::adc_slope_uv_per_db, m.slope_uv_per_db, -200'000, 200'000)
+      .refuse_if(magnitude < 1'000, ConfigField::adc_slope_uv_per_db, ConfigWhy::flatter_than_minimum, m.slope_uv_per_db, 1'000)
+      .range(ConfigField::adc_zero_cdbm, m.zero_cdbm, -30'000, 30'000)
+      .range(ConfigField::adc_attenuator_cdb, m.attenuator_cdb, 0, 3'000)
+      .range(ConfigField::adc_attenuator_on_cdbm, m.attenuator_on_cdbm, kRslLevelMinCdbm, kRslLevelMaxCdbm)
+      .refuse_if(m.attenuator_cdb > 0 && m.attenuator_off_cdbm >= m.attenuator_on_cdbm, ConfigField::adc_attenuator_off_cdbm,
+                 ConfigWhy::not_below_switch_in, m.attenuator_off_cdbm, m.attenuator_on_cdbm)
+      .error();
 }
 
 // The levels of the alarm against the rest of the config (see Config); the
@@ -46,49 +49,49 @@ ConfigError check_levels(const hal::RslAdcMapping& adc, int32_t expected_cdbm, i
   const int32_t low = RslMonitor::range_low_cdbm(adc);
   const int32_t high = RslMonitor::range_high_cdbm(adc);
   // All bounded first: no overflow below.
-  const ConfigError bounds =
-      first_error({check_range(ConfigField::expected_rsl_cdbm, expected_cdbm, low, high),
-                   check_range(ConfigField::alarm_margin_cdb, margin_cdb, 1, kMaxMarginCdb),
-                   check_range(ConfigField::hysteresis_cdb, hysteresis_cdb, 0, margin_cdb),
-                   check_range(ConfigField::hold_ms, hold_ms, 0, kMaxHoldMs)});
+  const ConfigError bounds = ConfigCheck{}
+                                  .range(ConfigField::expected_rsl_cdbm, expected_cdbm, low, high)
+                                  .range(ConfigField::alarm_margin_cdb, margin_cdb, 1, kMaxMarginCdb)
+                                  .range(ConfigField::hysteresis_cdb, hysteresis_cdb, 0, margin_cdb)
+                                  .range(ConfigField::hold_ms, hold_ms, 0, kMaxHoldMs)
+                                  .error();
   if (!bounds.ok()) return bounds;
   // The alarm's threshold (expected - margin) and clear level (+ hysteresis)
   // strictly inside the ADC's range: the alarm can be both raised and cleared.
   const int32_t lowest = low + margin_cdb + 1;
   const int32_t highest = high + margin_cdb - hysteresis_cdb - 1;
-  return first_error({check(expected_cdbm < lowest, ConfigField::expected_rsl_cdbm,
-                            ConfigWhy::expected_below_adc_range, expected_cdbm,
-                            lowest),
-                      check(expected_cdbm > highest, ConfigField::expected_rsl_cdbm,
-                            ConfigWhy::expected_above_adc_range, expected_cdbm,
-                            highest)});
+  return ConfigCheck{}
+      .refuse_if(expected_cdbm < lowest, ConfigField::expected_rsl_cdbm, ConfigWhy::expected_below_adc_range, expected_cdbm, lowest)
+      .refuse_if(expected_cdbm > highest, ConfigField::expected_rsl_cdbm, ConfigWhy::expected_above_adc_range, expected_cdbm, highest)
+      .error();
 }
 
 }  // namespace
 
 ConfigError RslMonitor::check_config(const Config& c) {
-  // Every check is evaluated (first_error): the divisions guard against a zero rate.
-  const ConfigError own = first_error({check_range(ConfigField::tick_hz, c.tick_hz, kMinTickHz, kMaxTickHz),
-                                       check_range(ConfigField::window_samples, c.window_samples, 1, kMaxWindowSamples),
-                                       check_range(ConfigField::stale_ms, c.stale_ms, 1, kMaxStaleMs),
-                                       check_range(ConfigField::floor_offset_tolerance_cdb, c.floor_offset_tolerance_cdb, 0, 1000),
-                                       check_range(ConfigField::floor_slope_tolerance_pct, c.floor_slope_tolerance_pct, 0, 50),
-                                       // at least one tick period
-                                       check(uint64_t{c.stale_ms} * c.tick_hz < 1000u, ConfigField::stale_ms,
-                                             ConfigWhy::shorter_than_tick, c.stale_ms,
-                                             (999u + c.tick_hz) / std::max<uint32_t>(c.tick_hz, 1))});
+  // Every rule's arguments are computed (ConfigCheck): the division guards against a zero rate.
+  const ConfigError own = ConfigCheck{}
+                              .range(ConfigField::tick_hz, c.tick_hz, kMinTickHz, kMaxTickHz)
+                              .range(ConfigField::window_samples, c.window_samples, 1, kMaxWindowSamples)
+                              .range(ConfigField::stale_ms, c.stale_ms, 1, kMaxStaleMs)
+                              .range(ConfigField::floor_offset_tolerance_cdb, c.floor_offset_tolerance_cdb, 0, 1000)
+                              .range(ConfigField::floor_slope_tolerance_pct, c.floor_slope_tolerance_pct, 0, 50)
+                              // at least one tick period
+                              .refuse_if(uint64_t{c.stale_ms} * c.tick_hz < 1000u, ConfigField::stale_ms, ConfigWhy::shorter_than_tick,
+                                         c.stale_ms, (999u + c.tick_hz) / std::max<uint32_t>(c.tick_hz, 1))
+                              .then(check_mapping(c.adc))
+                              .error();
   if (!own.ok()) return own;
-  const ConfigError mapping = check_mapping(c.adc);
-  if (!mapping.ok()) return mapping;
   const ConfigError levels = check_levels(c.adc, c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms);
   if (!levels.ok()) return levels;
   // A floor at or above the alarm threshold would hide every alarm behind
   // it; a ceiling at or below the plan reads the plan as the top, always.
   const int32_t threshold = c.expected_rsl_cdbm - c.alarm_margin_cdb;
-  return first_error({check(floor_of(c) >= threshold, ConfigField::floor_cdbm,
-                            ConfigWhy::floor_not_below_threshold, floor_of(c), threshold),
-                      check(ceiling_of(c) <= c.expected_rsl_cdbm, ConfigField::ceiling_cdbm, ConfigWhy::ceiling_not_above_expected,
-                            ceiling_of(c), c.expected_rsl_cdbm)});
+  return ConfigCheck{}
+      .refuse_if(floor_of(c) >= threshold, ConfigField::floor_cdbm, ConfigWhy::floor_not_below_threshold, floor_of(c), threshold)
+      .refuse_if(ceiling_of(c) <= c.expected_rsl_cdbm, ConfigField::ceiling_cdbm, ConfigWhy::ceiling_not_above_expected,
+                 ceiling_of(c), c.expected_rsl_cdbm)
+      .error();
 }
 
 int32_t RslMonitor::floor_of(const Config& c) { return std::max(c.floor_cdbm, range_low_cdbm(c.adc)); }

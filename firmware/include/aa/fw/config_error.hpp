@@ -4,7 +4,6 @@
 // (aa/ground/reason_text.hpp), which knows where each field came from and says
 // so in its own terms.
 #include <cstdint>
-#include <initializer_list>
 #include <type_traits>
 
 #include "aa/fw/reasons.hpp"
@@ -54,13 +53,40 @@ constexpr ConfigError check(bool refused, ConfigField field, ConfigWhy reason) {
   return refused ? ConfigError{ConfigPart::none, field, reason, false, 0, 0} : ConfigError{};
 }
 
-// The first failed check, in order (all are evaluated: configurations are small).
-constexpr ConfigError first_error(std::initializer_list<ConfigError> checks) {
-  for (const ConfigError& e : checks) {
-    if (!e.ok()) return e;
+// A configuration's rules judged in order, keeping the first refusal: the
+// rules after it are not judged (their arguments still are computed, so
+// keep them safe for any input: divisions guarded). Each rule is one call
+// out of line, so a check_config() costs the image a call per rule rather
+// than a stored ConfigError each (issue 13's flash budget).
+class ConfigCheck {
+ public:
+  // lo <= value <= hi, compared in the field's type.
+  template <typename T>
+  ConfigCheck& range(ConfigField field, T value, std::type_identity_t<T> lo, std::type_identity_t<T> hi) {
+    static_assert(sizeof(T) <= 4, "fields and bounds are 32-bit");
+    if constexpr (std::is_signed_v<T>) {
+      return range_signed(field, value, lo, hi);
+    } else {
+      return range_unsigned(field, value, lo, hi);
+    }
   }
-  return {};
-}
+  // Refused when `refused`, for the reason and with the limit given.
+  template <typename V, typename L>
+  ConfigCheck& refuse_if(bool refused, ConfigField field, ConfigWhy reason, V value, L limit) {
+    return refuse_numeric(refused, field, reason, reported(value), reported(limit));
+  }
+  // Refused for a reason that names no bound.
+  ConfigCheck& refuse_if(bool refused, ConfigField field, ConfigWhy reason);
+  // A part's own check, judged in its turn.
+  ConfigCheck& then(const ConfigError& e);
+  const ConfigError& error() const { return error_; }
+
+ private:
+  ConfigCheck& range_signed(ConfigField field, int32_t value, int32_t lo, int32_t hi);
+  ConfigCheck& range_unsigned(ConfigField field, uint32_t value, uint32_t lo, uint32_t hi);
+  ConfigCheck& refuse_numeric(bool refused, ConfigField field, ConfigWhy reason, int32_t value, int32_t limit);
+  ConfigError error_{};
+};
 
 // The same error, attributed to a part of the firmware's configuration.
 constexpr ConfigError in_part(ConfigPart part, ConfigError e) {
