@@ -50,7 +50,7 @@ void MonitorMode::update() {
   // fall into a "step": only a fall faster than any fade is one there. (The
   // re-look below waits until the level is out of it.)
   const bool at_floor = filtered <= RslMonitor::floor_band_top_cdbm(rsl.config());
-  // The floor's rule anywhere (fell_to_floor(): over W, a fall by more
+  // The floor's rule anywhere (fell_faster_than_fades(): over W, a fall by more
   // than any fade covers, R W, plus the alarm margin, which is 2.8 rms of
   // two filtered levels' difference: the filter's length keeps each level's
   // rms within margin / 4), the mount still over W and the history full
@@ -59,18 +59,20 @@ void MonitorMode::update() {
   // noise. Kept until the level is back where the alarm clears (it is not
   // raised yet while the fall is judged: the alarm's hold).
   // Such a fall is a step off the floor too, once the filter has taken it in
-  // (fall_settled()): the step rules' windows assume a level settled 0.4 s
+  // (the filtered level fell past the skirt and settled: fall_settled()): the
+  // step rules' windows assume a level settled 0.4 s
   // after the slip, and behind a noisy reading's long filter they may call
   // nothing, leaving a 45 dB step at once to be judged a slow drop.
   if (filtered > rsl.clear_cdbm()) ctx_.fell_fast_deep = false;
   int32_t fell_from_cdbm = filtered;
-  const bool fell_fast = fell_to_floor(fell_from_cdbm);
-  const bool fell_fast_deep = fell_fast && ctx_.levels.full() && ctx_.still_levels_over(fast_fall_window_ms()) &&
-                              fell_from_cdbm - filtered > ctx_.config.in_lobe_drop_cdb;
+  int32_t fall_cdb = 0;
+  const bool fell_fast = ctx_.fell_faster_than_fades(fell_from_cdbm, fall_cdb);
+  const bool fell_fast_deep = fell_fast && ctx_.levels.full() && ctx_.still_levels_over(ctx_.fast_fall_window_ms()) &&
+                              fall_cdb > ctx_.config.in_lobe_drop_cdb;
   if (fell_fast_deep) ctx_.fell_fast_deep = true;
   if (at_floor && fell_fast) before_cdbm = fell_from_cdbm;
   bool fast = at_floor ? fell_fast : fast_step_detected(before_cdbm);
-  if (!fast && fell_fast_deep && fall_settled()) {
+  if (!fast && fell_fast_deep && fell_from_cdbm - filtered > ctx_.config.in_lobe_drop_cdb && fall_settled()) {
     before_cdbm = fell_from_cdbm;
     fast = true;
   }
@@ -158,7 +160,7 @@ AlignReason MonitorMode::relook_at_floor() const {
   // the beam when it eases). A probe that saw the level fall faster than any
   // fade (note_slip_during_probe()), or that a sudden deep drop started (a
   // start far below, a search under way: beam_may_have_left()), is the
-  // monitor's sudden fall to the floor (fell_to_floor()) seen mid-probe:
+  // monitor's sudden fall to the floor (fell_faster_than_fades()) seen mid-probe:
   // the beam may have left, and waiting for the reading to leave the floor
   // leaves a slip off the beam for good. The far end off the air reads there
   // just as a slip does, for a radio's restart, kFarEndRestartS (about a
@@ -236,33 +238,12 @@ bool MonitorMode::fast_step_detected(int32_t& before_cdbm) const {
   return true;
 }
 
-bool MonitorMode::fell_to_floor(int32_t& before_cdbm) const {
-  // Judged while the filtered level is in the floor's band: against the level
-  // W = sudden_drop_ms + 3 AGC tau + the filter's span earlier (the level
-  // before the fall began, as the filter saw it), a fall by more than the
-  // fastest fade covers in W, R W, plus the alarm margin. A fade reaching
-  // the floor falls R W at most; W beyond the level history (slow readings)
-  // judges nothing.
-  const RslMonitor& rsl = ctx_.rsl;
-  const uint32_t window_ms = fast_fall_window_ms();
-  if (window_ms >= LevelHistory::kLevels * ctx_.levels.every_ms()) return false;
-  const int32_t before = ctx_.levels.ago(window_ms);
-  const int64_t fade_fall_cdb = int64_t{ctx_.config.max_fade_rate_cdb_per_s} * window_ms / 1000;
-  if (before - rsl.filtered_cdbm() <= fade_fall_cdb + rsl.config().alarm_margin_cdb) return false;
-  before_cdbm = before;
-  return true;
-}
-
 bool MonitorMode::fall_settled() const {
   // The filter and the AGC have taken the whole fall in: the level then (3
   // AGC tau, the filter's span and a level period ago) within the alarm
   // margin of now. The trigger's level is then the one the fall ended at.
   const uint32_t settle_ms = 3 * ctx_.config.agc_tau_ms + ctx_.filter_span_ms() + ctx_.levels.every_ms();
   return ctx_.levels.ago(settle_ms) - ctx_.rsl.filtered_cdbm() <= ctx_.rsl.config().alarm_margin_cdb;
-}
-
-uint32_t MonitorMode::fast_fall_window_ms() const {
-  return ctx_.config.sudden_drop_ms + 3 * ctx_.config.agc_tau_ms + ctx_.filter_span_ms();
 }
 
 bool MonitorMode::step_detected(int32_t& before_cdbm) const {

@@ -80,11 +80,14 @@ void VerifyMode::note_dwell(int32_t average_cdbm) {
   const int64_t rate = ctx_.config.max_fade_rate_cdb_per_s;
   const int64_t faded_level = int64_t{average_cdbm} + rate * t_ms / 1000;  // this mean, as of the probe's start
   if (has_last_dwell_) {
-    const int64_t explained = 6 * int64_t{ctx_.derived.shape_drop_cdb} + ctx_.config.in_lobe_drop_cdb;
-    if (highest_faded_cdbm_ - faded_level > explained) fell_suddenly_ = true;
+    if (highest_faded_cdbm_ - faded_level > probe_explains_cdb()) fell_suddenly_ = true;
   }
   highest_faded_cdbm_ = has_last_dwell_ ? std::max(highest_faded_cdbm_, faded_level) : faded_level;
   has_last_dwell_ = true;
+}
+
+int64_t VerifyMode::probe_explains_cdb() const {
+  return 6 * int64_t{ctx_.derived.shape_drop_cdb} + ctx_.config.in_lobe_drop_cdb;
 }
 
 void VerifyMode::relook_after_level_moved() {
@@ -123,6 +126,19 @@ void VerifyMode::move_axis(int32_t q_mdeg) {
 }
 
 void VerifyMode::update() {
+  // A slip mid-probe onto the detector's floor that the dwells' means split
+  // or miss (a slow reading, the probe judged before a dwell after the fall):
+  // the level fell there faster than any fade, by more than the probe's own
+  // positions and the main lobe's skirt explain (note_dwell()'s bound). At
+  // the floor nothing reads again to be probed (the monitor's re-look waits
+  // for the reading), so this is the probe's only chance to tell; a fall
+  // that still reads is probed again once it settles, as any.
+  int32_t before_cdbm = 0;
+  int32_t fall_cdb = 0;
+  if (!fell_suddenly_ && ctx_.levels.full() && ctx_.fell_faster_than_fades(before_cdbm, fall_cdb) &&
+      fall_cdb > probe_explains_cdb() && before_cdbm - fall_cdb <= RslMonitor::floor_band_top_cdbm(ctx_.rsl.config())) {
+    fell_suddenly_ = true;
+  }
   if (why_ == VerifyFor::slow_drop) update_slope_probe();
   else update_shape_probe();
 }

@@ -1020,6 +1020,38 @@ TEST(MonitorMode, ASlipMidProbeOntoTheFloorIsProbedAndSearchedAfterTheFarEndsRes
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
 }
 
+TEST(AlignContext, AFallFasterThanAnyFadeIsSeenBehindAFilterLongerThanTheLevelHistory) {
+  // A slow reading's filter spans more than the level history (here 16
+  // readings at a configured 2 Hz: 8 s against 6.4 s), where the filtered
+  // levels judge nothing: the filter's own medians, a few update periods
+  // apart, show a 40 dB step at once for what it is. Rain at the fastest
+  // fade's rate (R = 5 dB/s) does not pass.
+  for (const bool step : {true, false}) {
+    ModeRig rig;
+    RslMonitor::Config rc = fake_rsl_config(kExpectedDbm, 300, 100);
+    rc.window_samples = 16;
+    ASSERT_EQ(rig.rsl.configure(rc), hal::Status::ok);
+    rig.config.rsl_update_hz = 2;
+    rig.ctx.configure(rig.config);
+    ASSERT_GE(rig.ctx.fast_fall_window_ms(), LevelHistory::kLevels * rig.ctx.levels.every_ms());
+    rig.idle_s(8.0);
+    int32_t before_cdbm = 0;
+    int32_t fall_cdb = 0;
+    EXPECT_FALSE(rig.ctx.fell_faster_than_fades(before_cdbm, fall_cdb));
+    bool seen = false;
+    for (int i = 0; i < 1000 && !seen; ++i) {
+      rig.fade_db = step ? 40.0 : std::min(40.0, 5.0 * i / 100.0);
+      rig.idle_s(0.01);
+      seen = rig.ctx.fell_faster_than_fades(before_cdbm, fall_cdb);
+    }
+    EXPECT_EQ(seen, step);
+    if (step) {
+      EXPECT_NEAR(before_cdbm, kExpectedDbm * 100, 50);
+      EXPECT_GT(fall_cdb, 3500);
+    }
+  }
+}
+
 // ---- Do no harm in a probe ----------------------------------------------------
 
 // Time the true level spent below threshold_dbm while the mode ran, and the

@@ -135,6 +135,13 @@ class AlignContext {
   // the beam (the reading's lag and the filter's span). A probe's dips in a
   // look-back window read as a trend or a settling that is not there.
   bool still_levels_over(uint32_t span_ms) const;
+  // A fall faster than any fade over W (fast_fall_window_ms()), before_cdbm
+  // the level W earlier and fall_cdb how far it fell: onto the detector's
+  // floor, a slip the step detectors cannot measure (the floor is a bound,
+  // they restart on it); anywhere, a slip whatever the step rules make of it
+  // in noise, or one mid-probe.
+  bool fell_faster_than_fades(int32_t& before_cdbm, int32_t& fall_cdb) const;
+  uint32_t fast_fall_window_ms() const;
   // How far the filtered level trails the readings: its window of
   // window_samples update periods, ms (rsl_update_hz >= 1: check_config()).
   uint32_t filter_span_ms() const { return rsl.config().window_samples * 1000u / config.rsl_update_hz; }
@@ -181,7 +188,7 @@ class AlignContext {
   bool fell_deep_mid_probe = false;
   bool started_far_below = false;   // or just after a start, far below the reference
   // The monitor saw the level fall, with the mount still, faster than any
-  // fade and deeper than the main lobe's skirt (MonitorMode::fell_to_floor()'s
+  // fade and deeper than the main lobe's skirt (fell_faster_than_fades()'s
   // rule anywhere), though the step rules called nothing: a slip in noise, or
   // a rain cell arriving as a step. Kept while the alarm stands.
   bool fell_fast_deep = false;

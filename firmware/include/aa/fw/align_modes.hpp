@@ -77,10 +77,6 @@ class MonitorMode final : public SupervisorMode {
   // The fast path: the StepDetector called a step on the raw readings and the
   // filtered level is the alarm margin below the level before it fell.
   bool fast_step_detected(int32_t& before_cdbm) const;  // before_cdbm: the level before it, when true
-  // A fall onto the detector's floor faster than any fade: a slip the step
-  // detectors cannot measure (the floor is a bound, they restart on it).
-  bool fell_to_floor(int32_t& before_cdbm) const;
-  uint32_t fast_fall_window_ms() const;  // fell_to_floor()'s window W
   bool fall_settled() const;
   // Over the same 5 s windows: true once the level has sat below the
   // reference by the touch-up margin for kTouchUpWindows of them in a row.
@@ -155,6 +151,7 @@ class VerifyMode final : public SupervisorMode {
   void note_dwell(int32_t average_cdbm);  // each dwell's mean, in order
   void relook_after_level_moved();  // the level's own change spoiled the probe: once more when it settles
   void note_slip_during_probe();  // a fall no fade explains came mid-probe: the beam may have left
+  int64_t probe_explains_cdb() const;  // a fall the probe's positions and the lobe's skirt explain
   // With the link up at the centre (centre_cdbm), a dwell away from it whose
   // readings show the link down ends at once: true, the cut noted.
   bool side_took_link_down(int32_t centre_cdbm, Cut cut, int32_t sign);

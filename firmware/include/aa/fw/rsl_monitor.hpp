@@ -231,6 +231,12 @@ class RslMonitor {
   int32_t filtered_cdbm() const { return filtered_cdbm_; }
   // Latest new sample, raw, cdBm; kRslAdcMinCdbm before the first sample.
   int32_t latest_cdbm() const { return latest_cdbm_; }
+  // The filter's input (median of 3) `back` new samples ago, 0 the latest,
+  // cdBm; back < median_count(), the medians the filter holds now.
+  int32_t median_ago(std::size_t back) const {
+    return window_[(window_next_ + 2 * config_.window_samples - 1 - back) % config_.window_samples];
+  }
+  std::size_t median_count() const { return window_fill_; }
   // expected - filtered, cdB (positive: below plan).
   int32_t drop_cdb() const { return config_.expected_rsl_cdbm - filtered_cdbm_; }
   bool alarm() const { return alarm_; }
