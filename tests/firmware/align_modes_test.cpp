@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -686,6 +687,48 @@ TEST(MonitorMode, AFallOntoTheDetectorsFloorIsASlipOnlyWhenNoFadeFallsThatFast) 
   }
 }
 
+TEST(MonitorMode, AFallFasterThanAnyFadeIsASuddenDeepDropBehindALongFilterToo) {
+  // A 1.5 dB reading gets the longest filter (0.64 s) and a narrow margin.
+  // Behind it a deep step comes down over the filter's span, the step rule's
+  // level "after" the slip is still falling, and in noise the rule may call
+  // nothing (two of these ten noise draws before); the level then stops
+  // falling and the drop was judged slow. The monitor saw the level fall
+  // faster than any fade and past the main lobe's skirt: a sudden deep drop,
+  // probed for the beam's shape. Rain falling as fast as any fade (R = 5
+  // dB/s) by as much stays a slow drop.
+  for (const bool slip : {true, false}) {
+    for (unsigned seed = 1; seed <= 10; ++seed) {
+      ModeRig rig;
+      RslMonitor::Config rc = fake_rsl_config(kExpectedDbm, 80, 40);
+      rc.window_samples = RslMonitor::kMaxWindowSamples;
+      ASSERT_EQ(rig.rsl.configure(rc), hal::Status::ok);
+      MonitorMode monitor(rig.ctx, rig.next);
+      ASSERT_TRUE(monitor.configure());
+      monitor.enter();
+      std::mt19937 rng(seed);
+      std::normal_distribution<double> noise_db(0.0, 1.5);
+      bool raining = false;
+      double rain_db = 0.0;
+      const auto noisy_until_transition = [&](double seconds) {
+        for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
+          if (raining) rain_db = std::min(41.5, rain_db + 0.05);
+          rig.fade_db = rain_db + noise_db(rng);
+          if (rig.run_until_transition(monitor, 0.01)) return true;
+        }
+        return false;
+      };
+      ASSERT_FALSE(noisy_until_transition(8.0));
+      if (slip) rig.peak_mdeg[0] = 20000.0;  // a gross slip: the floor's -75 dBm, 41.5 dB down at once
+      raining = !slip;
+      ASSERT_TRUE(noisy_until_transition(20.0));
+      EXPECT_EQ(rig.ctx.sudden_deep, slip) << (slip ? "slip" : "ramp") << " seed " << seed << ": " << rig.next.reasons.back();
+      if (slip) {
+        EXPECT_EQ(rig.next.to.back(), "verify(deep)") << "seed " << seed << ": " << rig.next.reasons.back();
+      }
+    }
+  }
+}
+
 TEST(VerifyMode, NoMainBeamShapeAfterAFallFasterThanAnyFadeIsSearchedEvenIfTheStepRulesCalledItSlow) {
   // The mount still on its peak; then either a slip onto a sidelobe ring's
   // top (27 dB down at once) or rain falling as fast as any fade can (5 dB/s)
@@ -975,6 +1018,38 @@ TEST(MonitorMode, ASlipMidProbeOntoTheFloorIsProbedAndSearchedAfterTheFarEndsRes
   relook.enter(VerifyFor::deep_drop);
   ASSERT_TRUE(rig.run_until_transition(relook, 120.0));
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
+}
+
+TEST(AlignContext, AFallFasterThanAnyFadeIsSeenBehindAFilterLongerThanTheLevelHistory) {
+  // A slow reading's filter spans more than the level history (here 16
+  // readings at a configured 2 Hz: 8 s against 6.4 s), where the filtered
+  // levels judge nothing: the filter's own medians, a few update periods
+  // apart, show a 40 dB step at once for what it is. Rain at the fastest
+  // fade's rate (R = 5 dB/s) does not pass.
+  for (const bool step : {true, false}) {
+    ModeRig rig;
+    RslMonitor::Config rc = fake_rsl_config(kExpectedDbm, 300, 100);
+    rc.window_samples = 16;
+    ASSERT_EQ(rig.rsl.configure(rc), hal::Status::ok);
+    rig.config.rsl_update_hz = 2;
+    rig.ctx.configure(rig.config);
+    ASSERT_GE(rig.ctx.fast_fall_window_ms(), LevelHistory::kLevels * rig.ctx.levels.every_ms());
+    rig.idle_s(8.0);
+    int32_t before_cdbm = 0;
+    int32_t fall_cdb = 0;
+    EXPECT_FALSE(rig.ctx.fell_faster_than_fades(before_cdbm, fall_cdb));
+    bool seen = false;
+    for (int i = 0; i < 1000 && !seen; ++i) {
+      rig.fade_db = step ? 40.0 : std::min(40.0, 5.0 * i / 100.0);
+      rig.idle_s(0.01);
+      seen = rig.ctx.fell_faster_than_fades(before_cdbm, fall_cdb);
+    }
+    EXPECT_EQ(seen, step);
+    if (step) {
+      EXPECT_NEAR(before_cdbm, kExpectedDbm * 100, 50);
+      EXPECT_GT(fall_cdb, 3500);
+    }
+  }
 }
 
 // ---- Do no harm in a probe ----------------------------------------------------
