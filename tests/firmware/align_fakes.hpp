@@ -22,9 +22,13 @@ class FakeMotion final : public MotionPort {
     target[1] = target_mdeg[1];
     return true;
   }
+  // Stops where the joints are, or brake_overshoot_mdeg further on towards
+  // their targets (a braking axis does not stop dead).
   void stop_motion() override {
-    target[0] = static_cast<int32_t>(std::lround(q[0]));
-    target[1] = static_cast<int32_t>(std::lround(q[1]));
+    for (int a = 0; a < 2; ++a) {
+      const double ahead = std::clamp(target[a] - q[a], -brake_overshoot_mdeg, brake_overshoot_mdeg);
+      target[a] = static_cast<int32_t>(std::lround(q[a] + ahead));
+    }
   }
   bool settling() const override { return false; }
   bool moving() const override { return std::abs(q[0] - target[0]) > 0.5 || std::abs(q[1] - target[1]) > 0.5; }
@@ -57,6 +61,7 @@ class FakeMotion final : public MotionPort {
   hal::Axis connected = hal::Axis::q1;
   bool fault_flag = false;
   double travel_mdeg = 0.0;
+  double brake_overshoot_mdeg = 0.0;
 };
 
 // The RSL monitor as the alignment tests configure it: the plan at
