@@ -535,9 +535,25 @@ void VerifyMode::conclude_below_range() {
 bool VerifyMode::near_drop_rules_out_main_beam() const {
   // Centre at t0, sides at t1 and t2: a level falling fast would bias this
   // half-probe, so it only ever rules out (wide bands), never rules in.
+  // After a sudden deep drop the question is only whether the beam left
+  // (a search) or the loss lies beyond the mount (the far end: the mount on
+  // its peak, the inner pair in judge_inner_pair()'s band, expected / 2 ..
+  // 2 expected). A pair outside that band is judged on the centre once more
+  // (the drift taken out exactly, as judge_inner_pair() does) rather than
+  // the outer pair: two moves of 2d and two dwells saved, and a pair the
+  // drift brings back into the band is judged on the main beam's terms
+  // there (the diagonal pair then checks it, begin_cross_probe()). A peak's
+  // end keeps the outer pair for this: a sidelobe near its top can drop in
+  // the band's neighbourhood, and so does a start far below the reference
+  // (no step seen: the mount may be anywhere on the beam). So does a re-look after a probe the level
+  // spoiled: that level moves on the probe's time scale, and the full
+  // probe's longer baseline (five dwells) tells it moving where the inner
+  // pair's three would not.
   const int32_t* r = levels_cdbm_;
   const int64_t near_drop = int64_t{r[0]} - (int64_t{r[1]} + r[2]) / 2;
   const int64_t expected = ctx_.derived.shape_drop_cdb;
+  const bool slip = why_ == VerifyFor::deep_drop && ctx_.sudden_start && ctx_.sudden_deep && ctx_.spoiled_probes == 0;
+  if (slip) return near_drop < expected / 2 || near_drop > 2 * expected;
   return near_drop < -expected || near_drop > 4 * expected;
 }
 

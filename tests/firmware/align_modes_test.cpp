@@ -638,6 +638,30 @@ TEST(VerifyMode, ShapeProbeSendsAFloorToTheSearch) {
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
 }
 
+TEST(VerifyMode, AfterASuddenDeepDropAnInnerPairOutsideTheMainBeamsBandIsJudgedWithoutTheOuterPair) {
+  // On a sidelobe ring 1.6 HPBW from the beam the +-d pair drops 3 dB, three
+  // times the main beam's 1 dB: not the beam's band, but inside the wide
+  // band that rules it out at once. The centre once more, drift taken out,
+  // tells it: searched, the mount never out at +-2d.
+  ModeRig rig;
+  rig.rings = true;
+  rig.peak_mdeg[0] = 3050;
+  rig.idle_s(7.0);
+  rig.ctx.sudden_start = true;
+  rig.ctx.sudden_deep = true;
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  double farthest_mdeg = 0.0;
+  const std::size_t before = rig.next.to.size();
+  for (int i = 0; i < 120 * 100 && rig.next.to.size() == before; ++i) {
+    rig.tick(verify);
+    farthest_mdeg = std::max(farthest_mdeg, std::abs(rig.motion.q[0]));
+  }
+  ASSERT_GT(rig.next.to.size(), before);
+  EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
+  EXPECT_LT(farthest_mdeg, 1.5 * rig.ctx.derived.shape_probe_mdeg);
+}
+
 TEST(MonitorMode, AShapeProbeTheLevelSpoiledIsProbedAgainOnceItSettlesEvenInAFade) {
   // A sudden deep drop (a gross slip) while rain still builds: the probe's
   // two centre readings differ by more than the drop it measures. Back in
@@ -654,7 +678,7 @@ TEST(MonitorMode, AShapeProbeTheLevelSpoiledIsProbedAgainOnceItSettlesEvenInAFad
   verify.enter(VerifyFor::deep_drop);
   bool moved_on = false;
   for (int i = 0; i < 12000 && !moved_on; ++i) {
-    rig.fade_db += 0.004;  // 0.4 dB/s: rain building
+    rig.fade_db += 0.012;  // 1.2 dB/s: rain building, spoiling the inner pair's centre readings too
     moved_on = rig.run_until_transition(verify, 0.01);
   }
   ASSERT_TRUE(moved_on);
