@@ -141,35 +141,20 @@ void AcquireMode::update() {
     case Stage::next_row: update_next_row(); break;
     case Stage::to_line: update_to_line(); break;
     case Stage::sweeping: update_sweeping(); break;
-    case Stage::braking: {
-      // Braked. A fresh reading where the axis stopped (after the AGC's
-      // settle: dwell_) that still passes the detection test is on the main
-      // lobe, further along the leg than where it was seen: the peak starts
-      // here. Else the braking carried the mount past the lobe: back to
-      // where the beam was seen.
-      int32_t level = 0;
-      if (!dwell_.update(ctx_.motion, ctx_.rsl, ctx_.ms_to_ticks(ctx_.derived.settle_ms), 1, level)) return;
-      if (level >= ctx_.beam_level_cdbm() - ctx_.config.detect_margin_cdb) {
-        found();
-        return;
-      }
+    case Stage::braking:  // braked: back to where the beam was seen
+      if (ctx_.motion.moving()) return;
       ctx_.go(ctx_.detect_q_mdeg[0], ctx_.detect_q_mdeg[1]);
       stage_ = Stage::to_detection;
       break;
-    }
     case Stage::to_detection:
       if (ctx_.motion.moving()) return;
-      found();
+      if (converged_ && ctx_.has_rejected && near_rejected(ctx_.detect_q_mdeg, ctx_.config.beamwidth_mdeg / 2)) {
+        ctx_.beam_met_twice = true;
+        next_.to_peak(AlignReason::climbs_met_again);
+      } else {
+        next_.to_peak(converged_ ? AlignReason::chords_meet : AlignReason::main_beam_found);
+      }
       break;
-  }
-}
-
-void AcquireMode::found() {
-  if (converged_ && ctx_.has_rejected && near_rejected(ctx_.detect_q_mdeg, ctx_.config.beamwidth_mdeg / 2)) {
-    ctx_.beam_met_twice = true;
-    next_.to_peak(AlignReason::climbs_met_again);
-  } else {
-    next_.to_peak(converged_ ? AlignReason::chords_meet : AlignReason::main_beam_found);
   }
 }
 
@@ -275,7 +260,6 @@ void AcquireMode::update_sweeping() {
   MotionPort& motion = ctx_.motion;
   if (detected_) {
     motion.stop_motion();
-    dwell_.after_move();
     stage_ = Stage::braking;
     return;
   }

@@ -487,11 +487,11 @@ TEST(AcquireMode, FindsABeamSeveralBeamwidthsAwayAndHandsItToPeak) {
   EXPECT_GT(acquire.search_legs(), 0u);
 }
 
-TEST(AcquireMode, PeakStartsWhereBrakingLeftTheMountOnTheLobeHeadingOn) {
-  // A row detects the beam on the flank it climbs and brakes 0.4 deg further
-  // on, nearer the peak: the peak begins there, its first sweep heading on
-  // along the row (not back to where the beam was seen, nor the way an
-  // earlier probe's sidelobe pointed).
+TEST(AcquireMode, ThePeaksFirstSweepHeadsOnAlongTheLegThatSawTheBeam) {
+  // A row detects the beam on the flank it climbs and brakes 0.4 deg on; it
+  // goes back to where the beam was seen, and the peak's first sweep of
+  // that axis heads on along the row, not the way an earlier shape probe's
+  // sidelobe left it.
   ModeRig rig;
   rig.peak_mdeg[0] = 4000;
   rig.peak_mdeg[1] = 0;
@@ -502,20 +502,8 @@ TEST(AcquireMode, PeakStartsWhereBrakingLeftTheMountOnTheLobeHeadingOn) {
   acquire.enter(false);
   ASSERT_TRUE(rig.run_until_transition(acquire, 300.0));
   EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
-  EXPECT_GT(rig.motion.q[0], rig.ctx.detect_q_mdeg[0] + 300.0);  // not back at the detection
-  EXPECT_EQ(rig.ctx.sweep_direction[0], 1);
-}
-
-TEST(AcquireMode, BrakingPastTheLobeGoesBackToWhereTheBeamWasSeen) {
-  ModeRig rig;
-  rig.peak_mdeg[0] = 4000;
-  rig.idle_s(7.0);
-  rig.motion.brake_overshoot_mdeg = 4000.0;  // far past the main lobe
-  AcquireMode acquire(rig.ctx, rig.next);
-  acquire.enter(false);
-  ASSERT_TRUE(rig.run_until_transition(acquire, 300.0));
-  EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
   EXPECT_NEAR(rig.motion.q[0], rig.ctx.detect_q_mdeg[0], 1.0);
+  EXPECT_EQ(rig.ctx.sweep_direction[0], 1);
 }
 
 TEST(AcquireMode, FindsAGrossSlipsBeamByItsSidelobesInAFewLines) {

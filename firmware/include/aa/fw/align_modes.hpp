@@ -271,7 +271,6 @@ class AcquireMode final : public SupervisorMode {
   void update_to_line();
   void update_sweeping();
   void end_line(const LineProfile::Chord& chord);
-  void found();  // at the detection (or where braking left the mount on the lobe): peak
   int32_t gap_mdeg() const;
   // Begins a line along axis through (q1, q2) = at, over [low, high] on it.
   void start_line(hal::Axis axis, const int32_t (&at_mdeg)[2], int32_t low_mdeg, int32_t high_mdeg);
@@ -304,7 +303,6 @@ class AcquireMode final : public SupervisorMode {
   static constexpr int32_t kMaxReachMdeg = 48000;
 
   Stage stage_ = Stage::next_row;
-  Dwell dwell_;                     // the reading where braking stopped
   LineProfile profile_;
   hal::Axis line_axis_ = hal::Axis::q1;
   int32_t line_at_mdeg_[2] = {0, 0};  // where the line began (its fixed coordinate, its middle)
