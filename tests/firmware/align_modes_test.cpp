@@ -112,6 +112,17 @@ class ModeRig {
     return false;
   }
 
+  // As run_until_transition(), and the farthest q1 went from 0 on the way.
+  bool run_watching_farthest_q1(SupervisorMode& mode, double seconds, double& farthest_mdeg) {
+    farthest_mdeg = 0.0;
+    const std::size_t before = next.to.size();
+    for (int i = 0; i < static_cast<int>(seconds * 100) && next.to.size() == before; ++i) {
+      tick(mode);
+      farthest_mdeg = std::max(farthest_mdeg, std::abs(motion.q[0]));
+    }
+    return next.to.size() > before;
+  }
+
   // Only the context and the RSL monitor, no mode: the histories fill.
   void idle_s(double seconds) {
     for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
@@ -544,12 +555,7 @@ TEST(AcquireMode, TheRowThroughTheStartTakesTheChordOfTheRingItIsOn) {
   AcquireMode acquire(rig.ctx, rig.next);
   acquire.enter(false);
   double farthest_mdeg = 0.0;
-  const std::size_t before = rig.next.to.size();
-  for (int i = 0; i < 300 * 100 && rig.next.to.size() == before; ++i) {
-    rig.tick(acquire);
-    farthest_mdeg = std::max(farthest_mdeg, std::abs(rig.motion.q[0]));
-  }
-  ASSERT_GT(rig.next.to.size(), before);
+  ASSERT_TRUE(rig.run_watching_farthest_q1(acquire, 300.0, farthest_mdeg));
   EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
   EXPECT_LE(acquire.search_legs(), 4u);
   EXPECT_LT(farthest_mdeg, 8000.0);  // the sidelobes reach 11 deg from the beam
@@ -640,12 +646,7 @@ TEST(VerifyMode, AfterASuddenDeepDropAnInnerPairOutsideTheMainBeamsBandIsJudgedW
   VerifyMode verify(rig.ctx, rig.next);
   verify.enter(VerifyFor::deep_drop);
   double farthest_mdeg = 0.0;
-  const std::size_t before = rig.next.to.size();
-  for (int i = 0; i < 120 * 100 && rig.next.to.size() == before; ++i) {
-    rig.tick(verify);
-    farthest_mdeg = std::max(farthest_mdeg, std::abs(rig.motion.q[0]));
-  }
-  ASSERT_GT(rig.next.to.size(), before);
+  ASSERT_TRUE(rig.run_watching_farthest_q1(verify, 120.0, farthest_mdeg));
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
   EXPECT_LT(farthest_mdeg, 1.5 * rig.ctx.derived.shape_probe_mdeg);
 }
