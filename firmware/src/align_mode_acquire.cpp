@@ -70,6 +70,10 @@ void AcquireMode::on_sample(const AlignSample& s) {
     detected_ = true;
     ctx_.detect_q_mdeg[0] = s.q_mdeg[0];
     ctx_.detect_q_mdeg[1] = s.q_mdeg[1];
+    // The level rose past the detection level along this leg: the lobe's
+    // peak lies ahead (or here), so the peak's first sweep of this axis
+    // heads on (a probe's direction from before the search is of a sidelobe).
+    ctx_.sweep_direction[hal::index(line_axis_)] = leg_to_high_ ? 1 : -1;
   }
 }
 

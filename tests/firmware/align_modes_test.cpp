@@ -113,6 +113,17 @@ class ModeRig {
     return false;
   }
 
+  // As run_until_transition(), and the farthest q1 went from 0 on the way.
+  bool run_watching_farthest_q1(SupervisorMode& mode, double seconds, double& farthest_mdeg) {
+    farthest_mdeg = 0.0;
+    const std::size_t before = next.to.size();
+    for (int i = 0; i < static_cast<int>(seconds * 100) && next.to.size() == before; ++i) {
+      tick(mode);
+      farthest_mdeg = std::max(farthest_mdeg, std::abs(motion.q[0]));
+    }
+    return next.to.size() > before;
+  }
+
   // Only the context and the RSL monitor, no mode: the histories fill.
   void idle_s(double seconds) {
     for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
@@ -488,6 +499,25 @@ TEST(AcquireMode, FindsABeamSeveralBeamwidthsAwayAndHandsItToPeak) {
   EXPECT_GT(acquire.search_legs(), 0u);
 }
 
+TEST(AcquireMode, ThePeaksFirstSweepHeadsOnAlongTheLegThatSawTheBeam) {
+  // A row detects the beam on the flank it climbs and brakes 0.4 deg on; it
+  // goes back to where the beam was seen, and the peak's first sweep of
+  // that axis heads on along the row, not the way an earlier shape probe's
+  // sidelobe left it.
+  ModeRig rig;
+  rig.peak_mdeg[0] = 4000;
+  rig.peak_mdeg[1] = 0;
+  rig.idle_s(7.0);
+  rig.motion.brake_overshoot_mdeg = 400.0;
+  rig.ctx.sweep_direction[0] = -1;  // as a shape probe on a sidelobe may leave it
+  AcquireMode acquire(rig.ctx, rig.next);
+  acquire.enter(false);
+  ASSERT_TRUE(rig.run_until_transition(acquire, 300.0));
+  EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
+  EXPECT_NEAR(rig.motion.q[0], rig.ctx.detect_q_mdeg[0], 1.0);
+  EXPECT_EQ(rig.ctx.sweep_direction[0], 1);
+}
+
 TEST(AcquireMode, FindsAGrossSlipsBeamByItsSidelobesInAFewLines) {
   // 18 deg off: the rows are spaced by the sidelobes' reach (8.6 deg here),
   // a row that crosses them gives the beam's azimuth, a climb its elevation.
@@ -526,12 +556,7 @@ TEST(AcquireMode, TheRowThroughTheStartTakesTheChordOfTheRingItIsOn) {
   AcquireMode acquire(rig.ctx, rig.next);
   acquire.enter(false);
   double farthest_mdeg = 0.0;
-  const std::size_t before = rig.next.to.size();
-  for (int i = 0; i < 300 * 100 && rig.next.to.size() == before; ++i) {
-    rig.tick(acquire);
-    farthest_mdeg = std::max(farthest_mdeg, std::abs(rig.motion.q[0]));
-  }
-  ASSERT_GT(rig.next.to.size(), before);
+  ASSERT_TRUE(rig.run_watching_farthest_q1(acquire, 300.0, farthest_mdeg));
   EXPECT_EQ(rig.next.to.back(), "peak") << rig.next.reasons.back();
   EXPECT_LE(acquire.search_legs(), 4u);
   EXPECT_LT(farthest_mdeg, 8000.0);  // the sidelobes reach 11 deg from the beam
@@ -608,6 +633,25 @@ TEST(VerifyMode, ShapeProbeSendsAFloorToTheSearch) {
   EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
 }
 
+TEST(VerifyMode, AfterASuddenDeepDropAnInnerPairOutsideTheMainBeamsBandIsJudgedWithoutTheOuterPair) {
+  // On a sidelobe ring 1.6 HPBW from the beam the +-d pair drops 3 dB, three
+  // times the main beam's 1 dB: not the beam's band, but inside the wide
+  // band that rules it out at once. The centre once more, drift taken out,
+  // tells it: searched, the mount never out at +-2d.
+  ModeRig rig;
+  rig.rings = true;
+  rig.peak_mdeg[0] = 3050;
+  rig.idle_s(7.0);
+  rig.ctx.sudden_start = true;
+  rig.ctx.sudden_deep = true;
+  VerifyMode verify(rig.ctx, rig.next);
+  verify.enter(VerifyFor::deep_drop);
+  double farthest_mdeg = 0.0;
+  ASSERT_TRUE(rig.run_watching_farthest_q1(verify, 120.0, farthest_mdeg));
+  EXPECT_EQ(rig.next.to.back(), "acquire") << rig.next.reasons.back();
+  EXPECT_LT(farthest_mdeg, 1.5 * rig.ctx.derived.shape_probe_mdeg);
+}
+
 TEST(MonitorMode, AShapeProbeTheLevelSpoiledIsProbedAgainOnceItSettlesEvenInAFade) {
   // A sudden deep drop (a gross slip) while rain still builds: the probe's
   // two centre readings differ by more than the drop it measures. Back in
@@ -624,7 +668,7 @@ TEST(MonitorMode, AShapeProbeTheLevelSpoiledIsProbedAgainOnceItSettlesEvenInAFad
   verify.enter(VerifyFor::deep_drop);
   bool moved_on = false;
   for (int i = 0; i < 12000 && !moved_on; ++i) {
-    rig.fade_db += 0.004;  // 0.4 dB/s: rain building
+    rig.fade_db += 0.012;  // 1.2 dB/s: rain building, spoiling the inner pair's centre readings too
     moved_on = rig.run_until_transition(verify, 0.01);
   }
   ASSERT_TRUE(moved_on);
