@@ -37,7 +37,11 @@ void MotionSequencer::start_goto(const Q16_16 (&target_deg)[hal::kAxisCount], Q1
     const AxisServo& servo = servos_[hal::index(axis)];
     const Q16_16 target = target_deg[hal::index(axis)];
     const bool already_there = servo.in_position() && servo.target_deg() == target;
-    if (!already_there && abs(target - servo.angle_deg()) > servo.config().in_position_deg / Q16_16::from_int(2)) {
+    // A servo still braking or settling (a stopped sweep) is never skipped,
+    // however near the target: unattended it would coast on, and the relay
+    // must leave a joint only at rest (in_position_rate_dps).
+    const bool at_rest = servo.state() == ServoState::in_position || servo.state() == ServoState::idle;
+    if (!already_there && (!at_rest || abs(target - servo.angle_deg()) > servo.config().in_position_deg / Q16_16::from_int(2))) {
       legs_[leg_count_++] = {axis, target, rate_limit_dps};
     }
   }

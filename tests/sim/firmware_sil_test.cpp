@@ -197,6 +197,30 @@ TEST(FirmwareSil, StopBrakesShortOfTheTargetWithoutReversing) {
   EXPECT_NEAR(rig.world().truth().q_deg[0], stopped_deg, 0.03);  // braked, within the deadband
 }
 
+// A go-to whose first leg is where a braking joint already is (an
+// alignment's stopped sweep sent to its fit) must still let it come to rest
+// before the relay leaves it: a joint disconnected at 0.05 deg/s coasts on
+// for about 0.13 deg (time constant 2.6 s).
+TEST(FirmwareSil, AGotoBesideABrakingJointLetsItSettleBeforeTheRelayLeavesIt) {
+  Rig rig;
+  rig.run_s(0.3);
+  rig.send(sim::CommandKind::go_to, 2.0, 0.0);
+  rig.run_s(0.4);
+  rig.send(sim::CommandKind::stop);
+  const auto& q1 = rig.host().firmware().servo(hal::Axis::q1);
+  while (rig.world().time_s() < 10.0 && !(q1.wants_drive() && std::abs(rig.world().truth().rate_dps[0]) < 0.05)) {
+    rig.run_s(0.001);
+  }
+  ASSERT_TRUE(q1.wants_drive());  // still braking, nearly stopped
+  rig.send(sim::CommandKind::go_to, rig.world().truth().q_deg[0], 0.5);
+  while (rig.world().time_s() < 20.0 && rig.world().truth().relay_contact != hal::RelayContact::vertical) rig.run_s(0.001);
+  ASSERT_EQ(rig.world().truth().relay_contact, hal::RelayContact::vertical);
+  const double left_at_deg = rig.world().truth().q_deg[0];
+  rig.run_s(5.0);
+  EXPECT_NEAR(rig.world().truth().q_deg[0], left_at_deg, 0.003);  // at rest when the relay left it
+  EXPECT_NEAR(rig.world().truth().q_deg[1], 0.5, 0.02);
+}
+
 TEST(FirmwareSil, JogMovesRelativeAndSetGainsIsAccepted) {
   Rig rig;
   rig.run_s(0.3);
