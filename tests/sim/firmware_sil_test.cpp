@@ -182,12 +182,17 @@ TEST(FirmwareSil, RejectedCommandsAreAcknowledgedAndNothingMoves) {
   EXPECT_EQ(rig.host().firmware().commands_rejected(), 5u);
 }
 
+// A horizontal go-to, stopped after moving_s.
+void go_then_stop(Rig& rig, double q1_deg, double moving_s) {
+  rig.run_s(0.3);
+  rig.send(sim::CommandKind::go_to, q1_deg, 0.0);
+  rig.run_s(moving_s);
+  rig.send(sim::CommandKind::stop);
+}
+
 TEST(FirmwareSil, StopBrakesShortOfTheTargetWithoutReversing) {
   Rig rig;
-  rig.run_s(0.3);
-  rig.send(sim::CommandKind::go_to, 20.0, 0.0);
-  rig.run_s(1.0);
-  rig.send(sim::CommandKind::stop);
+  go_then_stop(rig, 20.0, 1.0);
   rig.run_until_idle(10.0);
   const double stopped_deg = rig.world().truth().q_deg[0];
   EXPECT_GT(stopped_deg, 3.0);
@@ -203,10 +208,7 @@ TEST(FirmwareSil, StopBrakesShortOfTheTargetWithoutReversing) {
 // for about 0.13 deg (time constant 2.6 s).
 TEST(FirmwareSil, AGotoBesideABrakingJointLetsItSettleBeforeTheRelayLeavesIt) {
   Rig rig;
-  rig.run_s(0.3);
-  rig.send(sim::CommandKind::go_to, 2.0, 0.0);
-  rig.run_s(0.4);
-  rig.send(sim::CommandKind::stop);
+  go_then_stop(rig, 2.0, 0.4);
   const auto& q1 = rig.host().firmware().servo(hal::Axis::q1);
   while (rig.world().time_s() < 10.0 && !(q1.wants_drive() && std::abs(rig.world().truth().rate_dps[0]) < 0.05)) {
     rig.run_s(0.001);
