@@ -12,6 +12,7 @@ void PeakMode::enter() {
   second_axis_ = false;
   axis_sweeps_ = 0;
   peak_beyond_[0] = peak_beyond_[1] = false;
+  swept_ = false;
   axis_ = ctx_.motion.connected_axis();
   round_start_cdbm_ = ctx_.rsl.filtered_cdbm();
   fitted_peak_cdbm_ = -20000;
@@ -47,6 +48,7 @@ void PeakMode::update() {
       // A first sweep heads where the last one went: a sudden drop tells no direction.
       may_reverse_ = round_ == 0 && axis_sweeps_ == 0;
       ++axis_sweeps_;
+      swept_ = true;
       stage_ = Stage::sweeping;
       break;
     }
@@ -63,7 +65,8 @@ void PeakMode::update() {
 void PeakMode::update_sweep_start() {
   const std::size_t a = hal::index(axis_);
   sweep_center_mdeg_ = ctx_.motion.angle_mdeg(axis_);
-  if (round_ == 0 || peak_beyond_[a]) {
+  refining_ = round_ != 0 && !peak_beyond_[a];
+  if (!refining_) {
     // First round, or the peak lay beyond the last sweep's reach: sweep on
     // from where the axis is, at once, no further than the drop allows the
     // peak to be; the known curvature places it even behind the start.
@@ -116,12 +119,33 @@ void PeakMode::update_sweeping() {
     const int32_t fitted = origin_mdeg_ + e.peak_mdeg;
     target = std::clamp(fitted, sweep_center_mdeg_ - reach, sweep_center_mdeg_ + reach);
     peak_beyond_[a] = target != fitted;
+    // Within reach, but too few readings over a refine's short span for this
+    // noise to tell the peak from where the last round left the axis: it
+    // stays there. (Beyond reach, a wider sweep looks again.)
+    if (refining_ && !peak_beyond_[a] && !fit_is_significant(e, fitted - sweep_center_mdeg_)) {
+      target = sweep_center_mdeg_;
+    }
     fitted_peak_cdbm_ = std::max(fitted_peak_cdbm_, e.peak_cdbm);
     // The next sweep of this axis heads towards the side the peak was found on.
     ctx_.sweep_direction[a] = target >= motion.angle_mdeg(axis_) ? 1 : -1;
   }
   ctx_.go_axis(axis_, target);
   stage_ = Stage::at_axis_peak;
+}
+
+bool PeakMode::fit_is_significant(const PeakEstimate& e, int32_t offset_mdeg) const {
+  // The known-curvature fit's slope 2 k x* has the variance sigma^2 / S
+  // (S = sum (x - mean x)^2 of the readings), so x* has the standard error
+  // se = sigma / (2 k sqrt S) [deg, S in deg^2], = sigma 10^6 / (2 k sqrt S)
+  // in mdeg with S in mdeg^2. Over a refine's quarter of peak_sweep with a
+  // dozen readings that is 1.2 deg for a 1.25 dB reading on a 3.8 deg beam,
+  // 0.08 deg for a 0.2 dB one on a 1.5 deg beam. An offset within 2 se of
+  // the centre is the noise's, not the beam's.
+  const int64_t sigma = ctx_.reading_sigma_cdb();
+  const int64_t root_spread = static_cast<int64_t>(isqrt(static_cast<uint64_t>(std::max<int64_t>(e.spread_mdeg2, 1))));
+  const int64_t k = std::max<int32_t>(ctx_.curvature_cdb_per_deg2(), 1);
+  const int64_t se_mdeg = sigma * 1000000 / (2 * k * root_spread);
+  return int64_t{abs32(offset_mdeg)} >= 2 * se_mdeg;
 }
 
 void PeakMode::update_at_axis_peak() {
@@ -177,8 +201,20 @@ void PeakMode::judge_round() {
     if (average >= expected - rc.alarm_margin_cdb) {
       // Back at the reference, or a real gain: the reference is what the
       // peak measures (the plan only seeds it), so an offset or slope
-      // error of the reading hides nothing.
-      if (ctx_.rsl.set_expected(average) == hal::Status::ok) ctx_.reference_measured = true;
+      // error of the reading hides nothing. But a measured reference is
+      // lowered only on evidence that the mean is the beam's peak: swept
+      // fits that bracketed it and agree with the mean within 0.3 dB, and a
+      // mean beyond 2 rms (0.3 dB: derive()'s level_samples make it good to
+      // 0.15 dB) below the reference. A round that skipped its sweeps judged
+      // one dwell, maybe in a gust; a round that stopped short of its fitted
+      // peak measured a mispointing. Either, repeated, would walk the
+      // reference down by up to the alarm margin each time, and the monitor
+      // would take the loss for the level (the probe still measures it:
+      // verify's "both sides alike").
+      const bool peak_level = swept_ && bracketed && average >= fitted_peak_cdbm_ - kLevelNoiseCdb;
+      const bool keep = ctx_.reference_measured && average < expected &&
+                        (!peak_level || average >= expected - kLevelNoiseCdb);
+      if (!keep && ctx_.rsl.set_expected(average) == hal::Status::ok) ctx_.reference_measured = true;
       finish_alignment(AlignReason::aligned_main_beam);
     } else {
       conclude_on_peak(average, false, AlignReason::aligned_main_beam, AlignReason::peak_below_reference_fade,

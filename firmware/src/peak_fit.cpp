@@ -45,6 +45,7 @@ PeakEstimate PeakFit::estimate(int32_t min_span_mdeg) const {
   // Residual of the least-squares line: SSE = sum z^2 - c sum z - m sum xz.
   const int64_t sse = szz_ - c * sz_ - sat_div_shifted(m_q16 * sxz_, 65536, 0);
   e.rms_residual_cdb = static_cast<int32_t>(isqrt(static_cast<uint64_t>(sse > 0 ? sse : 0) / static_cast<uint64_t>(n_)));
+  e.spread_mdeg2 = det / n_;
   e.valid = true;
   return e;
 }

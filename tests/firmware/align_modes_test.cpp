@@ -473,6 +473,26 @@ TEST(PeakMode, EndsOnTheBeamsPeakAndStoresIt) {
   EXPECT_TRUE(rig.ctx.has_last_good);
 }
 
+TEST(PeakMode, ARoundThatSkippedItsSweepsKeepsAMeasuredReferenceThroughAGust) {
+  // On the peak, 0.2 dB below the measured reference: nothing to gain, both
+  // sweeps are skipped. A 0.8 dB gust then lowers the one dwell the round is
+  // judged on; the reference must not follow it (the monitor would take the
+  // next real loss for the level).
+  ModeRig rig;
+  rig.fade_db = 0.2;
+  rig.idle_s(7.0);
+  rig.ctx.reference_measured = true;
+  const int32_t reference = rig.rsl.config().expected_rsl_cdbm;
+  PeakMode peak(rig.ctx, rig.next);
+  peak.enter();
+  ASSERT_FALSE(rig.run_until_transition(peak, 0.05));
+  rig.fade_db = 1.0;
+  ASSERT_TRUE(rig.run_until_transition(peak, 60.0));
+  EXPECT_EQ(rig.next.reasons.back(), std::string("aligned on the main beam"));
+  EXPECT_EQ(rig.motion.q[0], 0);  // no sweep moved the mount
+  EXPECT_EQ(rig.rsl.config().expected_rsl_cdbm, reference);
+}
+
 TEST(AcquireMode, FindsABeamSeveralBeamwidthsAwayAndHandsItToPeak) {
   ModeRig rig;
   rig.peak_mdeg[0] = 4000;  // 2.2 HPBW off: at the floor

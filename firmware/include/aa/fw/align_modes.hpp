@@ -218,6 +218,7 @@ class PeakMode final : public SupervisorMode {
   void update_at_axis_peak();
   void judge_round();
   int32_t offset_for_drop_mdeg(int32_t drop_cdb) const;
+  bool fit_is_significant(const PeakEstimate& e, int32_t offset_mdeg) const;
 
   // A drop this small: within 0.14 beamwidth of the peak (12 x 0.14^2 = 0.25 dB),
   // half the service goal (0.5 dB): an axis is left alone only then.
@@ -225,6 +226,7 @@ class PeakMode final : public SupervisorMode {
   static constexpr int32_t kSweepMarginMdeg = 300;  // a first sweep reaches this far past the offset the drop implies
   static constexpr int32_t kMinSweepMdeg = 450;     // enough span for the fit (a third of it) above the noise
   static constexpr uint32_t kMaxAxisSweeps = 3;     // per axis and round, while the peak lies beyond reach
+  static constexpr int32_t kLevelNoiseCdb = 30;  // 2 rms of a round's mean (derive(): level_samples for 0.15 dB)
 
   Stage stage_ = Stage::to_sweep_start;
   Dwell dwell_;
@@ -237,6 +239,8 @@ class PeakMode final : public SupervisorMode {
   bool peak_beyond_[2] = {false, false};   // the last fit of the axis lay beyond the sweep's reach
   uint32_t axis_sweeps_ = 0;               // sweeps of axis_ since the round turned to it
   bool may_reverse_ = false;               // this sweep may still turn if it heads downhill
+  bool refining_ = false;                  // this sweep refines, centred where the last round left the axis
+  bool swept_ = false;                     // this peak has swept (a round that skipped them judged one dwell)
   uint32_t round_ = 0;
   int32_t round_start_cdbm_ = 0;
   int32_t fitted_peak_cdbm_ = 0;

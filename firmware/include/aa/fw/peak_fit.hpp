@@ -20,6 +20,7 @@ struct PeakEstimate {
   int32_t peak_cdbm = 0;     // R*
   int32_t rms_residual_cdb = 0;  // how well the parabola fits (a sidelobe or a null fits badly)
   int32_t samples = 0;
+  int64_t spread_mdeg2 = 0;      // sum (x - mean x)^2: var(x*) = sigma^2 / (4 k^2 spread)
 };
 
 class PeakFit {
