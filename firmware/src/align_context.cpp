@@ -104,32 +104,28 @@ bool AlignContext::fell_faster_than_fades(int32_t& before_cdbm, int32_t& fall_cd
   // Against the level W = sudden_drop_ms + 3 AGC tau + the filter's span
   // earlier (the level before the fall began, as the filter saw it), a fall
   // by more than the fastest fade covers in W, R W, plus the alarm margin.
-  // A fade falls R W at most; W beyond the level history (slow readings)
-  // judges nothing.
-  const uint32_t window_ms = fast_fall_window_ms();
-  if (window_ms < LevelHistory::kLevels * levels.every_ms()) {
-    const int32_t before = levels.ago(window_ms);
-    const int64_t fade_fall_cdb = int64_t{config.max_fade_rate_cdb_per_s} * window_ms / 1000;
-    if (before - rsl.filtered_cdbm() > fade_fall_cdb + rsl.config().alarm_margin_cdb) {
-      before_cdbm = before;
-      fall_cdb = before - rsl.filtered_cdbm();
-      return true;
-    }
+  // A filter longer than the level history (a slow or noisy reading) holds
+  // the readings of that long: its medians over W' = sudden_drop_ms + 3 AGC
+  // tau + two update periods (the median's own delay), by more than R W'
+  // plus 6 rms of two medians' difference (a median of 3 is 1.16 sigma: 6 x
+  // 1.16 x sqrt(2) sigma = 9.8 sigma): 15 dB at 1.5 dB, beside a 40 dB fall
+  // onto the floor. A fade falls R W at most.
+  uint32_t span_ms = fast_fall_window_ms();
+  int32_t before = levels.ago(span_ms);
+  int32_t now = rsl.filtered_cdbm();
+  int32_t noise_cdb = rsl.config().alarm_margin_cdb;
+  if (span_ms >= LevelHistory::kLevels * levels.every_ms()) {
+    const uint32_t period_ms = (1000 + config.rsl_update_hz - 1) / config.rsl_update_hz;
+    const uint32_t back = (config.sudden_drop_ms + 3 * config.agc_tau_ms + 3 * period_ms - 1) / period_ms;
+    if (back >= rsl.median_count()) return false;
+    span_ms = back * period_ms;
+    before = rsl.median_ago(back);
+    now = rsl.median_ago(0);
+    noise_cdb = 98 * reading_sigma_cdb() / 10;
   }
-  // A long filter (a slow or noisy reading) holds the readings of that
-  // long: its medians over W' = sudden_drop_ms + 3 AGC tau + two update
-  // periods (the median's own delay), by more than R W' plus 6 rms of two
-  // medians' difference (a median of 3 is 1.16 sigma: 6 x 1.16 x sqrt(2)
-  // sigma = 9.8 sigma) -- 15 dB at 1.5 dB, beside a 40 dB fall onto the floor.
-  const uint32_t period_ms = (1000 + config.rsl_update_hz - 1) / config.rsl_update_hz;
-  const uint32_t raw_window_ms = config.sudden_drop_ms + 3 * config.agc_tau_ms + 2 * period_ms;
-  const std::size_t back = (raw_window_ms + period_ms - 1) / period_ms;
-  if (back >= rsl.median_count()) return false;
-  const int32_t before = rsl.median_ago(back);
-  const int64_t fade_fall_cdb = int64_t{config.max_fade_rate_cdb_per_s} * static_cast<int64_t>(back * period_ms) / 1000;
-  if (before - rsl.median_ago(0) <= fade_fall_cdb + 98 * int64_t{reading_sigma_cdb()} / 10) return false;
+  if (before - now <= int64_t{config.max_fade_rate_cdb_per_s} * span_ms / 1000 + noise_cdb) return false;
   before_cdbm = before;
-  fall_cdb = before - rsl.median_ago(0);
+  fall_cdb = before - now;
   return true;
 }
 

@@ -86,8 +86,8 @@ void VerifyMode::note_dwell(int32_t average_cdbm) {
   has_last_dwell_ = true;
 }
 
-int64_t VerifyMode::probe_explains_cdb() const {
-  return 6 * int64_t{ctx_.derived.shape_drop_cdb} + ctx_.config.in_lobe_drop_cdb;
+int32_t VerifyMode::probe_explains_cdb() const {
+  return 6 * ctx_.derived.shape_drop_cdb + ctx_.config.in_lobe_drop_cdb;
 }
 
 void VerifyMode::relook_after_level_moved() {
@@ -135,7 +135,7 @@ void VerifyMode::update() {
   // that still reads is probed again once it settles, as any.
   int32_t before_cdbm = 0;
   int32_t fall_cdb = 0;
-  if (!fell_suddenly_ && ctx_.levels.full() && ctx_.fell_faster_than_fades(before_cdbm, fall_cdb) &&
+  if (!fell_suddenly_ && ctx_.fell_faster_than_fades(before_cdbm, fall_cdb) &&
       fall_cdb > probe_explains_cdb() && before_cdbm - fall_cdb <= RslMonitor::floor_band_top_cdbm(ctx_.rsl.config())) {
     fell_suddenly_ = true;
   }

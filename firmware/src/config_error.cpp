@@ -22,9 +22,4 @@ ConfigCheck& ConfigCheck::refuse_if(bool refused, ConfigField field, ConfigWhy r
   return *this;
 }
 
-ConfigCheck& ConfigCheck::then(const ConfigError& e) {
-  if (error_.ok()) error_ = e;
-  return *this;
-}
-
 }  // namespace aa::fw

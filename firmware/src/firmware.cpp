@@ -66,14 +66,14 @@ ConfigError Firmware::check_config(const FirmwareConfig& config) {
   const FaultMonitor::AxisLimits limits[hal::kAxisCount] = {
       fault_limits_for(config.servo[0], config.supply_v, config.faults.tick_hz),
       fault_limits_for(config.servo[1], config.supply_v, config.faults.tick_hz)};
-  const RslMonitor::Config& rsl = config.rsl;
-  const ConfigError parts[] = {
-      in_part(ConfigPart::align, AlignmentSupervisor::check_config(config.align)), in_part(ConfigPart::rsl, RslMonitor::check_config(rsl)),
-      in_part(ConfigPart::relay, RelaySwitch::check_config(config.relay)),
-      in_part(ConfigPart::faults, FaultMonitor::check_config(config.faults, limits))};
-  for (const ConfigError& e : parts) {
-    if (!e.ok()) return e;
-  }
+  const ConfigError align = AlignmentSupervisor::check_config(config.align);
+  if (!align.ok()) return in_part(ConfigPart::align, align);
+  const ConfigError rsl = RslMonitor::check_config(config.rsl);
+  if (!rsl.ok()) return in_part(ConfigPart::rsl, rsl);
+  const ConfigError relay = RelaySwitch::check_config(config.relay);
+  if (!relay.ok()) return in_part(ConfigPart::relay, relay);
+  const ConfigError faults = FaultMonitor::check_config(config.faults, limits);
+  if (!faults.ok()) return in_part(ConfigPart::faults, faults);
   return {};
 }
 

@@ -79,9 +79,10 @@ ConfigError RslMonitor::check_config(const Config& c) {
                               // at least one tick period
                               .refuse_if(uint64_t{c.stale_ms} * c.tick_hz < 1000u, ConfigField::stale_ms, ConfigWhy::shorter_than_tick,
                                          c.stale_ms, (999u + c.tick_hz) / std::max<uint32_t>(c.tick_hz, 1))
-                              .then(check_mapping(c.adc))
                               .error();
   if (!own.ok()) return own;
+  const ConfigError mapping = check_mapping(c.adc);
+  if (!mapping.ok()) return mapping;
   const ConfigError levels = check_levels(c.adc, c.expected_rsl_cdbm, c.alarm_margin_cdb, c.hysteresis_cdb, c.hold_ms);
   if (!levels.ok()) return levels;
   // A floor at or above the alarm threshold would hide every alarm behind

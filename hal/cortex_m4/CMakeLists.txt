@@ -32,9 +32,11 @@ function(aa_cm4_image name main_source)
   # unit, 0.2 KB smaller than the default partitions); -fstack-usage then
   # writes ${name}.elf.ltrans0.ltrans.su, the frames tools/build-cortex-m4.sh
   # reports. --undefined=main: Reset_Handler's "bl main" is inline assembly,
-  # which the link-time optimiser does not see.
+  # which the link-time optimiser does not see. -fno-ipa-cp-clone
+  # -fno-ipa-sra: no specialised copies of functions for their constant or
+  # split arguments (24 B smaller).
   target_link_options(${name} PRIVATE
-    -Os -flto -flto-partition=one -fstack-usage -Wl,--undefined=main
+    -Os -fno-ipa-cp-clone -fno-ipa-sra -flto -flto-partition=one -fstack-usage -Wl,--undefined=main
     -nostdlib -T ${linker_script}
     -Wl,--gc-sections -Wl,-Map=${PROJECT_BINARY_DIR}/${name}.map -Wl,--cref
     -Wl,--print-memory-usage -Wl,--fatal-warnings)

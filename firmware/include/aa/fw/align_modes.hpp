@@ -151,7 +151,7 @@ class VerifyMode final : public SupervisorMode {
   void note_dwell(int32_t average_cdbm);  // each dwell's mean, in order
   void relook_after_level_moved();  // the level's own change spoiled the probe: once more when it settles
   void note_slip_during_probe();  // a fall no fade explains came mid-probe: the beam may have left
-  int64_t probe_explains_cdb() const;  // a fall the probe's positions and the lobe's skirt explain
+  int32_t probe_explains_cdb() const;  // a fall the probe's positions and the lobe's skirt explain
   // With the link up at the centre (centre_cdbm), a dwell away from it whose
   // readings show the link down ends at once: true, the cut noted.
   bool side_took_link_down(int32_t centre_cdbm, Cut cut, int32_t sign);

@@ -77,8 +77,6 @@ class ConfigCheck {
   }
   // Refused for a reason that names no bound.
   ConfigCheck& refuse_if(bool refused, ConfigField field, ConfigWhy reason);
-  // A part's own check, judged in its turn.
-  ConfigCheck& then(const ConfigError& e);
   const ConfigError& error() const { return error_; }
 
  private:
