@@ -59,10 +59,10 @@ void MonitorMode::update() {
   // noise. Kept until the level is back where the alarm clears (it is not
   // raised yet while the fall is judged: the alarm's hold).
   // Such a fall is a step off the floor too, once the filter has taken it in
-  // (the filtered level fell past the skirt and settled: fall_settled()): the
-  // step rules' windows assume a level settled 0.4 s
-  // after the slip, and behind a noisy reading's long filter they may call
-  // nothing, leaving a 45 dB step at once to be judged a slow drop.
+  // (the filtered level fell past the skirt and settled: fall_settled()):
+  // the step rules' windows assume a level settled 0.4 s after the slip, and
+  // behind a noisy reading's long filter they may call nothing, leaving a
+  // 45 dB step at once to be judged a slow drop.
   if (filtered > rsl.clear_cdbm()) ctx_.fell_fast_deep = false;
   int32_t fell_from_cdbm = filtered;
   int32_t fall_cdb = 0;

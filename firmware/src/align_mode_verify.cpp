@@ -561,10 +561,10 @@ bool VerifyMode::near_drop_rules_out_main_beam() const {
   // there (the diagonal pair then checks it, begin_cross_probe()). A peak's
   // end keeps the outer pair for this: a sidelobe near its top can drop in
   // the band's neighbourhood, and so does a start far below the reference
-  // (no step seen: the mount may be anywhere on the beam). So does a re-look after a probe the level
-  // spoiled: that level moves on the probe's time scale, and the full
-  // probe's longer baseline (five dwells) tells it moving where the inner
-  // pair's three would not.
+  // (no step seen: the mount may be anywhere on the beam). So does a re-look
+  // after a probe the level spoiled: that level moves on the probe's time
+  // scale, and the full probe's longer baseline (five dwells) tells it
+  // moving where the inner pair's three would not.
   const int32_t* r = levels_cdbm_;
   const int64_t near_drop = int64_t{r[0]} - (int64_t{r[1]} + r[2]) / 2;
   const int64_t expected = ctx_.derived.shape_drop_cdb;
